@@ -1,9 +1,10 @@
 # scourwatch: top-level build.
 #
 # Layout (see README.md): one static library per folder (drivers -> libdrv.a, dsp -> libdsp.a,
-# sim -> libsim.a, daemon -> libscd.a), programs that are thin mains over them, and tests that link
-# the libraries directly. Every library comes from pkg-config; the Debian packages the project
-# needs are listed once, in DEB_PACKAGES below, and installed by `make deps`.
+# sim -> libsim.a, daemon/lib -> libscd.a), programs that are thin mains over them (daemon/scourd,
+# daemon/analyze, sim/bridge-sim.c), and tests that link the libraries directly. Every library
+# comes from pkg-config; the Debian packages the project needs are listed once, in DEB_PACKAGES
+# below, and installed by `make deps`.
 #
 # Targets: all, deps, check, check-asan, check-ubsan, fuzz, bench, format, format-check, lint,
 # demo, install, clean.  Build directory: BUILD (default build/); sanitizer builds use their own.
@@ -39,25 +40,25 @@ ALL_LDFLAGS = $(LDFLAGS) $(EXTRA_LDFLAGS)
 # Library folders and the prefix of each. A folder may use only the folders listed after it in
 # its DEPS_ entry; tests, benchmarks and fuzzers named <kind>_<prefix>_*.c link exactly the
 # libraries of their prefix, so a test of dsp proves that dsp needs nothing else of ours.
-LIB_DIRS := daemon sim drivers dsp
-LIBNAME_daemon  := scd
+LIB_DIRS := daemon/lib sim drivers dsp
+LIBNAME_daemon/lib := scd
 LIBNAME_sim     := sim
 LIBNAME_drivers := drv
 LIBNAME_dsp     := dsp
-DEPS_scd := daemon drivers dsp
+DEPS_scd := daemon/lib drivers dsp
 DEPS_sim := sim drivers
 DEPS_drv := drivers
 DEPS_dsp := dsp
 # "all": studies and end-to-end checks that drive the simulator and the daemon's libraries
 # together (tests/bench/bench_all_*.c, tests/unit/test_all_*.c).
-DEPS_all := daemon sim drivers dsp
+DEPS_all := daemon/lib sim drivers dsp
 
 # Programs: name = main source and the prefix whose libraries it links. A program is built only
 # once its main exists. Files named <dir>/<program>-*.c belong to that program only (its
 # subcommands, say), not to the folder's library.
 PROG_MAIN_bridge-sim    := sim/bridge-sim.c
-PROG_MAIN_scourd        := daemon/scourd.c
-PROG_MAIN_scour-analyze := daemon/scour-analyze.c
+PROG_MAIN_scourd        := daemon/scourd/scourd.c
+PROG_MAIN_scour-analyze := daemon/analyze/scour-analyze.c
 PROG_PFX_bridge-sim     := sim
 PROG_PFX_scourd         := scd
 PROG_PFX_scour-analyze  := scd
@@ -81,9 +82,10 @@ BENCH_BINS := $(patsubst tests/bench/%.c,$(BUILD)/bench/%,$(BENCH_SRCS))
 FUZZ_SRCS  := $(wildcard tests/fuzz/fuzz_*.c)
 FUZZ_BINS  := $(patsubst tests/fuzz/%.c,$(BUILD)/fuzz/%,$(FUZZ_SRCS))
 
-ALL_SRCS := $(foreach d,$(LIB_DIRS),$(wildcard $(d)/*.c)) $(UNIT_SRCS) $(BENCH_SRCS) \
+SRC_DIRS := $(sort $(LIB_DIRS) $(foreach p,$(PROG_NAMES),$(patsubst %/,%,$(dir $(PROG_MAIN_$(p))))))
+ALL_SRCS := $(foreach d,$(SRC_DIRS),$(wildcard $(d)/*.c)) $(UNIT_SRCS) $(BENCH_SRCS) \
 	$(FUZZ_SRCS)
-ALL_HDRS := $(foreach d,$(LIB_DIRS),$(wildcard $(d)/*.h)) $(wildcard tests/*/*.h)
+ALL_HDRS := $(foreach d,$(SRC_DIRS),$(wildcard $(d)/*.h)) $(wildcard tests/*/*.h)
 
 .PHONY: all deps check check-unit check-asan check-ubsan fuzz fuzz-build bench format \
 	format-check lint demo install clean
@@ -194,9 +196,9 @@ clean:
 # /etc/scourd/scourd.conf (the operator's, with a commissioned bridge's settings) and says so.
 # The units' ExecStart= and Documentation= paths are rewritten to PREFIX.
 INSTALL     ?= install
-MAN_PAGES_1 := daemon/scour-analyze.1 sim/bridge-sim.1
-MAN_PAGES_5 := daemon/scourd.conf.5
-MAN_PAGES_8 := daemon/scourd.8
+MAN_PAGES_1 := daemon/analyze/scour-analyze.1 sim/bridge-sim.1
+MAN_PAGES_5 := daemon/scourd/scourd.conf.5
+MAN_PAGES_8 := daemon/scourd/scourd.8
 UNITS       := systemd/scourd.service systemd/scourd@.service
 DOCDIR      := $(PREFIX)/share/doc/scourwatch
 UNITDIR     := $(PREFIX)/lib/systemd/system

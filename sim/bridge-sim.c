@@ -370,7 +370,7 @@ static int cmd_sweep(struct ctx *c, const struct opts *o)
     return 0;
 }
 
-/* The daemon's [calibration] section (daemon/scd_config.h): one "point = depth_m, msr, f_hz"
+/* The daemon's [calibration] section (daemon/lib/scd_config.h): one "point = depth_m, msr, f_hz"
  * line per depth, the first at depth 0, depths increasing. */
 static int cmd_calibrate(struct ctx *c, const struct opts *o)
 {

@@ -44,9 +44,9 @@
 
 #include <plplot.h>
 
-#include "daemon/scd_config.h"
-#include "daemon/scd_decision.h"
-#include "daemon/scd_pipeline.h"
+#include "daemon/lib/scd_config.h"
+#include "daemon/lib/scd_decision.h"
+#include "daemon/lib/scd_pipeline.h"
 #include "drivers/drv_proto.h"
 #include "dsp/dsp_segment.h"
 #include "sim/sim_dyn.h"

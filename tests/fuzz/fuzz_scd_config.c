@@ -1,4 +1,4 @@
-/* libFuzzer target: the config parser (daemon/scd_config), on arbitrary bytes.
+/* libFuzzer target: the config parser (daemon/lib/scd_config), on arbitrary bytes.
  * Properties checked beyond "no crash, no sanitizer report":
  * - the result is 0 or -EINVAL, and the message is a terminated string naming the file first;
  * - on failure ret_cfg is untouched;
@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "daemon/scd_config.h"
+#include "daemon/lib/scd_config.h"
 
 static char *print(const struct scd_config *cfg)
 {

@@ -18,7 +18,7 @@ PY=/usr/bin/python3
 tmp=$(mktemp -d /tmp/test_docs.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 
-pages=(daemon/scourd.8 daemon/scourd.conf.5 daemon/scour-analyze.1 sim/bridge-sim.1)
+pages=(daemon/scourd/scourd.8 daemon/scourd/scourd.conf.5 daemon/analyze/scour-analyze.1 sim/bridge-sim.1)
 
 # ---- man pages render without warnings ----------------------------------------------------------
 render_clean() { # FILE: man --warnings output on stderr must be empty, exit 0
@@ -41,7 +41,7 @@ for p in "${pages[@]}"; do
 done
 # negative control: an unknown macro and an unknown font must be reported
 sed -e '0,/^\.SH DESCRIPTION/s//.SH DESCRIPTION\n.XZ undefined macro\n\\fQbad font\\fR/' \
-    daemon/scourd.8 >"$tmp/broken.8"
+    daemon/scourd/scourd.8 >"$tmp/broken.8"
 if render_clean "$tmp/broken.8" >/dev/null; then
     tap_fail "a man page with an undefined macro and font is reported (the check can fail)"
 else
@@ -73,7 +73,7 @@ has_sections() { # FILE, sections separated by |
 }
 for p in "${pages[@]}"; do
     want="NAME|SYNOPSIS|DESCRIPTION|OPTIONS|FILES|EXIT STATUS|EXAMPLES|SEE ALSO"
-    [ "$p" = daemon/scourd.8 ] && want="$want|SIGNALS"
+    [ "$p" = daemon/scourd/scourd.8 ] && want="$want|SIGNALS"
     tap_check "$p has the sections ${want//|/, }" has_sections "$p" "$want"
 done
 
@@ -108,14 +108,14 @@ if [ -x "$BIN/scourd" ] && [ -x "$BIN/scour-analyze" ] && [ -x "$BIN/bridge-sim"
     "$BIN/bridge-sim" --help >"$tmp/h.bs" 2>&1
     "$BIN/bridge-sim" run --help >"$tmp/h.bsrun" 2>&1
     tap_check "scourd(8) documents exactly the options of scourd --help" \
-        $PY "$tmp/opts.py" daemon/scourd.8 "$tmp/h.scourd"
+        $PY "$tmp/opts.py" daemon/scourd/scourd.8 "$tmp/h.scourd"
     tap_check "scour-analyze(1) documents exactly the options of scour-analyze --help" \
-        $PY "$tmp/opts.py" daemon/scour-analyze.1 "$tmp/h.sa"
+        $PY "$tmp/opts.py" daemon/analyze/scour-analyze.1 "$tmp/h.sa"
     tap_check "bridge-sim(1) documents exactly the options of bridge-sim [run] --help" \
         $PY "$tmp/opts.py" sim/bridge-sim.1 "$tmp/h.bs" "$tmp/h.bsrun"
     # negative control: an option the page does not have
     printf '  --no-such-option  x\n' >"$tmp/h.extra"
-    if $PY "$tmp/opts.py" daemon/scourd.8 "$tmp/h.scourd" "$tmp/h.extra" >/dev/null; then
+    if $PY "$tmp/opts.py" daemon/scourd/scourd.8 "$tmp/h.scourd" "$tmp/h.extra" >/dev/null; then
         tap_fail "an undocumented option is caught (the check can fail)"
     else
         tap_ok "an undocumented option is caught (the check can fail)"
@@ -314,20 +314,20 @@ if [ -x "$BIN/scourd" ]; then
         n=$(grep -cE '^[a-z0-9_]+ = ?' "$tmp/effective.conf")
         [ "$n" -ge 60 ] || tap_fail "check-config prints the keys" "only $n key lines"
         tap_check "scourd.conf(5) documents every key of scourd --check-config ($n) with its default and range" \
-            $PY "$tmp/keys.py" daemon/scourd.conf.5 "$tmp/effective.conf" "$BIN/scourd" \
+            $PY "$tmp/keys.py" daemon/scourd/scourd.conf.5 "$tmp/effective.conf" "$BIN/scourd" \
             "$tmp/scourd-says.json"
         # negative controls: a key left out, a wrong default
-        sed 's/^\.B rx_batch$/.B rx_batches/' daemon/scourd.conf.5 >"$tmp/m1.5"
+        sed 's/^\.B rx_batch$/.B rx_batches/' daemon/scourd/scourd.conf.5 >"$tmp/m1.5"
         awk '/^\.B rx_batch$/ {k=1} k && /^\.BR 64 \.$/ {$0=".BR 65 ."; k=0} {print}' \
-            daemon/scourd.conf.5 >"$tmp/m2.5"
+            daemon/scourd/scourd.conf.5 >"$tmp/m2.5"
         sed 's/^integer; frames; 1\.\.1024; default$/integer; frames; 1..1000; default/' \
-            daemon/scourd.conf.5 >"$tmp/m3.5"
+            daemon/scourd/scourd.conf.5 >"$tmp/m3.5"
         sed 's/^real; fraction; 0 < x <= 1; default$/real; fraction; 0 <= x <= 1; default/' \
-            daemon/scourd.conf.5 >"$tmp/m4.5"
-        sed 's/^\.BR hamming ,$/.BR hammingx ,/' daemon/scourd.conf.5 >"$tmp/m5.5"
+            daemon/scourd/scourd.conf.5 >"$tmp/m4.5"
+        sed 's/^\.BR hamming ,$/.BR hammingx ,/' daemon/scourd/scourd.conf.5 >"$tmp/m5.5"
         caught=0
         for m in m1 m2 m3 m4 m5; do
-            ! cmp -s "$tmp/$m.5" daemon/scourd.conf.5 &&
+            ! cmp -s "$tmp/$m.5" daemon/scourd/scourd.conf.5 &&
                 ! $PY "$tmp/keys.py" "$tmp/$m.5" "$tmp/effective.conf" "$BIN/scourd" \
                     "$tmp/scourd-says.json" >/dev/null &&
                 caught=$((caught + 1))
@@ -341,10 +341,10 @@ if [ -x "$BIN/scourd" ]; then
         tap_fail "scourd --check-config etc/scourd.conf (+ 2 points)" "$(cat "$tmp/cc.err")"
     fi
     # the examples of scourd.conf(5) are valid: the EXAMPLES file and the [calibration] points
-    awk '/^\.SH EXAMPLES/ {e=1} e && /^\.EX/ {x=1; next} x && /^\.EE/ {exit} x' daemon/scourd.conf.5 |
+    awk '/^\.SH EXAMPLES/ {e=1} e && /^\.EX/ {x=1; next} x && /^\.EE/ {exit} x' daemon/scourd/scourd.conf.5 |
         sed -e 's/^\.sp$//' -e 's/\\-/-/g' >"$tmp/example.conf"
     { echo "[calibration]"; awk '/^\.SS "\[calibration\]"/ {c=1} c && /^\.EX/ {x=1; next}
-        x && /^\.EE/ {exit} x' daemon/scourd.conf.5; } >>"$tmp/example.conf"
+        x && /^\.EE/ {exit} x' daemon/scourd/scourd.conf.5; } >>"$tmp/example.conf"
     if [ "$(grep -c '^point = ' "$tmp/example.conf")" -ge 2 ] && grep -q '^\[mqtt\]' "$tmp/example.conf" &&
         "$BIN/scourd" --check-config "$tmp/example.conf" >/dev/null 2>"$tmp/ex.err"; then
         tap_ok "the example configuration and calibration points of scourd.conf(5) are valid"
@@ -388,7 +388,7 @@ for l in open(sys.argv[2]):
     seen.setdefault(o["type"], set()).update(o)
 missing = ["%s.%s" % (t, k) for t in sorted(seen) for k in sorted(seen[t] - bold)]
 print("types seen:", sorted(seen), "missing in the page:", missing)
-sys.exit(1 if missing or set(seen) != {"window", "alert"} else 0)' daemon/scourd.8 "$tmp/msgs.jsonl"
+sys.exit(1 if missing or set(seen) != {"window", "alert"} else 0)' daemon/scourd/scourd.8 "$tmp/msgs.jsonl"
     else
         tap_fail "simulated scour log for the message check" "$(cat "$tmp/sim.err" "$tmp/sa.err")"
     fi

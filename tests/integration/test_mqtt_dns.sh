@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The broker's host name is looked up without ever stalling scourd (daemon/scd_resolve). scourd
+# The broker's host name is looked up without ever stalling scourd (daemon/lib/scd_resolve). scourd
 # runs in a private mount namespace (unshare -m, root) whose /etc/resolv.conf points at
 # tests/lib/dnsstub.py on 127.0.0.77:53, which swallows queries (a name server that does not
 # answer: glibc gives up after resolv.conf's "timeout:6 attempts:1", 6 s) or answers NXDOMAIN,

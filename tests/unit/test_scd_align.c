@@ -12,7 +12,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "daemon/scd_align.h"
+#include "daemon/lib/scd_align.h"
 
 #define LEN    100
 #define NCH    3

@@ -1,4 +1,4 @@
-/* Unit tests of the daemon configuration (daemon/scd_config).
+/* Unit tests of the daemon configuration (daemon/lib/scd_config).
  *
  * Independent expectations:
  * - defaults: the figures written in DESIGN.md and in the task (fs 100 Hz, 100 s segments, 10 per
@@ -28,8 +28,8 @@
 
 #include <cmocka.h>
 
-#include "daemon/scd_config.h"
-#include "daemon/scd_config_keys.h"
+#include "daemon/lib/scd_config.h"
+#include "daemon/lib/scd_config_keys.h"
 
 static char *print_to_string(const struct scd_config *cfg)
 {

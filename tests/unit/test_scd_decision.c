@@ -1,4 +1,4 @@
-/* Tests of the decision engine (daemon/scd_decision.h): classes of Table 8, indeterminate and
+/* Tests of the decision engine (daemon/lib/scd_decision.h): classes of Table 8, indeterminate and
  * masking, the ksigma and t-test statistics, persistence, invalid windows, rebaseline, alert
  * ids, depth interpolation, input validation. Expectations are Table 8 itself (DESIGN.md),
  * hand-computed statistics and a hand-computed calibration curve; the random samples use shifts
@@ -10,7 +10,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include "daemon/scd_decision.h"
+#include "daemon/lib/scd_decision.h"
 #include "tests/unit/test_scd_decision_rng.h"
 
 #include <errno.h>

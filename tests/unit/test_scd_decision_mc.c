@@ -29,7 +29,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include "daemon/scd_decision.h"
+#include "daemon/lib/scd_decision.h"
 #include "tests/unit/test_scd_decision_rng.h"
 
 #include <stdio.h>

@@ -1,4 +1,4 @@
-/* Tests of daemon/scd_decision_stats: incomplete beta, Student-t, Welch test, summaries.
+/* Tests of daemon/lib/scd_decision_stats: incomplete beta, Student-t, Welch test, summaries.
  * Expectations: printed t tables (3 decimals), closed forms of I_x(a,b) and of the t CDF for
  * df = 1, 2, and scipy 1.10 (stats.t, stats.beta, stats.ttest_ind) as a second implementation. */
 #include <setjmp.h>
@@ -7,7 +7,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
-#include "daemon/scd_decision_stats.h"
+#include "daemon/lib/scd_decision_stats.h"
 
 #include <errno.h>
 #include <float.h>

@@ -1,4 +1,4 @@
-/* Tests of the MQTT publisher (daemon/scd_mqtt.h) against a REAL mosquitto broker started by this
+/* Tests of the MQTT publisher (daemon/lib/scd_mqtt.h) against a REAL mosquitto broker started by this
  * test on a free loopback port (listener 127.0.0.1 only, anonymous, persistence on), with
  * libmosquitto subscribers in this process and publishers killed with SIGKILL in forked children.
  *
@@ -36,9 +36,9 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "daemon/scd_mqtt.h"
-#include "daemon/scd_mqtt_util.h"
-#include "daemon/scd_outbox.h"
+#include "daemon/lib/scd_mqtt.h"
+#include "daemon/lib/scd_mqtt_util.h"
+#include "daemon/lib/scd_outbox.h"
 
 /* ---- broker ------------------------------------------------------------------------------ */
 

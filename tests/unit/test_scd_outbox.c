@@ -1,4 +1,4 @@
-/* Tests of the on-disk outbox (daemon/scd_outbox.h) on real files in a temporary directory,
+/* Tests of the on-disk outbox (daemon/lib/scd_outbox.h) on real files in a temporary directory,
  * including a child process killed with SIGKILL while it appends.
  *
  * Expectations are independent of the implementation: the CRC-32 check value of "123456789"
@@ -23,7 +23,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "daemon/scd_outbox.h"
+#include "daemon/lib/scd_outbox.h"
 
 #define TEST_TMPDIR_PREFIX "scd_outbox"
 #include "tests/unit/test_tmpdir.h"

@@ -20,8 +20,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "daemon/scd_pipeline.h"
-#include "daemon/scd_report.h"
+#include "daemon/lib/scd_pipeline.h"
+#include "daemon/lib/scd_report.h"
 
 #define FS 100.0
 

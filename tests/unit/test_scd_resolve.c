@@ -1,4 +1,4 @@
-/* Tests of the non-blocking host-name lookup (daemon/scd_resolve.h). Expectations: what
+/* Tests of the non-blocking host-name lookup (daemon/lib/scd_resolve.h). Expectations: what
  * getaddrinfo(3) itself answers, called directly here, for the same names (a second
  * implementation: the C library's synchronous call); inet_pton's grammar for numeric addresses.
  * The hanging and NXDOMAIN cases need a private resolv.conf: tests/integration/test_mqtt_dns.sh. */
@@ -13,7 +13,7 @@
 #include <sys/socket.h>
 #include <time.h>
 
-#include "daemon/scd_resolve.h"
+#include "daemon/lib/scd_resolve.h"
 
 /* Polls every 1 ms for up to 10 s; returns the final poll result. */
 static int wait_done(struct scd_resolve *r, size_t *n, int *gai)

@@ -1,5 +1,5 @@
-/* Tests of the state directory (daemon/scd_state.h) and the atomic file primitives
- * (daemon/scd_file.h) on real files, including a writer killed with SIGKILL mid-replace.
+/* Tests of the state directory (daemon/lib/scd_state.h) and the atomic file primitives
+ * (daemon/lib/scd_file.h) on real files, including a writer killed with SIGKILL mid-replace.
  *
  * Expectations: documents compare equal to what was saved as JSON values (jansson's json_equal,
  * exact); file names and counts follow the documented layout; all checks are exact (no numeric
@@ -22,8 +22,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "daemon/scd_file.h"
-#include "daemon/scd_state.h"
+#include "daemon/lib/scd_file.h"
+#include "daemon/lib/scd_state.h"
 
 #define TEST_TMPDIR_PREFIX "scd_state"
 #include "tests/unit/test_tmpdir.h"

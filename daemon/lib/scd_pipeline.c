@@ -1,0 +1,484 @@
+/* The monitoring pipeline without the network; see scd_pipeline.h. */
+#include "daemon/lib/scd_pipeline.h"
+
+#include <errno.h>
+#include <linux/can/error.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define NCH SCD_CONFIG_NSENSORS
+
+struct scd_pipeline {
+    struct scd_config cfg;
+    struct drv_proto_ids ids;
+    struct drv_seq seq[NCH];
+    struct scd_pipeline_node node[NCH];
+    double scale[NCH]; /* m/s^2 per LSB, orientation sign included */
+    struct scd_align *align;
+    struct dsp_segment *dsp;
+    struct scd_decision *dec;
+    scd_pipeline_window_fn on_window;
+    void *ctx;
+
+    unsigned nseg;
+    uint64_t seg_len;
+    double fs;
+    bool have_window;
+    uint64_t window;              /* number of the window being collected */
+    struct scd_pipeline_seg *seg; /* [nseg] */
+    double *f_valid, *msr_valid;  /* [nseg] */
+
+    /* sample index <-> receive time, from the latest accepted sample frame */
+    uint64_t ts_ref_index, ts_ref_ns;
+    uint64_t progress;
+    struct scd_pipeline_counters c;
+};
+
+static enum dsp_window_kind map_window(enum scd_cfg_window w)
+{
+    switch (w) {
+    case SCD_CFG_WINDOW_HAMMING:
+        return DSP_WINDOW_HAMMING;
+    case SCD_CFG_WINDOW_RECT:
+        return DSP_WINDOW_RECT;
+    case SCD_CFG_WINDOW_HANN:
+    default:
+        return DSP_WINDOW_HANN;
+    }
+}
+
+void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_params *ret)
+{
+    dsp_segment_params_default(ret);
+    ret->fs = cfg->analysis.sample_rate_hz;
+    ret->nch = NCH;
+    ret->n = scd_config_segment_samples(cfg);
+    ret->decim = cfg->analysis.decimation;
+    ret->nperseg = cfg->analysis.welch_nperseg;
+    ret->noverlap = scd_config_welch_noverlap(cfg);
+    ret->nfft = cfg->analysis.welch_nfft;
+    ret->window = map_window(cfg->analysis.window);
+    ret->band_lo = cfg->analysis.band_low_hz;
+    ret->band_hi = cfg->analysis.band_high_hz;
+    ret->estimator = cfg->analysis.msr_estimator == SCD_CFG_MSR_CROSS ? DSP_MSR_CROSS : DSP_MSR_SVD;
+    ret->ch_s1 = 0;
+    ret->ch_s2 = 1;
+    ret->ch_s3 = 2;
+    ret->ch_ref = -1;
+}
+
+void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decision_params *ret)
+{
+    scd_decision_params_default(ret);
+    ret->baseline_windows = cfg->decision.baseline_windows;
+    ret->test = cfg->decision.test == SCD_CFG_TEST_KSIGMA ? SCD_DECISION_TEST_KSIGMA
+                                                          : SCD_DECISION_TEST_TTEST;
+    ret->k = cfg->decision.k;
+    ret->alpha = cfg->decision.alpha;
+    ret->pool_windows = cfg->decision.current_windows;
+    ret->min_rel_f = cfg->decision.min_rel_change_f;
+    ret->min_rel_msr = cfg->decision.min_rel_change_msr;
+    ret->raise_windows = cfg->decision.raise_windows;
+    ret->clear_windows = cfg->decision.clear_windows;
+    ret->min_valid_segments = cfg->decision.min_window_segments;
+    ret->n_cal = cfg->calibration.n;
+    for (size_t i = 0; i < cfg->calibration.n && i < SCD_DECISION_MAX_CAL; i++) {
+        ret->cal_depth_m[i] = cfg->calibration.point[i].depth_m;
+        ret->cal_msr[i] = cfg->calibration.point[i].msr;
+        ret->cal_f_hz[i] = cfg->calibration.point[i].f_hz;
+    }
+}
+
+static void set_node_layout(struct scd_pipeline *p)
+{
+    drv_proto_ids_default(&p->ids);
+    p->ids.sample_base = (uint16_t)p->cfg.can.sample_base_id;
+    p->ids.status_base = (uint16_t)p->cfg.can.status_base_id;
+    p->ids.n_nodes = NCH;
+    for (unsigned i = 0; i < NCH; i++) {
+        p->ids.nodes[i] = (uint8_t)p->cfg.can.node[i];
+        p->scale[i] = p->cfg.sensors[i].scale * (double)p->cfg.sensors[i].sign;
+    }
+}
+
+static void on_segment(void *ctx, const struct scd_segment *s);
+
+static void window_reset(struct scd_pipeline *p, uint64_t w)
+{
+    p->have_window = true;
+    p->window = w;
+    memset(p->seg, 0, sizeof(p->seg[0]) * p->nseg);
+}
+
+int scd_pipeline_new(const struct scd_config *cfg, scd_pipeline_window_fn on_window, void *ctx,
+                     struct scd_pipeline **ret, char *err, size_t errlen)
+{
+    if (!cfg || !on_window || !ret)
+        return -EINVAL;
+    int r = scd_config_validate(cfg, err, errlen);
+    if (r < 0)
+        return r;
+    struct scd_pipeline *p = calloc(1, sizeof(*p));
+    if (!p)
+        return -ENOMEM;
+    p->cfg = *cfg;
+    p->on_window = on_window;
+    p->ctx = ctx;
+    p->nseg = cfg->analysis.segments_per_window;
+    p->seg_len = scd_config_segment_samples(cfg);
+    p->fs = cfg->analysis.sample_rate_hz;
+    set_node_layout(p);
+    r = drv_proto_ids_check(&p->ids);
+    if (r < 0) {
+        snprintf(err, errlen, "[can] node IDs do not form a valid protocol layout");
+        goto fail;
+    }
+    struct drv_seq_params sp;
+    drv_seq_params_default(&sp);
+    for (unsigned i = 0; i < NCH; i++) {
+        drv_seq_init(&p->seq[i], &sp);
+        p->node[i].node = p->ids.nodes[i];
+        p->node[i].temp_c = NAN;
+    }
+    p->seg = calloc(p->nseg, sizeof(*p->seg));
+    p->f_valid = calloc(p->nseg, sizeof(double));
+    p->msr_valid = calloc(p->nseg, sizeof(double));
+    if (!p->seg || !p->f_valid || !p->msr_valid) {
+        r = -ENOMEM;
+        goto fail;
+    }
+    struct scd_align_params ap = {
+        .nch = NCH,
+        .seg_len = (uint32_t)p->seg_len,
+        .seg_per_window = p->nseg,
+        /* a node may lag the others by the node timeout before its segment is closed */
+        .max_lag = (uint32_t)(cfg->can.node_timeout_s * p->fs),
+        .max_interp = cfg->analysis.max_gap_interp_samples,
+        .min_valid_fraction = cfg->analysis.min_valid_fraction,
+        .on_segment = on_segment,
+        .ctx = p,
+    };
+    r = scd_align_new(&ap, &p->align);
+    if (r < 0) {
+        snprintf(err, errlen, "aligner: %s", strerror(-r));
+        goto fail;
+    }
+    struct dsp_segment_params dp;
+    scd_pipeline_dsp_params(cfg, &dp);
+    p->dsp = dsp_segment_new(&dp, &r);
+    if (!p->dsp) {
+        snprintf(err, errlen, "[analysis]: the analysis rejects these parameters: %s",
+                 dsp_strerror(r));
+        goto fail;
+    }
+    struct scd_decision_params decp;
+    scd_pipeline_decision_params(cfg, &decp);
+    r = scd_decision_new(&decp, &p->dec);
+    if (r < 0) {
+        snprintf(err, errlen, "[decision]: the decision engine rejects these parameters");
+        goto fail;
+    }
+    *ret = p;
+    return 0;
+fail:
+    scd_pipeline_free(p);
+    return r < 0 ? r : -EINVAL;
+}
+
+struct scd_pipeline *scd_pipeline_free(struct scd_pipeline *p)
+{
+    if (!p)
+        return NULL;
+    scd_align_free(p->align);
+    dsp_segment_free(p->dsp);
+    scd_decision_free(p->dec);
+    free(p->seg);
+    free(p->f_valid);
+    free(p->msr_valid);
+    free(p);
+    return NULL;
+}
+
+static uint64_t index_to_ns(const struct scd_pipeline *p, uint64_t idx)
+{
+    if (!p->ts_ref_ns)
+        return 0;
+    double dt = ((double)idx - (double)p->ts_ref_index) / p->fs * 1e9;
+    double t = (double)p->ts_ref_ns + dt;
+    return t > 0 ? (uint64_t)t : 0;
+}
+
+static double mean_of(const double *x, size_t n)
+{
+    if (!n)
+        return NAN;
+    double s = 0;
+    for (size_t i = 0; i < n; i++)
+        s += x[i];
+    return s / (double)n;
+}
+
+static void finish_window(struct scd_pipeline *p, bool complete)
+{
+    struct scd_pipeline_window w;
+    memset(&w, 0, sizeof(w));
+    w.seq = p->window + 1;
+    w.start_index = p->window * p->nseg * p->seg_len;
+    w.end_index = w.start_index + p->nseg * p->seg_len;
+    w.start_ns = index_to_ns(p, w.start_index);
+    w.end_ns = index_to_ns(p, w.end_index);
+    w.complete = complete;
+    w.n_seg = p->nseg;
+    w.seg = p->seg;
+    size_t nv = 0;
+    double q[5][SCD_PIPELINE_MAX_SEG];
+    size_t nq[5] = {0};
+    for (unsigned i = 0; i < p->nseg; i++) {
+        const struct dsp_segment_result *r = &p->seg[i].r;
+        if (!p->seg[i].analysed || !r->valid)
+            continue;
+        p->f_valid[nv] = r->f_hz;
+        p->msr_valid[nv] = r->msr;
+        nv++;
+        q[0][nq[0]++] = r->sv_ratio;
+        q[1][nq[1]++] = r->prominence_db;
+        q[2][nq[2]++] = fabs(r->msr_phase);
+        if (isfinite(r->zeta))
+            q[3][nq[3]++] = r->zeta;
+        if (isfinite(r->msr_s3))
+            q[4][nq[4]++] = r->msr_s3;
+    }
+    w.sv_ratio_mean = mean_of(q[0], nq[0]);
+    w.prominence_db_mean = mean_of(q[1], nq[1]);
+    w.msr_phase_abs_mean = mean_of(q[2], nq[2]);
+    w.zeta_mean = mean_of(q[3], nq[3]);
+    w.msr_s3_mean = mean_of(q[4], nq[4]);
+    double ts = 0;
+    unsigned nt = 0;
+    for (unsigned i = 0; i < NCH; i++)
+        if (isfinite(p->node[i].temp_c)) {
+            ts += p->node[i].temp_c;
+            nt++;
+        }
+    w.temp_c_mean = nt ? ts / nt : NAN;
+    if (complete) {
+        struct scd_decision_window dw = {
+            .seq = w.seq,
+            .f_hz = p->f_valid,
+            .msr = p->msr_valid,
+            .n_valid = nv,
+            .n_invalid = p->nseg - nv,
+        };
+        if (w.seq > scd_decision_last_seq(p->dec) && scd_decision_step(p->dec, &dw, &w.dec) == 0) {
+            p->c.windows++;
+            if (w.dec.cls != SCD_DECISION_INVALID && w.dec.cls != SCD_DECISION_BASELINE)
+                p->c.verdicts++;
+        } else {
+            /* a window at or before one already decided (the timeline went back, e.g. all
+             * nodes rebooted): reported, never decided twice */
+            w.complete = false;
+        }
+    }
+    struct scd_align_stats as;
+    scd_align_get_stats(p->align, &as);
+    p->c.late_samples = as.late;
+    p->c.dup_samples = as.dup;
+    w.counters = p->c;
+    p->on_window(p->ctx, &w);
+}
+
+static void on_segment(void *ctx, const struct scd_segment *s)
+{
+    struct scd_pipeline *p = ctx;
+    if (p->have_window && s->window != p->window)
+        finish_window(p, true);
+    if (!p->have_window || s->window != p->window)
+        window_reset(p, s->window);
+    struct scd_pipeline_seg *ps = &p->seg[s->pos];
+    ps->present = true;
+    double vf = 1.0;
+    uint32_t ni = 0;
+    for (unsigned ch = 0; ch < s->nch; ch++) {
+        if (s->valid_fraction[ch] < vf)
+            vf = s->valid_fraction[ch];
+        ni += s->n_interp[ch];
+    }
+    ps->valid_fraction = vf;
+    ps->n_interp = ni;
+    p->c.segments++;
+    if (s->valid) {
+        ps->analysed = true;
+        dsp_segment_execute(p->dsp, s->x, NULL, &ps->r);
+        if (ps->r.valid)
+            p->c.segments_valid++;
+    }
+    if (s->pos == p->nseg - 1) {
+        finish_window(p, true);
+        p->have_window = false;
+    }
+}
+
+static void count_error_frame(struct scd_pipeline *p, canid_t id)
+{
+    p->c.error_frames++;
+    if (id & CAN_ERR_BUSOFF)
+        p->c.err_busoff++;
+    if (id & CAN_ERR_CRTL)
+        p->c.err_ctrl++;
+    if (id & CAN_ERR_PROT)
+        p->c.err_prot++;
+    if (!(id & (CAN_ERR_BUSOFF | CAN_ERR_CRTL | CAN_ERR_PROT)))
+        p->c.err_other++;
+}
+
+static void on_samples(struct scd_pipeline *p, const struct drv_proto_samples *s, uint64_t ts)
+{
+    unsigned ch = s->channel;
+    struct scd_pipeline_node *nd = &p->node[ch];
+    struct drv_seq_result sr;
+    if (drv_seq_sample(&p->seq[ch], s->index, s->fd ? 32 : 16, s->n, &sr) < 0)
+        return;
+    nd->seq = p->seq[ch].c;
+    nd->seen = true;
+    nd->last_ts_ns = ts;
+    if (!sr.accept)
+        return;
+    double v[DRV_PROTO_FD_MAX_N];
+    unsigned valid = drv_proto_to_ms2(s, p->scale[ch], v);
+    nd->invalid_samples += s->n - valid;
+    nd->last_index = sr.index + s->n;
+    if (nd->last_index > p->progress)
+        p->progress = nd->last_index;
+    if (ts) {
+        p->ts_ref_index = sr.index;
+        p->ts_ref_ns = ts;
+    }
+    scd_align_put(p->align, ch, sr.index, v, s->n);
+}
+
+static void on_status(struct scd_pipeline *p, const struct drv_proto_status *st)
+{
+    unsigned ch = st->channel;
+    struct scd_pipeline_node *nd = &p->node[ch];
+    struct drv_seq_result sr;
+    drv_seq_status(&p->seq[ch], st->counter, &sr);
+    nd->seq = p->seq[ch].c;
+    if (sr.shift != 0) {
+        /* the node's first status frame fixed the high bits of the indices its classic frames
+         * had so far: those samples sit at the wrong place; start the timeline afresh */
+        scd_align_reset(p->align);
+        p->have_window = false;
+    }
+    nd->seen = true;
+    nd->have_status = true;
+    nd->temp_c = st->temp_centi == DRV_PROTO_TEMP_UNKNOWN ? NAN : st->temp_centi / 100.0;
+    nd->flags = st->flags;
+    nd->rate_hz = drv_proto_rate_hz(st->rate_code);
+}
+
+int scd_pipeline_frame(struct scd_pipeline *p, const struct drv_rx *rx)
+{
+    if (!p || !rx)
+        return -EINVAL;
+    p->c.frames++;
+    if (rx->frame.can_id & CAN_ERR_FLAG) {
+        count_error_frame(p, rx->frame.can_id);
+        return 0;
+    }
+    struct drv_proto_msg m;
+    int r = drv_proto_decode(&p->ids, &rx->frame, &m);
+    if (r == -ENOMSG) {
+        p->c.foreign++;
+        return 0;
+    }
+    if (r < 0) {
+        p->c.malformed++;
+        return 0;
+    }
+    if (m.kind == DRV_PROTO_KIND_SAMPLES) {
+        p->c.sample_frames++;
+        on_samples(p, &m.u.samples, rx->ts_ns);
+    } else {
+        p->c.status_frames++;
+        on_status(p, &m.u.status);
+    }
+    return 0;
+}
+
+void scd_pipeline_flush(struct scd_pipeline *p)
+{
+    if (!p)
+        return;
+    scd_align_flush(p->align);
+    if (p->have_window) {
+        finish_window(p, false);
+        p->have_window = false;
+    }
+}
+
+int scd_pipeline_reconfigure(struct scd_pipeline *p, const struct scd_config *cfg, char *err,
+                             size_t errlen)
+{
+    int r = scd_config_validate(cfg, err, errlen);
+    if (r < 0)
+        return r;
+    if (scd_config_segment_samples(cfg) != p->seg_len ||
+        cfg->analysis.segments_per_window != p->nseg || cfg->analysis.sample_rate_hz != p->fs ||
+        memcmp(cfg->can.node, p->cfg.can.node, sizeof(cfg->can.node)) != 0 ||
+        cfg->can.sample_base_id != p->cfg.can.sample_base_id ||
+        cfg->can.status_base_id != p->cfg.can.status_base_id ||
+        cfg->analysis.max_gap_interp_samples != p->cfg.analysis.max_gap_interp_samples ||
+        cfg->analysis.min_valid_fraction != p->cfg.analysis.min_valid_fraction) {
+        snprintf(err, errlen, "segment, window, node or gap settings changed: restart needed");
+        return -EBUSY;
+    }
+    struct dsp_segment_params dp;
+    scd_pipeline_dsp_params(cfg, &dp);
+    struct dsp_segment *nd = dsp_segment_new(&dp, &r);
+    if (!nd) {
+        snprintf(err, errlen, "[analysis]: the analysis rejects these parameters: %s",
+                 dsp_strerror(r));
+        return r;
+    }
+    struct scd_decision_params decp;
+    scd_pipeline_decision_params(cfg, &decp);
+    r = scd_decision_set_params(p->dec, &decp);
+    if (r < 0) {
+        dsp_segment_free(nd);
+        snprintf(err, errlen, "[decision]: the decision engine rejects these parameters");
+        return r;
+    }
+    dsp_segment_free(p->dsp);
+    p->dsp = nd;
+    p->cfg = *cfg;
+    set_node_layout(p); /* scales and signs may change */
+    return 0;
+}
+
+struct scd_decision *scd_pipeline_decision(struct scd_pipeline *p)
+{
+    return p->dec;
+}
+
+const struct scd_pipeline_counters *scd_pipeline_counters(const struct scd_pipeline *p)
+{
+    return &p->c;
+}
+
+const struct scd_pipeline_node *scd_pipeline_nodes(const struct scd_pipeline *p, unsigned *ret_n)
+{
+    *ret_n = NCH;
+    return p->node;
+}
+
+uint64_t scd_pipeline_progress(const struct scd_pipeline *p)
+{
+    return p->progress;
+}
+
+uint64_t scd_pipeline_lag_limit(const struct scd_pipeline *p)
+{
+    return (uint64_t)(p->cfg.can.node_timeout_s * p->fs);
+}

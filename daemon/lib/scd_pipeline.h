@@ -1,0 +1,131 @@
+/* scd_pipeline: the monitoring pipeline without the network, shared by scourd and
+ * scour-analyze --candump so that the two can never disagree (DESIGN.md):
+ *
+ *   CAN frame -> drv_proto decode -> drv_seq (per node: unwrap, gaps, duplicates, reboots)
+ *     -> samples in m/s^2 (scale, orientation) -> scd_align (segments on sample-index time)
+ *     -> dsp_segment (FDD: f, MSR, quality) per segment -> window of segments_per_window
+ *     -> scd_decision (statistics, significance, Table 8 class, alerts) -> on_window callback
+ *
+ * Window k covers sample indices [k * W, (k + 1) * W), W = segment samples * segments per
+ * window; its sequence number is k + 1. A window is finished when its last segment closes or a
+ * segment of a later window arrives (the missing ones count as invalid). The partial window at
+ * the end of input (scd_pipeline_flush) is reported with complete = false and is not given to
+ * the decision engine: a verdict needs the whole window.
+ *
+ * No allocation per frame or per segment; analysis runs when a segment closes (about one
+ * 10000 x 3 FDD per 100 s of data), so the caller's event loop is blocked for one segment's
+ * analysis at most.
+ */
+#ifndef SCD_PIPELINE_H
+#define SCD_PIPELINE_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "daemon/lib/scd_align.h"
+#include "daemon/lib/scd_config.h"
+#include "daemon/lib/scd_decision.h"
+#include "drivers/drv_input.h"
+#include "drivers/drv_seq.h"
+#include "dsp/dsp_segment.h"
+
+#define SCD_PIPELINE_MAX_SEG 1000 /* segments per window (scd_config's limit) */
+
+/* One segment's outcome inside a window. */
+struct scd_pipeline_seg {
+    bool present;                /* the segment was closed by the aligner (else: no data at all) */
+    bool analysed;               /* enough valid samples to run the FDD */
+    struct dsp_segment_result r; /* when analysed; r.valid says whether it gave an estimate */
+    double valid_fraction;       /* minimum over channels, after interpolation */
+    uint32_t n_interp;           /* samples interpolated, all channels */
+};
+
+struct scd_pipeline_node {
+    uint8_t node;        /* node number */
+    bool seen;           /* any frame since start */
+    uint64_t last_index; /* index after the node's last accepted sample */
+    uint64_t last_ts_ns; /* receive time of its last frame (0 = unknown) */
+    bool have_status;
+    double temp_c;               /* last status temperature, degC (NaN = unknown) */
+    uint8_t flags;               /* last status flags (DRV_PROTO_ST_*) */
+    double rate_hz;              /* from the last status rate code (0 = unknown) */
+    struct drv_seq_counters seq; /* frames per class, gap samples, reboots */
+    uint64_t invalid_samples;    /* samples marked invalid on the wire */
+};
+
+struct scd_pipeline_counters {
+    uint64_t frames;         /* frames given to scd_pipeline_frame */
+    uint64_t sample_frames;  /* decoded sample frames */
+    uint64_t status_frames;  /* decoded status frames */
+    uint64_t foreign;        /* not ours (other IDs, remote frames): ignored */
+    uint64_t malformed;      /* our IDs with a bad length: counted and skipped */
+    uint64_t error_frames;   /* CAN error frames */
+    uint64_t err_busoff;     /* of which CAN_ERR_BUSOFF */
+    uint64_t err_ctrl;       /* CAN_ERR_CRTL (controller problems) */
+    uint64_t err_prot;       /* CAN_ERR_PROT (protocol violations) */
+    uint64_t err_other;      /* any other class */
+    uint64_t segments;       /* segments closed */
+    uint64_t segments_valid; /* of which gave an estimate */
+    uint64_t windows;        /* windows finished (complete) */
+    uint64_t verdicts;       /* windows with a class other than invalid/baseline */
+    uint64_t late_samples;   /* aligner: older than the oldest open segment */
+    uint64_t dup_samples;    /* aligner: already present */
+};
+
+/* One finished window. */
+struct scd_pipeline_window {
+    uint64_t seq;         /* window number + 1 */
+    uint64_t start_index; /* first sample index */
+    uint64_t end_index;   /* index after the last sample */
+    uint64_t start_ns;    /* UTC ns since the epoch, estimated from frame receive times; 0 if
+                             unknown */
+    uint64_t end_ns;
+    bool complete;  /* false: the partial window at the end of input (no decision) */
+    unsigned n_seg; /* segments per window */
+    const struct scd_pipeline_seg *seg; /* [n_seg] */
+    struct scd_decision_result dec;     /* when complete */
+    /* Means over the valid segments of quality figures (NaN when none). */
+    double sv_ratio_mean, prominence_db_mean, msr_phase_abs_mean, zeta_mean, msr_s3_mean;
+    double temp_c_mean;                    /* mean of the nodes' last temperatures (NaN: none) */
+    struct scd_pipeline_counters counters; /* cumulative at the end of the window */
+};
+
+typedef void (*scd_pipeline_window_fn)(void *ctx, const struct scd_pipeline_window *w);
+
+struct scd_pipeline;
+
+/* Maps the config onto the aligner, dsp and decision parameters and creates them. On failure
+ * err says what (e.g. a dsp parameter the config validator let through). -EINVAL, -ENOMEM. */
+int scd_pipeline_new(const struct scd_config *cfg, scd_pipeline_window_fn on_window, void *ctx,
+                     struct scd_pipeline **ret, char *err, size_t errlen);
+struct scd_pipeline *scd_pipeline_free(struct scd_pipeline *p);
+
+/* Feed one received frame. 0, or -EINVAL for NULL. Bad frames are counted, never errors. */
+int scd_pipeline_frame(struct scd_pipeline *p, const struct drv_rx *rx);
+
+/* End of input: closes the open segments and reports the partial window (complete = false). */
+void scd_pipeline_flush(struct scd_pipeline *p);
+
+/* Apply a reloaded config. Analysis and decision parameters take effect at once (the decision
+ * state is kept); a change of the segment/window geometry or of the node layout is refused with
+ * -EBUSY (restart the daemon for it). */
+int scd_pipeline_reconfigure(struct scd_pipeline *p, const struct scd_config *cfg, char *err,
+                             size_t errlen);
+
+struct scd_decision *scd_pipeline_decision(struct scd_pipeline *p);
+const struct scd_pipeline_counters *scd_pipeline_counters(const struct scd_pipeline *p);
+/* Node table, [n] with n = SCD_CONFIG_NSENSORS, in S1, S2, S3 order. */
+const struct scd_pipeline_node *scd_pipeline_nodes(const struct scd_pipeline *p, unsigned *ret_n);
+/* Highest sample index seen over all nodes (progress measure for the watchdog). */
+uint64_t scd_pipeline_progress(const struct scd_pipeline *p);
+
+/* Samples a node may trail the most advanced node before it counts as silent
+ * ([can] node_timeout_s * sample rate). */
+uint64_t scd_pipeline_lag_limit(const struct scd_pipeline *p);
+
+/* The decision parameters the config gives (one mapping, used by the pipeline and the tools). */
+void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decision_params *ret);
+/* The dsp segment parameters the config gives. */
+void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_params *ret);
+
+#endif

@@ -1,0 +1,455 @@
+/* scd_state: the state directory: versioned JSON documents and the window history
+ * (see scd_state.h). */
+#include "daemon/lib/scd_state.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <jansson.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/uio.h>
+#include <unistd.h>
+
+#define STATE_FORMAT "scourd-state"
+#define CHUNK        65536
+
+struct scd_state {
+    char *dir;
+    int dirfd;
+    int hist_fd; /* history.jsonl, O_APPEND */
+    uint64_t hist_size;
+    unsigned history_max;
+    struct scd_state_stats st;
+};
+
+void scd_state_params_default(struct scd_state_params *p)
+{
+    memset(p, 0, sizeof(*p));
+    p->dir = "/var/lib/scourd";
+    p->history_max = 100000;
+}
+
+static void note_aside(struct scd_state *s, const char *name)
+{
+    s->st.set_aside++;
+    snprintf(s->st.last_aside, sizeof(s->st.last_aside), "%s", name);
+}
+
+/* Counts the lines of the open history file by streaming it (never the whole file in memory)
+ * and cuts an unterminated last line, which can only come from a crash mid-append. */
+static int history_scan(struct scd_state *s, time_t now)
+{
+    char *buf = malloc(CHUNK);
+    uint64_t off = 0, last_nl_end = 0, lines = 0;
+    int r = 0;
+
+    if (!buf)
+        return -ENOMEM;
+    for (;;) {
+        ssize_t got = pread(s->hist_fd, buf, CHUNK, (off_t)off);
+        if (got < 0) {
+            if (errno == EINTR)
+                continue;
+            r = -errno;
+            goto out;
+        }
+        if (got == 0)
+            break;
+        for (ssize_t i = 0; i < got; i++) {
+            if (buf[i] == '\n') {
+                lines++;
+                last_nl_end = off + (uint64_t)i + 1;
+            }
+        }
+        off += (uint64_t)got;
+    }
+    if (off > last_nl_end) {
+        uint64_t torn = off - last_nl_end;
+        char name[SCD_FILE_NAME_MAX];
+        char *tail = torn <= SCD_STATE_LINE_MAX + 1 ? malloc(torn) : NULL;
+        /* A torn line longer than any accepted line is saved only in its first bytes: it is
+         * garbage either way, the point is that the operator can see that it happened. */
+        size_t keep = tail ? (size_t)torn : 0;
+        if (tail && pread(s->hist_fd, tail, keep, (off_t)last_nl_end) != (ssize_t)keep)
+            keep = 0;
+        r = scd_file_save_aside(s->dirfd, SCD_STATE_HISTORY, "torn", now, tail, keep, name,
+                                sizeof(name));
+        free(tail);
+        if (r < 0)
+            goto out;
+        note_aside(s, name);
+        if (ftruncate(s->hist_fd, (off_t)last_nl_end) < 0 || fdatasync(s->hist_fd) < 0) {
+            r = -errno;
+            goto out;
+        }
+        s->st.history_torn_bytes += torn;
+        off = last_nl_end;
+    }
+    s->st.history_lines = lines;
+    s->hist_size = off;
+out:
+    free(buf);
+    return r;
+}
+
+/* Removes "<name>.tmp-<pid>" files left by a writer that died between creating and renaming
+ * them (scd_file_write_atomic and the outbox compaction): never valid data, only clutter. */
+static void remove_stale_tmp(struct scd_state *s)
+{
+    int fd = dup(s->dirfd);
+    DIR *d = fd >= 0 ? fdopendir(fd) : NULL;
+    struct dirent *de;
+
+    if (!d) {
+        if (fd >= 0)
+            close(fd);
+        return;
+    }
+    while ((de = readdir(d))) {
+        const char *t = strstr(de->d_name, ".tmp-");
+        if (!t || t == de->d_name || !t[5] || strspn(t + 5, "0123456789") != strlen(t + 5))
+            continue;
+        if (unlinkat(s->dirfd, de->d_name, 0) == 0)
+            s->st.stale_tmp_removed++;
+    }
+    closedir(d);
+}
+
+static int history_open(struct scd_state *s)
+{
+    s->hist_fd = openat(s->dirfd, SCD_STATE_HISTORY, O_RDWR | O_APPEND | O_CREAT | O_CLOEXEC, 0600);
+    return s->hist_fd < 0 ? -errno : 0;
+}
+
+int scd_state_new(const struct scd_state_params *p, struct scd_state **ret)
+{
+    struct scd_state *s;
+    int r;
+
+    if (!p || !ret || !p->dir || !*p->dir || p->history_max < 1 || p->history_max > 10000000)
+        return -EINVAL;
+    s = calloc(1, sizeof(*s));
+    if (!s)
+        return -ENOMEM;
+    s->dirfd = s->hist_fd = -1;
+    s->history_max = p->history_max;
+    s->dir = strdup(p->dir);
+    if (!s->dir) {
+        r = -ENOMEM;
+        goto fail;
+    }
+    if (mkdir(p->dir, 0700) < 0 && errno != EEXIST) {
+        r = -errno;
+        goto fail;
+    }
+    s->dirfd = open(p->dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (s->dirfd < 0) {
+        r = -errno;
+        goto fail;
+    }
+    remove_stale_tmp(s);
+    r = history_open(s);
+    if (r < 0)
+        goto fail;
+    r = history_scan(s, time(NULL));
+    if (r < 0)
+        goto fail;
+    *ret = s;
+    return 0;
+fail:
+    scd_state_free(s);
+    return r;
+}
+
+struct scd_state *scd_state_free(struct scd_state *s)
+{
+    if (!s)
+        return NULL;
+    if (s->hist_fd >= 0)
+        close(s->hist_fd);
+    if (s->dirfd >= 0)
+        close(s->dirfd);
+    free(s->dir);
+    free(s);
+    return NULL;
+}
+
+int scd_state_dirfd(const struct scd_state *s)
+{
+    return s->dirfd;
+}
+
+const char *scd_state_dir(const struct scd_state *s)
+{
+    return s->dir;
+}
+
+void scd_state_get_stats(const struct scd_state *s, struct scd_state_stats *ret)
+{
+    *ret = s->st;
+}
+
+/* ---- versioned JSON documents ------------------------------------------------------------ */
+
+int scd_state_save_json(struct scd_state *s, const char *name, const char *data_json, time_t now)
+{
+    json_error_t jerr;
+    json_t *data, *env;
+    char ts[32], *text;
+    struct tm tm;
+    int r;
+
+    if (!s || !name || !data_json)
+        return -EINVAL;
+    data = json_loads(data_json, JSON_DECODE_ANY | JSON_REJECT_DUPLICATES, &jerr);
+    if (!data)
+        return -EINVAL;
+    if (!gmtime_r(&now, &tm))
+        memset(&tm, 0, sizeof(tm));
+    strftime(ts, sizeof(ts), "%Y-%m-%dT%H:%M:%SZ", &tm);
+    env = json_pack("{s:s, s:i, s:s, s:s, s:o}", "format", STATE_FORMAT, "version",
+                    SCD_STATE_VERSION, "name", name, "saved_utc", ts, "data", data);
+    if (!env)
+        return -ENOMEM; /* json_pack's "o" has consumed data either way */
+    text = json_dumps(env, JSON_COMPACT | JSON_PRESERVE_ORDER | JSON_ENCODE_ANY);
+    json_decref(env);
+    if (!text)
+        return -ENOMEM;
+    size_t len = strlen(text);
+    char *line = realloc(text, len + 2); /* newline at the end: friendlier for cat and diff */
+    if (!line) {
+        free(text);
+        return -ENOMEM;
+    }
+    line[len] = '\n';
+    line[len + 1] = '\0';
+    r = scd_file_write_atomic(s->dirfd, name, line, len + 1, 0600);
+    free(line);
+    return r;
+}
+
+static int set_aside(struct scd_state *s, const char *name, time_t now)
+{
+    char aside[SCD_FILE_NAME_MAX];
+    int r = scd_file_set_aside(s->dirfd, name, "corrupt", now, aside, sizeof(aside));
+    if (r < 0)
+        return r;
+    note_aside(s, aside);
+    return 0;
+}
+
+int scd_state_load_json(struct scd_state *s, const char *name, time_t now, char **ret_data_json)
+{
+    json_error_t jerr;
+    json_t *env = NULL, *data, *v;
+    char *text = NULL, *out;
+    size_t len;
+    int r;
+
+    if (!s || !name || !ret_data_json)
+        return -EINVAL;
+    r = scd_file_read_all(s->dirfd, name, SCD_STATE_DOC_MAX, &text, &len);
+    if (r == -EFBIG) {
+        r = set_aside(s, name, now);
+        return r < 0 ? r : -EFBIG;
+    }
+    if (r < 0)
+        return r;
+    env = json_loadb(text, len, JSON_REJECT_DUPLICATES, &jerr);
+    free(text);
+    if (!env || !json_is_object(env))
+        goto corrupt;
+    v = json_object_get(env, "format");
+    if (!json_is_string(v) || strcmp(json_string_value(v), STATE_FORMAT) != 0)
+        goto corrupt;
+    v = json_object_get(env, "version");
+    if (!json_is_integer(v) || json_integer_value(v) != SCD_STATE_VERSION)
+        goto corrupt;
+    v = json_object_get(env, "name");
+    if (!json_is_string(v) || strcmp(json_string_value(v), name) != 0)
+        goto corrupt; /* a file copied over another one */
+    data = json_object_get(env, "data");
+    if (!data)
+        goto corrupt;
+    out = json_dumps(data, JSON_COMPACT | JSON_PRESERVE_ORDER | JSON_ENCODE_ANY);
+    json_decref(env);
+    if (!out)
+        return -ENOMEM;
+    *ret_data_json = out;
+    return 0;
+corrupt:
+    json_decref(env);
+    r = set_aside(s, name, now);
+    return r < 0 ? r : -EBADMSG;
+}
+
+/* ---- window history ---------------------------------------------------------------------- */
+
+static int history_rotate(struct scd_state *s)
+{
+    int r;
+
+    if (renameat(s->dirfd, SCD_STATE_HISTORY, s->dirfd, SCD_STATE_HISTORY_PREV) < 0)
+        return -errno;
+    close(s->hist_fd);
+    s->hist_fd = -1;
+    r = history_open(s);
+    if (r < 0)
+        return r;
+    r = scd_file_sync_dir(s->dirfd);
+    if (r < 0)
+        return r;
+    s->st.history_rotations++;
+    s->st.history_lines = 0;
+    s->hist_size = 0;
+    return 0;
+}
+
+static bool line_is_object(const char *line, size_t len)
+{
+    json_error_t jerr;
+    json_t *j;
+    bool ok;
+
+    if (len == 0 || memchr(line, '\n', len))
+        return false;
+    j = json_loadb(line, len, JSON_REJECT_DUPLICATES, &jerr);
+    ok = j && json_is_object(j);
+    json_decref(j);
+    return ok;
+}
+
+int scd_state_history_append(struct scd_state *s, const char *json_line)
+{
+    struct iovec iov[2];
+    size_t len;
+    ssize_t w;
+    int r;
+
+    if (!s || !json_line)
+        return -EINVAL;
+    len = strlen(json_line);
+    if (len > SCD_STATE_LINE_MAX || !line_is_object(json_line, len))
+        return -EINVAL;
+    if (s->hist_fd < 0) { /* a failed rotation earlier: try again */
+        r = history_open(s);
+        if (r < 0)
+            return r;
+    }
+    if (s->st.history_lines >= s->history_max) {
+        r = history_rotate(s);
+        if (r < 0)
+            return r;
+    }
+    iov[0].iov_base = (void *)json_line;
+    iov[0].iov_len = len;
+    iov[1].iov_base = "\n";
+    iov[1].iov_len = 1;
+    do {
+        w = writev(s->hist_fd, iov, 2);
+    } while (w < 0 && errno == EINTR);
+    if (w != (ssize_t)(len + 1) || fdatasync(s->hist_fd) < 0) {
+        r = w < 0 ? -errno : -EIO;
+        /* Never leave half a line behind: cut back to the last complete line. */
+        if (ftruncate(s->hist_fd, (off_t)s->hist_size) == 0)
+            (void)fdatasync(s->hist_fd);
+        return r == 0 ? -EIO : r;
+    }
+    s->hist_size += len + 1;
+    s->st.history_lines++;
+    return 0;
+}
+
+/* Walks the lines of one history file: skip the first `skip` lines, pass the others. */
+static int history_walk(struct scd_state *s, const char *name, uint64_t skip,
+                        int (*fn)(void *, const char *, size_t), void *userdata, int *count)
+{
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t n;
+    FILE *f;
+    int fd, r = 0;
+
+    fd = openat(s->dirfd, name, O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+        return errno == ENOENT ? 0 : -errno;
+    f = fdopen(fd, "r");
+    if (!f) {
+        close(fd);
+        return -ENOMEM;
+    }
+    while ((n = getline(&line, &cap, f)) >= 0) {
+        if (n == 0 || line[n - 1] != '\n')
+            break; /* unterminated: being written or torn; never passed on */
+        line[--n] = '\0';
+        if (skip > 0) {
+            skip--;
+            continue;
+        }
+        if ((size_t)n > SCD_STATE_LINE_MAX || !line_is_object(line, (size_t)n)) {
+            s->st.history_bad_lines++;
+            continue;
+        }
+        r = fn(userdata, line, (size_t)n);
+        if (r != 0)
+            break;
+        (*count)++;
+    }
+    free(line);
+    fclose(f);
+    return r;
+}
+
+static int64_t count_lines(int dirfd, const char *name)
+{
+    char buf[CHUNK];
+    int64_t lines = 0;
+    ssize_t got;
+    int fd = openat(dirfd, name, O_RDONLY | O_CLOEXEC);
+
+    if (fd < 0)
+        return errno == ENOENT ? 0 : -errno;
+    while ((got = read(fd, buf, sizeof(buf))) != 0) {
+        if (got < 0) {
+            if (errno == EINTR)
+                continue;
+            lines = -errno;
+            break;
+        }
+        for (ssize_t i = 0; i < got; i++)
+            lines += buf[i] == '\n';
+    }
+    close(fd);
+    return lines;
+}
+
+int scd_state_history_load(struct scd_state *s, size_t max_lines,
+                           int (*fn)(void *userdata, const char *line, size_t len), void *userdata)
+{
+    int64_t n_prev, n_cur;
+    uint64_t total, skip;
+    int count = 0, r;
+
+    if (!s || !fn)
+        return -EINVAL;
+    n_prev = count_lines(s->dirfd, SCD_STATE_HISTORY_PREV);
+    if (n_prev < 0)
+        return (int)n_prev;
+    n_cur = count_lines(s->dirfd, SCD_STATE_HISTORY);
+    if (n_cur < 0)
+        return (int)n_cur;
+    total = (uint64_t)n_prev + (uint64_t)n_cur;
+    skip = total > max_lines ? total - max_lines : 0;
+    r = history_walk(s, SCD_STATE_HISTORY_PREV, skip, fn, userdata, &count);
+    if (r != 0)
+        return r;
+    skip = skip > (uint64_t)n_prev ? skip - (uint64_t)n_prev : 0;
+    r = history_walk(s, SCD_STATE_HISTORY, skip, fn, userdata, &count);
+    if (r != 0)
+        return r;
+    return count;
+}

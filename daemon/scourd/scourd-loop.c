@@ -1,0 +1,862 @@
+/* scourd's event loop (sd-event): one thread, no blocking calls except the analysis of one
+ * closed segment at a time.
+ *
+ * Sources: the input (an io source on the CAN socket or a pipe; a defer source for a regular
+ * file; a timer for a paced replay's next frame), the MQTT socket and its tick timer, SIGTERM /
+ * SIGINT (clean stop), SIGHUP (reload), the health timer, the watchdog timer (WATCHDOG=1 only
+ * while samples keep arriving), the CAN re-open timer after the interface went down or away,
+ * and the drain timer at the end of a replay.
+ *
+ * Each finished window is, in this order: stored in the on-disk outbox for publication (window,
+ * then its alert events), appended to the history (fsync), its decision state saved atomically,
+ * and logged; STATUS= says what the latest window was. */
+#include "daemon/scourd/scourd.h"
+
+#include <errno.h>
+#include <math.h>
+#include <netdb.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/epoll.h>
+#include <systemd/sd-daemon.h>
+#include <systemd/sd-event.h>
+#include <time.h>
+
+#include "daemon/lib/scd_mqtt.h"
+#include "daemon/lib/scd_outbox.h"
+#include "daemon/lib/scd_pipeline.h"
+#include "daemon/lib/scd_report.h"
+#include "daemon/lib/scd_state.h"
+#include "drivers/drv_input.h"
+
+#define RX_BATCH_MAX     1024
+#define BATCHES_PER_TURN 16 /* input batches per dispatch before other sources get a turn */
+
+struct loop {
+    const struct scourd_opts *o;
+    struct scd_config *cfg;
+    sd_event *e;
+    struct drv_input *in;
+    struct scd_pipeline *pl;
+    struct scd_state *st;
+    struct scd_outbox *ob;
+    struct scd_mqtt *mq;
+
+    sd_event_source *in_io, *in_defer, *in_time, *reopen_timer;
+    sd_event_source *mq_io, *mq_timer;
+    uint64_t mq_gen;
+    int mq_fd;
+    sd_event_source *health_timer, *wd_timer, *drain_timer;
+
+    struct drv_rx rx[RX_BATCH_MAX];
+    const char *can_state;
+    bool input_eof, ready_sent, stopping;
+    uint64_t eof_usec;
+    uint64_t wd_usec, last_progress, last_progress_usec;
+    uint64_t max_dispatch_usec;
+    uint64_t windows, alerts;
+    int exit_code;
+};
+
+static uint64_t now_mono(struct loop *l)
+{
+    uint64_t u = 0;
+    sd_event_now(l->e, CLOCK_MONOTONIC, &u);
+    return u;
+}
+
+static uint64_t mono_usec(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (uint64_t)ts.tv_sec * 1000000u + (uint64_t)ts.tv_nsec / 1000u;
+}
+
+/* ---- MQTT: keep the io source in step with libmosquitto's socket ------------------------- */
+
+static int on_mq_io(sd_event_source *s, int fd, uint32_t revents, void *ud);
+static int on_mq_timer(sd_event_source *s, uint64_t usec, void *ud);
+
+static void mq_sync(struct loop *l)
+{
+    int fd;
+    short ev;
+    uint64_t gen;
+    scd_mqtt_io(l->mq, &fd, &ev, &gen);
+    if (l->mq_io && (fd != l->mq_fd || gen != l->mq_gen)) {
+        l->mq_io = sd_event_source_disable_unref(l->mq_io);
+    }
+    l->mq_fd = fd;
+    l->mq_gen = gen;
+    if (fd < 0)
+        return;
+    uint32_t events = EPOLLIN | ((ev & EPOLLOUT) ? EPOLLOUT : 0);
+    if (!l->mq_io) {
+        if (sd_event_add_io(l->e, &l->mq_io, fd, events, on_mq_io, l) < 0)
+            scourd_log(LOG_ERR, "mqtt: cannot watch the broker socket");
+    } else {
+        sd_event_source_set_io_events(l->mq_io, events);
+    }
+}
+
+static void mq_arm(struct loop *l, int ms)
+{
+    sd_event_source_set_time(l->mq_timer, now_mono(l) + (uint64_t)ms * 1000u);
+    sd_event_source_set_enabled(l->mq_timer, SD_EVENT_ONESHOT);
+}
+
+static void mq_log_state(struct loop *l)
+{
+    static enum scd_mqtt_conn_state last = SCD_MQTT_DISCONNECTED;
+    static uint64_t last_fail;
+    struct scd_mqtt_stats ms;
+    scd_mqtt_get_stats(l->mq, &ms);
+    if (ms.state == SCD_MQTT_CONNECTED && last != SCD_MQTT_CONNECTED)
+        scourd_log(LOG_NOTICE, "mqtt: connected to %s:%u, %llu message(s) queued in the outbox",
+                   l->cfg->mqtt.host, l->cfg->mqtt.port, (unsigned long long)ms.queued);
+    if (ms.state != SCD_MQTT_CONNECTED && last == SCD_MQTT_CONNECTED)
+        scourd_log(LOG_WARNING, "mqtt: connection to the broker lost; results are kept in the "
+                                "outbox until it is back");
+    if (ms.connect_failures != last_fail && ms.state != SCD_MQTT_CONNECTED) {
+        /* MQTT 3.1.1 CONNACK codes 1..5 */
+        static const char *const connack[] = {"",
+                                              "protocol version refused",
+                                              "client id refused",
+                                              "broker unavailable",
+                                              "bad user name or password",
+                                              "not authorised"};
+        char why[160];
+        if (ms.last_connack > 0 && ms.last_connack <= 5)
+            snprintf(why, sizeof(why), "the broker refused the login: %s (CONNACK %d)",
+                     connack[ms.last_connack], ms.last_connack);
+        else if (ms.last_lookup_error && ms.last_error == -ETIMEDOUT)
+            snprintf(why, sizeof(why), "host name lookup: no answer from the resolver in time");
+        else if (ms.last_lookup_error)
+            snprintf(why, sizeof(why), "host name lookup failed: %s",
+                     gai_strerror(ms.last_lookup_error));
+        else if (l->cfg->mqtt.tls && ms.last_error == -EPROTO)
+            snprintf(why, sizeof(why),
+                     "TLS handshake failed: check tls_ca_file and the "
+                     "broker's certificate");
+        else
+            snprintf(why, sizeof(why), "%s",
+                     ms.last_error ? strerror(-ms.last_error) : "no answer");
+        scourd_log(LOG_WARNING, "mqtt: cannot connect to %s:%u (%s), retrying in %u s",
+                   l->cfg->mqtt.host, l->cfg->mqtt.port, why, ms.backoff_s);
+    }
+    last = ms.state;
+    last_fail = ms.connect_failures;
+}
+
+static int on_mq_io(sd_event_source *s, int fd, uint32_t revents, void *ud)
+{
+    (void)s;
+    (void)fd;
+    struct loop *l = ud;
+    scd_mqtt_handle_io(l->mq, (short)revents);
+    mq_log_state(l);
+    mq_sync(l);
+    return 0;
+}
+
+static int on_mq_timer(sd_event_source *s, uint64_t usec, void *ud)
+{
+    (void)s;
+    (void)usec;
+    struct loop *l = ud;
+    int ms = scd_mqtt_tick(l->mq);
+    mq_log_state(l);
+    mq_sync(l);
+    mq_arm(l, ms);
+    return 0;
+}
+
+/* ---- results ------------------------------------------------------------------------------- */
+
+static char *dump(json_t *j)
+{
+    if (!j)
+        return NULL;
+    char *s = json_dumps(j, JSON_COMPACT | JSON_REAL_PRECISION(10));
+    json_decref(j);
+    return s;
+}
+
+static void publish_alert_event(struct loop *l, const struct scd_decision_event *ev,
+                                const struct scd_pipeline_window *w)
+{
+    char *js = dump(scd_report_alert(ev, w));
+    if (!js)
+        return;
+    bool cleared = ev->type == SCD_DECISION_EV_CLEARED;
+    int r = scd_mqtt_publish_alert(l->mq, js, !cleared, NULL);
+    if (r < 0)
+        scourd_log(LOG_ERR, "mqtt: alert %llu not stored: %s", (unsigned long long)ev->alert_id,
+                   strerror(-r));
+    free(js);
+    if (!cleared)
+        return;
+    /* the retained alert is the newest active one, or nothing */
+    struct scd_decision *d = scd_pipeline_decision(l->pl);
+    static const enum scd_decision_class order[] = {SCD_DECISION_SCOUR, SCD_DECISION_INDETERMINATE,
+                                                    SCD_DECISION_REFILLING, SCD_DECISION_WARMING,
+                                                    SCD_DECISION_COOLING};
+    for (size_t i = 0; i < sizeof(order) / sizeof(order[0]); i++) {
+        struct scd_decision_alert a;
+        if (scd_decision_alert_get(d, order[i], &a) == 0 && a.active) {
+            for (size_t k = 0; k < w->dec.n_events; k++)
+                if (w->dec.events[k].cls == order[i] &&
+                    w->dec.events[k].type != SCD_DECISION_EV_CLEARED)
+                    return; /* published in this window already, retained */
+            struct scd_decision_event again = {
+                .type = SCD_DECISION_EV_UPDATED,
+                .cls = order[i],
+                .severity = a.severity,
+                .alert_id = a.alert_id,
+                .raised_seq = a.raised_seq,
+                .seq = w->seq,
+                .windows = a.windows,
+                .f_vs_baseline = w->dec.f_vs_baseline,
+                .msr_vs_baseline = w->dec.msr_vs_baseline,
+                .f_change = w->dec.f_vs_baseline,
+                .msr_change = w->dec.msr_vs_baseline,
+            };
+            char *j2 = dump(scd_report_alert(&again, w));
+            if (j2)
+                scd_mqtt_publish_alert(l->mq, j2, true, NULL);
+            free(j2);
+            return;
+        }
+    }
+    scd_mqtt_clear_retained_alert(l->mq);
+}
+
+static void on_window(void *ctx, const struct scd_pipeline_window *w)
+{
+    struct loop *l = ctx;
+    if (!w->complete) {
+        scourd_log(LOG_INFO, "window %llu: incomplete at the end of input, no verdict",
+                   (unsigned long long)w->seq);
+        return;
+    }
+    l->windows++;
+    time_t now = time(NULL);
+    char *line = dump(scd_report_window(w, 1));
+    /* outbox first (at least once: a crash before the state save re-decides and re-sends this
+     * window, with the same seq), then the history, then the decision state */
+    if (line) {
+        int r = scd_mqtt_publish_window(l->mq, line, NULL);
+        if (r < 0)
+            scourd_log(LOG_ERR, "mqtt: window %llu not stored in the outbox: %s",
+                       (unsigned long long)w->seq, strerror(-r));
+        else if (r > 0)
+            scourd_log(LOG_WARNING, "outbox full: %d oldest undelivered message(s) dropped", r);
+        r = scd_state_history_append(l->st, line);
+        if (r < 0)
+            scourd_log(LOG_ERR, "state: history append failed: %s", strerror(-r));
+    }
+    for (size_t i = 0; i < w->dec.n_events; i++)
+        publish_alert_event(l, &w->dec.events[i], w);
+    char *state = scd_decision_state_to_json(scd_pipeline_decision(l->pl));
+    if (state) {
+        int r = scd_state_save_json(l->st, SCD_STATE_BASELINE, state, now);
+        if (r < 0)
+            scourd_log(LOG_ERR, "state: saving the baseline failed: %s", strerror(-r));
+        free(state);
+    }
+    free(line);
+    const struct scd_decision_result *d = &w->dec;
+    scourd_log(LOG_INFO,
+               "window %llu: class %s%s, f %.4f Hz (%+.2f %%), MSR %.5f (%+.2f %%), %zu/%u "
+               "segments",
+               (unsigned long long)w->seq, scd_decision_class_name(d->cls),
+               d->masking ? " (masking)" : "", d->f.mean,
+               d->f_vs_baseline.valid ? 100 * d->f_vs_baseline.rel : 0.0, d->msr.mean,
+               d->msr_vs_baseline.valid ? 100 * d->msr_vs_baseline.rel : 0.0, d->f.n, w->n_seg);
+    for (size_t i = 0; i < d->n_events; i++) {
+        const struct scd_decision_event *ev = &d->events[i];
+        char text[400];
+        scd_report_alert_text(ev, text, sizeof(text));
+        int prio = ev->type == SCD_DECISION_EV_CLEARED         ? LOG_NOTICE
+                   : ev->severity == SCD_DECISION_SEV_CRITICAL ? LOG_CRIT
+                   : ev->severity == SCD_DECISION_SEV_WARNING  ? LOG_WARNING
+                                                               : LOG_NOTICE;
+        scourd_log(prio, "alert %llu %s: %s", (unsigned long long)ev->alert_id,
+                   scd_decision_event_name(ev->type), text);
+        l->alerts++;
+    }
+    sd_notifyf(0, "STATUS=window %llu: %s, f %.4f Hz, MSR %.5f", (unsigned long long)w->seq,
+               scd_decision_class_name(d->cls), d->f.mean, d->msr.mean);
+    mq_sync(l);
+}
+
+/* ---- input ----------------------------------------------------------------------------------- */
+
+static void begin_drain(struct loop *l);
+
+static void input_wait(struct loop *l, bool io, bool defer, uint64_t due_usec)
+{
+    if (l->in_io)
+        sd_event_source_set_enabled(l->in_io, io ? SD_EVENT_ON : SD_EVENT_OFF);
+    if (l->in_defer)
+        sd_event_source_set_enabled(l->in_defer, defer ? SD_EVENT_ON : SD_EVENT_OFF);
+    if (due_usec) {
+        sd_event_source_set_time(l->in_time, due_usec);
+        sd_event_source_set_enabled(l->in_time, SD_EVENT_ONESHOT);
+    } else {
+        sd_event_source_set_enabled(l->in_time, SD_EVENT_OFF);
+    }
+}
+
+/* ENETDOWN: the interface went down. The socket stays bound and the kernel queues frames on it
+ * again once the link is up, so keep polling it (re-opening would throw that queue away, and a
+ * bind to a down interface succeeds anyway). */
+static void link_down(struct loop *l)
+{
+    if (strcmp(l->can_state, "down") != 0)
+        scourd_log(LOG_WARNING, "can: interface %s is down; waiting for it to come up",
+                   l->cfg->can.interface);
+    l->can_state = "down";
+    input_wait(l, true, false, 0);
+}
+
+/* ENODEV and other errors: the interface is gone (the socket is unbound): re-open it by name
+ * every reopen_s until it exists again. */
+static void link_lost(struct loop *l, int err)
+{
+    l->can_state = err == -ENETDOWN ? "down" : "absent";
+    scourd_log(LOG_WARNING, "can: interface %s is %s; retrying every %.1f s", l->cfg->can.interface,
+               err == -ENETDOWN ? "down" : "gone", l->cfg->can.reopen_s);
+    input_wait(l, false, false, 0);
+    sd_event_source_set_time(l->reopen_timer, now_mono(l) + (uint64_t)(l->cfg->can.reopen_s * 1e6));
+    sd_event_source_set_enabled(l->reopen_timer, SD_EVENT_ONESHOT);
+}
+
+static void pump(struct loop *l)
+{
+    uint64_t t0 = mono_usec();
+    unsigned max = l->cfg->can.rx_batch;
+    if (max > RX_BATCH_MAX)
+        max = RX_BATCH_MAX;
+    if (l->o->replay)
+        max = RX_BATCH_MAX;
+    int r = 0;
+    bool got = false;
+    for (unsigned b = 0; b < BATCHES_PER_TURN; b++) {
+        r = drv_input_read(l->in, l->rx, max);
+        if (r <= 0)
+            break;
+        got = true;
+        for (int i = 0; i < r; i++)
+            scd_pipeline_frame(l->pl, &l->rx[i]);
+    }
+    if (got && strcmp(l->can_state, "down") == 0) {
+        scourd_log(LOG_NOTICE, "can: interface %s is up again", l->cfg->can.interface);
+        l->can_state = "up";
+    }
+    uint64_t dt = mono_usec() - t0;
+    if (dt > l->max_dispatch_usec)
+        l->max_dispatch_usec = dt;
+    bool pollable = drv_input_fd(l->in) >= 0;
+    if (r > 0) {
+        /* more may be waiting: yield to the other sources, then continue */
+        input_wait(l, false, true, 0);
+    } else if (r == -EAGAIN) {
+        uint64_t due = drv_input_next_due_ns(l->in) / 1000u;
+        input_wait(l, pollable && !due, !pollable && !due, due);
+    } else if (r == -EPIPE) {
+        l->can_state = "eof";
+        input_wait(l, false, false, 0);
+        l->input_eof = true;
+        scd_pipeline_flush(l->pl);
+        struct drv_input_stats is;
+        drv_input_get_stats(l->in, &is);
+        scourd_log(LOG_NOTICE,
+                   "replay: end of input after %llu lines, %llu frames, %llu bad lines skipped",
+                   (unsigned long long)is.lines, (unsigned long long)is.frames,
+                   (unsigned long long)is.bad_lines);
+        if (l->o->exit_on_eof)
+            begin_drain(l);
+    } else if (r == -ENETDOWN) {
+        link_down(l);
+    } else if (r == -ENODEV) {
+        link_lost(l, r);
+    } else {
+        scourd_log(LOG_ERR, "input: read failed: %s", strerror(-r));
+        link_lost(l, -ENODEV);
+    }
+}
+
+static int on_in_io(sd_event_source *s, int fd, uint32_t revents, void *ud)
+{
+    (void)s;
+    (void)fd;
+    (void)revents;
+    pump(ud);
+    return 0;
+}
+
+static int on_in_defer(sd_event_source *s, void *ud)
+{
+    (void)s;
+    pump(ud);
+    return 0;
+}
+
+static int on_in_time(sd_event_source *s, uint64_t usec, void *ud)
+{
+    (void)s;
+    (void)usec;
+    pump(ud);
+    return 0;
+}
+
+static int add_input_sources(struct loop *l)
+{
+    l->in_io = sd_event_source_disable_unref(l->in_io);
+    int fd = drv_input_fd(l->in);
+    int r = 0;
+    if (fd >= 0)
+        r = sd_event_add_io(l->e, &l->in_io, fd, EPOLLIN, on_in_io, l);
+    if (r >= 0 && !l->in_defer) {
+        r = sd_event_add_defer(l->e, &l->in_defer, on_in_defer, l);
+        if (r >= 0)
+            sd_event_source_set_enabled(l->in_defer, SD_EVENT_OFF);
+    }
+    if (r >= 0 && !l->in_time) {
+        r = sd_event_add_time(l->e, &l->in_time, CLOCK_MONOTONIC, 0, 1000, on_in_time, l);
+        if (r >= 0)
+            sd_event_source_set_enabled(l->in_time, SD_EVENT_OFF);
+    }
+    if (r < 0)
+        return r;
+    input_wait(l, fd >= 0, fd < 0, 0);
+    return 0;
+}
+
+static void send_ready(struct loop *l)
+{
+    if (l->ready_sent)
+        return;
+    l->ready_sent = true;
+    sd_notifyf(0, "READY=1\nSTATUS=reading %s, waiting for the first window",
+               l->o->replay ? "the replay" : l->cfg->can.interface);
+}
+
+static int open_input(struct loop *l)
+{
+    struct drv_input_params p = {0};
+    if (l->o->replay) {
+        p.kind = DRV_INPUT_REPLAY;
+        p.path = l->o->replay;
+        p.speed = l->o->speed;
+    } else {
+        p.kind = DRV_INPUT_SOCKETCAN;
+        p.iface = l->cfg->can.interface;
+        p.fd = l->cfg->can.fd;
+        p.rcvbuf = (int)l->cfg->can.rcvbuf_bytes;
+        drv_proto_ids_default(&p.ids);
+        p.ids.sample_base = (uint16_t)l->cfg->can.sample_base_id;
+        p.ids.status_base = (uint16_t)l->cfg->can.status_base_id;
+        for (unsigned i = 0; i < SCD_CONFIG_NSENSORS; i++)
+            p.ids.nodes[i] = (uint8_t)l->cfg->can.node[i];
+    }
+    return drv_input_open(&p, &l->in);
+}
+
+static int on_reopen(sd_event_source *s, uint64_t usec, void *ud)
+{
+    (void)s;
+    (void)usec;
+    struct loop *l = ud;
+    int r = l->in ? drv_input_reopen(l->in) : open_input(l);
+    if (r < 0) {
+        l->can_state = r == -ENETDOWN ? "down" : "absent";
+        sd_event_source_set_time(l->reopen_timer,
+                                 now_mono(l) + (uint64_t)(l->cfg->can.reopen_s * 1e6));
+        sd_event_source_set_enabled(l->reopen_timer, SD_EVENT_ONESHOT);
+        return 0;
+    }
+    scourd_log(LOG_NOTICE, "can: listening on %s again (filters re-applied)",
+               l->cfg->can.interface);
+    l->can_state = "up";
+    if (add_input_sources(l) < 0)
+        scourd_log(LOG_ERR, "can: cannot watch the socket");
+    send_ready(l);
+    return 0;
+}
+
+/* ---- timers: health, watchdog, drain ------------------------------------------------------- */
+
+static void publish_health(struct loop *l)
+{
+    struct drv_input_stats is = {0};
+    if (l->in)
+        drv_input_get_stats(l->in, &is);
+    json_t *h = scd_report_health(l->pl, l->in ? &is : NULL, l->can_state, (double)time(NULL));
+    if (h) {
+        json_object_set_new(h, "loop_max_dispatch_ms", json_real(l->max_dispatch_usec / 1000.0));
+        json_object_set_new(h, "windows", json_integer((json_int_t)l->windows));
+        struct scd_outbox_stats os;
+        scd_outbox_get_stats(l->ob, &os);
+        json_object_set_new(h, "outbox_pending",
+                            json_integer((json_int_t)scd_outbox_pending(l->ob)));
+        json_object_set_new(h, "outbox_dropped", json_integer((json_int_t)os.dropped_full));
+        struct scd_mqtt_stats ms;
+        scd_mqtt_get_stats(l->mq, &ms);
+        json_object_set_new(
+            h, "mqtt",
+            json_pack("{s:b, s:I, s:I, s:I, s:I, s:I, s:I, s:I}", "connected", ms.connected,
+                      "connects", (json_int_t)ms.connects, "connect_failures",
+                      (json_int_t)ms.connect_failures, "disconnects", (json_int_t)ms.disconnects,
+                      "publish_errors", (json_int_t)ms.publish_errors, "queued",
+                      (json_int_t)ms.queued, "cmd_accepted", (json_int_t)ms.cmd_accepted,
+                      "cmd_rejected", (json_int_t)ms.cmd_rejected));
+    }
+    char *js = dump(h);
+    if (js)
+        scd_mqtt_publish_health(l->mq, js);
+    free(js);
+    mq_sync(l);
+}
+
+static int on_health(sd_event_source *s, uint64_t usec, void *ud)
+{
+    struct loop *l = ud;
+    publish_health(l);
+    sd_event_source_set_time(s, usec + (uint64_t)l->cfg->mqtt.health_interval_s * 1000000u);
+    sd_event_source_set_enabled(s, SD_EVENT_ONESHOT);
+    return 0;
+}
+
+static int on_watchdog(sd_event_source *s, uint64_t usec, void *ud)
+{
+    struct loop *l = ud;
+    uint64_t prog = scd_pipeline_progress(l->pl);
+    if (prog != l->last_progress) {
+        l->last_progress = prog;
+        l->last_progress_usec = usec;
+    }
+    /* alive = samples arrived within stall_timeout_s (the loop itself runs, so analysis is not
+     * stuck), or a finished replay is draining */
+    bool alive = (usec - l->last_progress_usec) < (uint64_t)(l->cfg->can.stall_timeout_s * 1e6) ||
+                 l->input_eof;
+    if (alive)
+        sd_notify(0, "WATCHDOG=1");
+    sd_event_source_set_time(s, usec + l->wd_usec / 3);
+    sd_event_source_set_enabled(s, SD_EVENT_ONESHOT);
+    return 0;
+}
+
+static int on_drain(sd_event_source *s, uint64_t usec, void *ud)
+{
+    struct loop *l = ud;
+    size_t pending = scd_outbox_pending(l->ob);
+    if (pending == 0 || usec - l->eof_usec > (uint64_t)(l->o->drain_timeout_s * 1e6)) {
+        if (pending)
+            scourd_log(LOG_WARNING, "drain: %zu message(s) still in the outbox for next time",
+                       pending);
+        sd_event_exit(l->e, 0);
+        return 0;
+    }
+    sd_event_source_set_time(s, usec + 100000);
+    sd_event_source_set_enabled(s, SD_EVENT_ONESHOT);
+    return 0;
+}
+
+static void begin_drain(struct loop *l)
+{
+    l->eof_usec = now_mono(l);
+    publish_health(l);
+    sd_event_add_time(l->e, &l->drain_timer, CLOCK_MONOTONIC, l->eof_usec, 0, on_drain, l);
+}
+
+/* ---- signals and commands ---------------------------------------------------------------- */
+
+static int on_term(sd_event_source *s, const struct signalfd_siginfo *si, void *ud)
+{
+    (void)s;
+    struct loop *l = ud;
+    scourd_log(LOG_NOTICE, "signal %u: stopping", si->ssi_signo);
+    sd_notify(0, "STOPPING=1");
+    sd_event_exit(l->e, 0);
+    return 0;
+}
+
+static int on_hup(sd_event_source *s, const struct signalfd_siginfo *si, void *ud)
+{
+    (void)s;
+    (void)si;
+    struct loop *l = ud;
+    sd_notify(0, "RELOADING=1");
+    static struct scd_config nc;
+    char err[512];
+    int r = scd_config_load(l->o->config_path, &nc, err, sizeof(err));
+    if (r >= 0) {
+        /* keep what the command line and systemd set */
+        memcpy(nc.can.interface, l->cfg->can.interface, sizeof(nc.can.interface));
+        memcpy(nc.state.directory, l->cfg->state.directory, sizeof(nc.state.directory));
+        r = scd_pipeline_reconfigure(l->pl, &nc, err, sizeof(err));
+    }
+    if (r < 0) {
+        scourd_log(LOG_ERR, "reload: %s; keeping the running configuration", err);
+    } else {
+        static struct scd_config cmp;
+        cmp = *l->cfg;
+        cmp.mqtt = nc.mqtt; /* differs from the running config only in [mqtt], if at all */
+        if (!scd_config_equal(&cmp, l->cfg))
+            scourd_log(LOG_WARNING, "reload: [mqtt] changes take effect at the next restart");
+        nc.mqtt = l->cfg->mqtt;
+        *l->cfg = nc;
+        scourd_set_log_level((int)nc.log.level);
+        scourd_log(LOG_NOTICE, "reload: configuration %s applied", l->o->config_path);
+    }
+    sd_notify(0, "READY=1");
+    return 0;
+}
+
+static void on_cmd(void *ud, const char *name, const char *json, size_t len)
+{
+    (void)len;
+    struct loop *l = ud;
+    if (strcmp(name, "rebaseline") == 0) {
+        scd_decision_rebaseline(scd_pipeline_decision(l->pl));
+        scourd_log(LOG_NOTICE,
+                   "command rebaseline %s: the next %u valid windows become the "
+                   "baseline",
+                   json, l->cfg->decision.baseline_windows);
+    } else if (strcmp(name, "health") == 0) {
+        publish_health(l);
+    } else {
+        scourd_log(LOG_WARNING, "command '%s' unknown: ignored", name);
+    }
+}
+
+/* ---- set-up and tear-down ---------------------------------------------------------------------
+ */
+
+static int open_state(struct loop *l)
+{
+    struct scd_state_params sp;
+    scd_state_params_default(&sp);
+    sp.dir = l->cfg->state.directory;
+    sp.history_max = l->cfg->state.history_max;
+    int r = scd_state_new(&sp, &l->st);
+    if (r < 0) {
+        scourd_log(LOG_ERR, "state: cannot open %s: %s", sp.dir, strerror(-r));
+        return r;
+    }
+    struct scd_outbox_params op;
+    scd_outbox_params_default(&op);
+    op.dir = l->cfg->state.directory;
+    op.max_bytes = l->cfg->state.outbox_max_bytes;
+    r = scd_outbox_new(&op, &l->ob);
+    if (r < 0) {
+        scourd_log(LOG_ERR, "state: cannot open the outbox in %s: %s", op.dir, strerror(-r));
+        return r;
+    }
+    struct scd_outbox_stats os;
+    scd_outbox_get_stats(l->ob, &os);
+    if (os.torn_bytes || os.meta_corrupt)
+        scourd_log(LOG_WARNING, "outbox: repaired after a crash (%llu torn bytes set aside%s)",
+                   (unsigned long long)os.torn_bytes,
+                   os.meta_corrupt ? ", corrupt meta file set aside" : "");
+    if (scd_outbox_pending(l->ob))
+        scourd_log(LOG_NOTICE, "outbox: %zu undelivered message(s) from before the restart",
+                   scd_outbox_pending(l->ob));
+    char *js = NULL;
+    r = scd_state_load_json(l->st, SCD_STATE_BASELINE, time(NULL), &js);
+    if (r == 0) {
+        r = scd_decision_state_from_json(scd_pipeline_decision(l->pl), js);
+        free(js);
+        if (r < 0) {
+            scourd_log(LOG_ERR,
+                       "state: %s/%s does not fit this configuration; commissioning "
+                       "starts again",
+                       sp.dir, SCD_STATE_BASELINE);
+        } else {
+            struct scd_decision *d = scd_pipeline_decision(l->pl);
+            scourd_log(LOG_NOTICE, "state: restored (last window %llu, baseline %s)",
+                       (unsigned long long)scd_decision_last_seq(d),
+                       scd_decision_baseline_ready(d) ? "complete" : "being collected");
+        }
+    } else if (r == -ENOENT) {
+        scourd_log(LOG_NOTICE, "state: no baseline yet: the first %u valid windows commission it",
+                   l->cfg->decision.baseline_windows);
+    } else if (r == -EBADMSG || r == -EFBIG) {
+        struct scd_state_stats ss;
+        scd_state_get_stats(l->st, &ss);
+        scourd_log(LOG_ERR,
+                   "state: %s/%s is corrupt and was set aside as %s; commissioning "
+                   "starts again",
+                   sp.dir, SCD_STATE_BASELINE, ss.last_aside);
+    } else {
+        scourd_log(LOG_ERR, "state: cannot read the baseline: %s", strerror(-r));
+        return r;
+    }
+    return 0;
+}
+
+static int open_mqtt(struct loop *l)
+{
+    struct scd_mqtt_params mp;
+    scd_mqtt_params_default(&mp);
+    const struct scd_config *c = l->cfg;
+    mp.host = c->mqtt.host;
+    mp.port = c->mqtt.port;
+    mp.bridge_id = c->mqtt.bridge_id;
+    mp.base_topic = c->mqtt.base_topic;
+    mp.client_id = c->mqtt.client_id;
+    mp.keepalive_s = c->mqtt.keepalive_s;
+    mp.qos = (int)c->mqtt.qos;
+    mp.username = c->mqtt.username[0] ? c->mqtt.username : NULL;
+    mp.password_file = c->mqtt.password_file[0] ? c->mqtt.password_file : NULL;
+    mp.tls = c->mqtt.tls;
+    mp.tls_ca_file = c->mqtt.tls_ca_file[0] ? c->mqtt.tls_ca_file : NULL;
+    mp.tls_cert_file = c->mqtt.tls_cert_file[0] ? c->mqtt.tls_cert_file : NULL;
+    mp.tls_key_file = c->mqtt.tls_key_file[0] ? c->mqtt.tls_key_file : NULL;
+    mp.reconnect_min_s = c->mqtt.reconnect_min_s;
+    mp.reconnect_max_s = c->mqtt.reconnect_max_s;
+    mp.outbox = l->ob;
+    mp.on_cmd = on_cmd;
+    mp.userdata = l;
+    int r = scd_mqtt_new(&mp, &l->mq);
+    if (r < 0) {
+        scourd_log(LOG_ERR, "mqtt: cannot set up the client: %s", strerror(-r));
+        return r;
+    }
+    l->mq_fd = -1;
+    r = sd_event_add_time(l->e, &l->mq_timer, CLOCK_MONOTONIC, 0, 0, on_mq_timer, l);
+    if (r < 0)
+        return r;
+    scourd_log(LOG_INFO, "mqtt: publishing to %s:%u under %s", c->mqtt.host, c->mqtt.port,
+               scd_mqtt_base_topic(l->mq));
+    return 0;
+}
+
+static int add_timers_and_signals(struct loop *l)
+{
+    sigset_t ss;
+    sigemptyset(&ss);
+    sigaddset(&ss, SIGTERM);
+    sigaddset(&ss, SIGINT);
+    sigaddset(&ss, SIGHUP);
+    sigprocmask(SIG_BLOCK, &ss, NULL);
+    signal(SIGPIPE, SIG_IGN);
+    int r;
+    if ((r = sd_event_add_signal(l->e, NULL, SIGTERM, on_term, l)) < 0 ||
+        (r = sd_event_add_signal(l->e, NULL, SIGINT, on_term, l)) < 0 ||
+        (r = sd_event_add_signal(l->e, NULL, SIGHUP, on_hup, l)) < 0)
+        return r;
+    uint64_t now = now_mono(l);
+    r = sd_event_add_time(l->e, &l->health_timer, CLOCK_MONOTONIC,
+                          now + (uint64_t)l->cfg->mqtt.health_interval_s * 1000000u, 0, on_health,
+                          l);
+    if (r < 0)
+        return r;
+    /* 1 ms accuracy: sd-event's default (250 ms) would add up to that to every retry */
+    r = sd_event_add_time(l->e, &l->reopen_timer, CLOCK_MONOTONIC, 0, 1000, on_reopen, l);
+    if (r < 0)
+        return r;
+    sd_event_source_set_enabled(l->reopen_timer, SD_EVENT_OFF);
+    if (sd_watchdog_enabled(0, &l->wd_usec) > 0 && l->wd_usec > 0) {
+        l->last_progress_usec = now;
+        r = sd_event_add_time(l->e, &l->wd_timer, CLOCK_MONOTONIC, now, 0, on_watchdog, l);
+        if (r < 0)
+            return r;
+        scourd_log(LOG_INFO, "watchdog: %.1f s, fed while samples arrive (stall after %.0f s)",
+                   l->wd_usec / 1e6, l->cfg->can.stall_timeout_s);
+    }
+    return 0;
+}
+
+static void teardown(struct loop *l)
+{
+    if (l->mq) {
+        int r = scd_mqtt_shutdown(l->mq, 3000);
+        if (r == -ETIMEDOUT)
+            scourd_log(LOG_WARNING, "mqtt: no acknowledgement of 'offline' from the broker");
+    }
+    l->mq = scd_mqtt_free(l->mq);
+    if (l->ob)
+        scd_outbox_flush(l->ob);
+    sd_event_source_disable_unref(l->in_io);
+    sd_event_source_disable_unref(l->in_defer);
+    sd_event_source_disable_unref(l->in_time);
+    sd_event_source_disable_unref(l->reopen_timer);
+    sd_event_source_disable_unref(l->mq_io);
+    sd_event_source_disable_unref(l->mq_timer);
+    sd_event_source_disable_unref(l->health_timer);
+    sd_event_source_disable_unref(l->wd_timer);
+    sd_event_source_disable_unref(l->drain_timer);
+    l->in = drv_input_close(l->in);
+    l->pl = scd_pipeline_free(l->pl);
+    l->ob = scd_outbox_free(l->ob);
+    l->st = scd_state_free(l->st);
+    l->e = sd_event_unref(l->e);
+}
+
+int scourd_run(const struct scourd_opts *o, struct scd_config *cfg)
+{
+    static struct loop l;
+    memset(&l, 0, sizeof(l));
+    l.o = o;
+    l.cfg = cfg;
+    l.can_state = o->replay ? "replay" : "up";
+    char err[512];
+    int r = scd_pipeline_new(cfg, on_window, &l, &l.pl, err, sizeof(err));
+    if (r < 0) {
+        scourd_log(LOG_ERR, "%s", err);
+        return 1;
+    }
+    if ((r = sd_event_default(&l.e)) < 0) {
+        scourd_log(LOG_ERR, "event loop: %s", strerror(-r));
+        teardown(&l);
+        return 1;
+    }
+    if (open_state(&l) < 0 || open_mqtt(&l) < 0 || add_timers_and_signals(&l) < 0) {
+        teardown(&l);
+        return 1;
+    }
+    r = open_input(&l);
+    if (r == -EAFNOSUPPORT) {
+        scourd_log(LOG_ERR, "can: this kernel has no SocketCAN support (AF_CAN): load the can "
+                            "and can-raw modules, or use --replay");
+        teardown(&l);
+        return 1;
+    }
+    if (r < 0 && !o->replay && (r == -ENODEV || r == -ENETDOWN)) {
+        l.in = NULL;
+        link_lost(&l, r);
+    } else if (r < 0) {
+        scourd_log(LOG_ERR, "input: cannot open %s: %s", o->replay ? o->replay : cfg->can.interface,
+                   strerror(-r));
+        teardown(&l);
+        return 1;
+    } else {
+        scourd_log(LOG_NOTICE, "scourd %s: reading %s%s", SCOURD_VERSION,
+                   o->replay ? "the candump log " : "CAN interface ",
+                   o->replay ? o->replay : cfg->can.interface);
+        if ((r = add_input_sources(&l)) < 0) {
+            scourd_log(LOG_ERR, "input: cannot watch %s: %s",
+                       o->replay ? o->replay : cfg->can.interface, strerror(-r));
+            teardown(&l);
+            return 1;
+        }
+        send_ready(&l);
+    }
+    r = sd_event_loop(l.e);
+    if (r < 0)
+        scourd_log(LOG_ERR, "event loop: %s", strerror(-r));
+    char *state = scd_decision_state_to_json(scd_pipeline_decision(l.pl));
+    if (state) {
+        scd_state_save_json(l.st, SCD_STATE_BASELINE, state, time(NULL));
+        free(state);
+    }
+    scourd_log(LOG_NOTICE, "stopped after %llu window(s), %llu alert event(s)",
+               (unsigned long long)l.windows, (unsigned long long)l.alerts);
+    teardown(&l);
+    return r < 0 ? 1 : 0;
+}

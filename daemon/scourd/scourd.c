@@ -1,0 +1,170 @@
+/* scourd: the scour monitoring daemon. Options, configuration and logging; the loop is in
+ * scourd-loop.c. See scourd(8) and daemon/README.md. */
+#include "daemon/scourd/scourd.h"
+
+#include <errno.h>
+#include <getopt.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int log_level = LOG_INFO;
+
+void scourd_set_log_level(int prio)
+{
+    log_level = prio;
+}
+
+void scourd_log(int prio, const char *fmt, ...)
+{
+    if (prio > log_level)
+        return;
+    char buf[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof(buf), fmt,
+              ap); // NOLINT(clang-analyzer-valist.Uninitialized): false positive
+    va_end(ap);
+    fprintf(stderr, "<%d>%s\n", prio, buf);
+}
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: scourd [-c FILE] [--interface IF] [--replay FILE|-] [--speed X]\n"
+               "              [--state-dir DIR] [--exit-on-eof] [--drain-timeout S]\n"
+               "       scourd --check-config FILE\n"
+               "       scourd --version\n"
+               "\n"
+               "  -c, --config FILE     configuration (default /etc/scourd/scourd.conf)\n"
+               "  --interface IF        CAN interface, overrides [can] interface\n"
+               "  --replay FILE|-       read a candump log instead of the CAN bus\n"
+               "  --speed X             replay pacing: 0 = as fast as possible (default),\n"
+               "                        1 = real time, k = k times real time\n"
+               "  --state-dir DIR       state directory, overrides [state] directory and\n"
+               "                        $STATE_DIRECTORY\n"
+               "  --exit-on-eof         at the end of a replay: finish, deliver, exit\n"
+               "  --drain-timeout S     seconds to wait for the broker then (default 30)\n"
+               "  --check-config FILE   validate FILE, print the effective config, exit\n");
+}
+
+static int parse_double(const char *s, double *ret)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s || *end || !(v >= 0) || v > 1e9)
+        return -EINVAL;
+    *ret = v;
+    return 0;
+}
+
+static int check_config(const char *path)
+{
+    struct scd_config cfg;
+    char err[512];
+    int r = scd_config_load(path, &cfg, err, sizeof(err));
+    if (r < 0) {
+        fprintf(stderr, "scourd: %s\n", err);
+        return 1;
+    }
+    if (scd_config_print(&cfg, stdout) < 0)
+        return 1;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    enum { O_IFACE = 256, O_REPLAY, O_SPEED, O_STATE, O_EOF, O_DRAIN, O_CHECK, O_VERSION };
+    static const struct option lo[] = {
+        {"config", required_argument, NULL, 'c'},
+        {"interface", required_argument, NULL, O_IFACE},
+        {"replay", required_argument, NULL, O_REPLAY},
+        {"speed", required_argument, NULL, O_SPEED},
+        {"state-dir", required_argument, NULL, O_STATE},
+        {"exit-on-eof", no_argument, NULL, O_EOF},
+        {"drain-timeout", required_argument, NULL, O_DRAIN},
+        {"check-config", required_argument, NULL, O_CHECK},
+        {"version", no_argument, NULL, O_VERSION},
+        {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0},
+    };
+    struct scourd_opts o = {
+        .config_path = "/etc/scourd/scourd.conf",
+        .drain_timeout_s = 30,
+    };
+    int c;
+    while ((c = getopt_long(argc, argv, "c:h", lo, NULL)) != -1) {
+        switch (c) {
+        case 'c':
+            o.config_path = optarg;
+            break;
+        case O_IFACE:
+            o.interface = optarg;
+            break;
+        case O_REPLAY:
+            o.replay = optarg;
+            break;
+        case O_SPEED:
+            if (parse_double(optarg, &o.speed) < 0) {
+                fprintf(stderr, "scourd: --speed: '%s' is not a number >= 0\n", optarg);
+                return 2;
+            }
+            break;
+        case O_STATE:
+            o.state_dir = optarg;
+            break;
+        case O_EOF:
+            o.exit_on_eof = true;
+            break;
+        case O_DRAIN:
+            if (parse_double(optarg, &o.drain_timeout_s) < 0) {
+                fprintf(stderr, "scourd: --drain-timeout: '%s' is not a number >= 0\n", optarg);
+                return 2;
+            }
+            break;
+        case O_CHECK:
+            return check_config(optarg);
+        case O_VERSION:
+            printf("scourd %s (CAN protocol v1)\n", SCOURD_VERSION);
+            return 0;
+        case 'h':
+            usage(stdout);
+            return 0;
+        default:
+            usage(stderr);
+            return 2;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "scourd: unexpected argument '%s'\n", argv[optind]);
+        usage(stderr);
+        return 2;
+    }
+    static struct scd_config cfg;
+    char err[512];
+    int r = scd_config_load(o.config_path, &cfg, err, sizeof(err));
+    if (r < 0) {
+        scourd_log(LOG_ERR, "%s", err);
+        return 1;
+    }
+    scourd_set_log_level((int)cfg.log.level);
+    if (o.interface) {
+        if (strlen(o.interface) >= sizeof(cfg.can.interface) || !*o.interface) {
+            scourd_log(LOG_ERR, "--interface: '%s' is not a valid interface name", o.interface);
+            return 2;
+        }
+        snprintf(cfg.can.interface, sizeof(cfg.can.interface), "%s", o.interface);
+    }
+    const char *sd = o.state_dir ? o.state_dir : getenv("STATE_DIRECTORY");
+    if (sd && *sd) {
+        /* systemd may pass several directories separated by ':'; the first is ours */
+        char tmp[sizeof(cfg.state.directory)];
+        snprintf(tmp, sizeof(tmp), "%s", sd);
+        char *colon = strchr(tmp, ':');
+        if (colon)
+            *colon = '\0';
+        snprintf(cfg.state.directory, sizeof(cfg.state.directory), "%s", tmp);
+    }
+    return scourd_run(&o, &cfg);
+}
