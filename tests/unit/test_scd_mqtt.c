@@ -1,5 +1,5 @@
-/* Tests of the MQTT publisher (daemon/lib/scd_mqtt.h) against a REAL mosquitto broker started by this
- * test on a free loopback port (listener 127.0.0.1 only, anonymous, persistence on), with
+/* Tests of the MQTT publisher (daemon/lib/scd_mqtt.h) against a REAL mosquitto broker started by
+ * this test on a free loopback port (listener 127.0.0.1 only, anonymous, persistence on), with
  * libmosquitto subscribers in this process and publishers killed with SIGKILL in forked children.
  *
  * Expectations are exact: message counts, order, the set of ids after de-duplication by
