@@ -190,7 +190,7 @@ clean:
 # make install [PREFIX=/usr/local] [DESTDIR=]: the three programs, the shipped config, the systemd
 # units, the man pages (uncompressed: man-db reads them either way, and Debian's dh_compress
 # compresses what a package installs) and the documentation. The exact list of installed files
-# is tests/integration/install-files.txt (tests/integration/test_docs.sh checks it).
+# is in the README, "Installation" (tests/integration/test_docs.sh checks it).
 # The config always goes to /etc/scourd (the daemon's default -c path), whatever PREFIX is. A
 # DESTDIR install (packaging) always writes it; a direct install (DESTDIR empty) keeps an existing
 # /etc/scourd/scourd.conf (the operator's, with a commissioned bridge's settings) and says so.
@@ -203,6 +203,12 @@ UNITS       := systemd/scourd.service systemd/scourd@.service
 DOCDIR      := $(PREFIX)/share/doc/scourwatch
 UNITDIR     := $(PREFIX)/lib/systemd/system
 INST_PROGS  := scourd scour-analyze bridge-sim
+# The user's documentation: the README, the bridge model the simulator and the defaults rest on,
+# the detection study that chose the defaults, and the simulator's scenarios (bridge-sim
+# --scenario). Man pages name the documentation directory as PREFIX/share/doc/scourwatch in the
+# source; install writes the real path.
+DOC_FILES   := README.md sim/bridge-model.md tests/bench/DETECTION.md
+SCENARIOS   := $(wildcard sim/scenarios/*.scn)
 
 .PHONY: install uninstall
 install: all
@@ -223,10 +229,15 @@ install: all
 			"$$u" >"$$t.tmp" && chmod 644 "$$t.tmp" && mv -f "$$t.tmp" "$$t" || \
 			{ rm -f "$$t.tmp"; exit 1; }; \
 	done
-	$(INSTALL) -m 644 $(MAN_PAGES_1) $(DESTDIR)$(PREFIX)/share/man/man1/
-	$(INSTALL) -m 644 $(MAN_PAGES_5) $(DESTDIR)$(PREFIX)/share/man/man5/
-	$(INSTALL) -m 644 $(MAN_PAGES_8) $(DESTDIR)$(PREFIX)/share/man/man8/
-	$(INSTALL) -m 644 README.md $(DESTDIR)$(DOCDIR)/
+	@set -e; for m in $(MAN_PAGES_1) $(MAN_PAGES_5) $(MAN_PAGES_8); do \
+		t="$(DESTDIR)$(PREFIX)/share/man/man$${m##*.}/$${m##*/}"; \
+		echo "install $$m -> $$t"; \
+		sed 's|PREFIX/share/doc/scourwatch|$(DOCDIR)|g' "$$m" >"$$t.tmp"; \
+		chmod 644 "$$t.tmp"; mv -f "$$t.tmp" "$$t"; \
+	done
+	$(INSTALL) -m 644 $(DOC_FILES) $(DESTDIR)$(DOCDIR)/
+	$(INSTALL) -d -m 755 $(DESTDIR)$(DOCDIR)/scenarios
+	$(INSTALL) -m 644 $(SCENARIOS) $(DESTDIR)$(DOCDIR)/scenarios/
 	@set -e; for f in etc/mosquitto/*; do \
 		[ -f "$$f" ] || continue; \
 		$(INSTALL) -d -m 755 $(DESTDIR)$(DOCDIR)/mosquitto; \

@@ -32,7 +32,7 @@
 #define DRV_PROTO_CLASSIC_N     2         /* samples in a classic sample frame */
 #define DRV_PROTO_FD_MAX_N      20        /* samples in a 64-byte FD sample frame */
 #define DRV_PROTO_STATUS_LEN    8         /* payload bytes of a status frame */
-#define DRV_PROTO_SCALE_DEFAULT 1e-5      /* m/s^2 per LSB (config default, DESIGN.md) */
+#define DRV_PROTO_SCALE_DEFAULT 1e-5      /* m/s^2 per LSB (config default, [sensors] s1_scale) */
 #define DRV_PROTO_TEMP_UNKNOWN  INT16_MIN /* status temp_centi: node has no temperature */
 
 /* Status flags (u8 at byte 6 of a status frame). Other bits: 0 when sent, ignored on receipt. */

@@ -60,9 +60,9 @@ struct dsp_segment_params {
     enum dsp_fdd_solver solver;
 };
 
-/* Defaults from DESIGN.md: fs 100 Hz, nch 3, n 10000 (100 s), decim 1, Hann 2048 / overlap 1024 /
- * nfft 8192, band 0.8-3 Hz, estimator SVD, S1/S2/S3 = channels 0/1/2, min_valid_blocks 0.5,
- * cross_halfwidth 8 (+-0.1 Hz), no clipping check, EFDD on, zheevd. */
+/* Defaults (the daemon's, see etc/scourd.conf): fs 100 Hz, nch 3, n 10000 (100 s), decim 1, Hann
+ * 2048 / overlap 1024 / nfft 8192, band 0.8-3 Hz, estimator SVD, S1/S2/S3 = channels 0/1/2,
+ * min_valid_blocks 0.5, cross_halfwidth 8 (+-0.1 Hz), no clipping check, EFDD on, zheevd. */
 void dsp_segment_params_default(struct dsp_segment_params *ret);
 
 struct dsp_segment_result {

@@ -34,7 +34,7 @@ static const char run_usage[] =
     "  --temperature SPEC    T0, Tk or member=degC,... (deck, pier, abutment, piles, all)\n"
     "  --load L              ambient (default), truck or both\n"
     "  --seed N              run seed: ambient streams, road profile, sensor noise (default 1)\n"
-    "  --scenario FILE       a timeline of states and loads (format: sim/README.md)\n"
+    "  --scenario FILE       a timeline of states and loads (format: bridge-sim(1))\n"
     "model and integration:\n"
     "  --span M              span length, m (default 25)\n"
     "  --method M            wilson (direct Wilson-theta, default) or modal\n"
@@ -61,7 +61,7 @@ static const char run_usage[] =
     "  --fd N                CAN FD frames of N samples (2, 4, 5, 6, 9, 14, 20; default classic)\n"
     "  --start-epoch S       candump time of t = 0, s since 1970 (default 1767225600)\n"
     "  --json                a JSON summary at the end (stdout, or stderr when stdout\n"
-    "                        carries data; fields in sim/README.md)\n"
+    "                        carries data; fields in bridge-sim(1))\n"
     "  -h, --help            this text\n";
 
 struct run_opts {
@@ -628,8 +628,7 @@ int bridge_sim_run(int argc, char **argv)
             fprintf(stderr,
                     "bridge-sim run: --can %s: this kernel has no CAN support "
                     "(socket(AF_CAN) failed: %s); write a log with --candump FILE "
-                    "instead, or run where vcan exists (a qemu guest, see "
-                    "DESIGN.md)\n",
+                    "instead, or run where the kernel has CAN (modprobe vcan)\n",
                     o.can, strerror(-rc));
             goto out;
         }

@@ -1,4 +1,4 @@
-/* bridge-sim: the finite-element bridge simulator (../shared/MODEL.md).
+/* bridge-sim: the finite-element bridge simulator (sim/bridge-model.md).
  *
  * Subcommands: modes, sweep, calibrate (eigen analysis, in this file) and run (time series;
  * see sim/README.md). Exit status: 0 success, 1 a computation failed, 2 bad usage or input.
@@ -32,7 +32,7 @@ static const char usage_text[] =
     "  sweep      the same for a range of scour depths, one row per depth (Table 3)\n"
     "  calibrate  the MSR(depth) and f(depth) curve as a [calibration] section for\n"
     "             scourd.conf\n"
-    "  run        time series for a load case or scenario (see sim/README.md)\n"
+    "  run        time series for a load case or scenario (see bridge-sim(1))\n"
     "\n"
     "options (modes, sweep, calibrate):\n"
     "  --span M              length of each span, m (default 25; 20 and 30 are the paper's\n"
@@ -42,7 +42,7 @@ static const char usage_text[] =
     "  --temperature SPEC    T0 (default, all members 10 degC), Tk (the paper's warm state:\n"
     "                        deck and pier 26.5, abutment columns 19.25, piles 10), or\n"
     "                        member=degC,... with members deck, pier, abutment, piles, all\n"
-    "  --json                machine-readable output (fields in sim/README.md)\n"
+    "  --json                machine-readable output (fields in bridge-sim(1))\n"
     "  -h, --help            this text\n";
 
 static void usage(FILE *f)

@@ -43,7 +43,7 @@ struct sim_modes {
     int iterations;    /* subspace iterations used (0 for the direct methods) */
     int sway;          /* 0-based index of the global sway mode among the kept modes */
     double f_sway_hz;  /* f_hz[sway] */
-    double msr;        /* phi_sway(S1) / phi_sway(S2) (MODEL.md: about +0.095) */
+    double msr;        /* phi_sway(S1) / phi_sway(S2) (sim/bridge-model.md: about +0.095) */
     double msr_s3;     /* phi_sway(S3) / phi_sway(S2) (about -0.093) */
 };
 

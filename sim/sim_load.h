@@ -1,4 +1,4 @@
-/* sim_load: seeded random streams and the ambient load of ../shared/MODEL.md ("Loads").
+/* sim_load: seeded random streams and the ambient load of sim/bridge-model.md ("Loads and noise").
  *
  * Generator: xoshiro256+ (Blackman & Vigna) whose 256-bit state is filled by splitmix64 from
  * (seed, stream): every (run seed, DOF) pair has its own independent, reproducible stream, and
@@ -7,7 +7,7 @@
  * Marsaglia's 1964 method), one 64-bit draw per deviate on the fast path (about 99 %).
  *
  * Ambient load: zero-mean white Gaussian force on each listed DOF, N(0, sigma^2) per load step,
- * sigma = 100/3 N by default, so 99.73 % of the values lie within +-100 N (MODEL.md: "most values
+ * sigma = 100/3 N by default, so 99.73 % of the values lie within +-100 N (the papers: "most values
  * within +-100 N"). Between load samples the integrators interpolate linearly, so the force's
  * two-sided PSD at low frequency is sigma^2 dt_load / (2 pi) N^2 s/rad (exactly that times
  * sinc^4(omega dt_load / 2)).

@@ -1,5 +1,5 @@
 /* sim_model: nodes, members, soil springs, scour, temperature and banded assembly of the bridge
- * model of ../shared/MODEL.md (see sim_model.h for the conventions). */
+ * model of sim/bridge-model.md (see sim_model.h for the conventions). */
 #include "sim/sim_model.h"
 
 #include <ctype.h>

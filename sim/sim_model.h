@@ -1,4 +1,4 @@
-/* sim_model: the finite-element model of the two-span integral bridge (../shared/MODEL.md).
+/* sim_model: the finite-element model of the two-span integral bridge (sim/bridge-model.md).
  *
  * A 2D frame (x along the bridge to the right, y up, rotations counter-clockwise) of
  * Euler-Bernoulli elements with consistent mass, on Winkler springs to ground (sim_elem.h).
@@ -55,8 +55,8 @@ enum sim_damping_ref {
     SIM_DAMPING_CURRENT,       /* refitted to the current state by every sim_model_set_state */
 };
 
-/* Every parameter of MODEL.md. sim_model_params_default() fills in the reference configuration;
- * change fields after that. */
+/* Every parameter of sim/bridge-model.md. sim_model_params_default() fills in the reference
+ * configuration; change fields after that. */
 struct sim_model_params {
     double span_m;          /* length of each of the two spans, m (25; 20 and 30 are variants) */
     double elem_len_m;      /* element length everywhere, m (0.5); every length must be a

@@ -1,5 +1,5 @@
 /* sim_noise: sensor noise at a given SNR and quantisation to the CAN scale
- * (../shared/MODEL.md, "Sensor noise"; DESIGN.md, "CAN wire protocol v1").
+ * (sim/bridge-model.md, "Loads and noise"; drivers/README.md, the CAN protocol).
  *
  * SNR is the amplitude ratio RMS(clean) / RMS(noise) per channel: "SNR = 20, equating to 5 %
  * noise interference" means white Gaussian noise whose RMS is 5 % of the clean signal's RMS.

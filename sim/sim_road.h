@@ -1,4 +1,4 @@
-/* sim_road: ISO 8608 road profile by the sum-of-cosines method (../shared/MODEL.md: class A,
+/* sim_road: ISO 8608 road profile by the sum-of-cosines method (sim/bridge-model.md: class A,
  * a well-maintained highway).
  *
  * Displacement PSD (one-sided, in spatial frequency n, cycles/m):

@@ -1,4 +1,4 @@
-/* sim_truck: the two-axle, 4-DOF truck of ../shared/MODEL.md (Table 2) and its time stepping
+/* sim_truck: the two-axle, 4-DOF truck of sim/bridge-model.md (Table 2) and its time stepping
  * for the iterative vehicle-bridge interaction.
  *
  * DOFs q = [y_b, phi_p, y_1, y_2]: body bounce (m, + up), body pitch (rad, + nose up: the front

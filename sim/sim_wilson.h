@@ -1,5 +1,5 @@
 /* sim_wilson: Wilson-theta time integration of M a + C v + K u = r(t) on symmetric banded
- * matrices (../shared/MODEL.md, "Time integration"), with Rayleigh damping C = c_m M + c_k K.
+ * matrices (sim/bridge-model.md, "Geometry and members"), with Rayleigh damping C = c_m M + c_k K.
  *
  * Scheme (Bathe, Finite Element Procedures, Table 9.3): with tau = theta dt and
  *   b0 = 6/tau^2, b1 = 3/tau, b2 = 6/tau, b3 = tau/2, b4 = b0/theta, b5 = -b2/theta,

@@ -1,7 +1,7 @@
 /* Aligner and segmenter: puts the per-node sample streams side by side on the common sample
- * index (all nodes sample on one bus clock; DESIGN.md) and cuts them into segments of seg_len
- * samples, numbered on sample-index time: segment s covers [s * seg_len, (s + 1) * seg_len) and
- * belongs to window s / seg_per_window at position s % seg_per_window. Wall-clock time plays no
+ * index (all nodes sample on one bus clock; drivers/README.md) and cuts them into segments of
+ * seg_len samples, numbered on sample-index time: segment s covers [s * seg_len, (s + 1) * seg_len)
+ * and belongs to window s / seg_per_window at position s % seg_per_window. Wall-clock time plays no
  * part, so a replayed log and the live bus give the same segments.
  *
  * A segment is closed, and handed to the on_segment callback, when every channel has delivered

@@ -1,4 +1,4 @@
-/* scd_decision: the decision engine (DESIGN.md "Decision (Table 8)").
+/* scd_decision: the decision engine (daemon/lib/README.md, "Decision engine").
  *
  * Pure logic: no I/O, no logging, no dependency on dsp/ or MQTT code. One call per 1000 s window
  * (scd_decision_step) takes the valid per-segment estimates of the first natural frequency f and

@@ -1,5 +1,6 @@
-/* scd_file: small, crash-safe file primitives for the state directory (DESIGN.md "Daemon
- * runtime": written atomically, a corrupt file is set aside, never silently trusted).
+/* scd_file: small, crash-safe file primitives for the state directory (daemon/lib/README.md, "MQTT
+ * publisher, outbox and state directory" runtime": written atomically, a corrupt file is set aside,
+ * never silently trusted).
  *
  * Every function works relative to an open directory descriptor (dirfd, from
  * open(dir, O_DIRECTORY)), so a file and its temporary sibling always live in the same directory

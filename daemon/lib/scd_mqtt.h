@@ -1,4 +1,5 @@
-/* scd_mqtt: the MQTT publisher (DESIGN.md "MQTT"), over libmosquitto, with the on-disk outbox.
+/* scd_mqtt: the MQTT publisher (README.md, "MQTT topics and payloads"), over libmosquitto, with the
+ * on-disk outbox.
  *
  * Topics, under base = params.base_topic (default "scourwatch/<bridge_id>"):
  *   <base>/status  retained, QoS 1: "online" published on every accepted CONNACK; the Last Will

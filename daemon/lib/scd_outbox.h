@@ -1,5 +1,5 @@
-/* scd_outbox: the on-disk MQTT outbox (DESIGN.md "MQTT": no loss across broker outages and
- * daemon restarts).
+/* scd_outbox: the on-disk MQTT outbox (README.md, "MQTT topics and payloads": no loss across broker
+ * outages and daemon restarts).
  *
  * Every window and alert message is appended here, durably (write + fdatasync), BEFORE it is
  * handed to the MQTT library; it leaves the outbox only when the broker has acknowledged it

@@ -1,5 +1,5 @@
 /* scd_pipeline: the monitoring pipeline without the network, shared by scourd and
- * scour-analyze --candump so that the two can never disagree (DESIGN.md):
+ * scour-analyze --candump so that the two can never disagree:
  *
  *   CAN frame -> drv_proto decode -> drv_seq (per node: unwrap, gaps, duplicates, reboots)
  *     -> samples in m/s^2 (scale, orientation) -> scd_align (segments on sample-index time)

@@ -1,4 +1,4 @@
-/* scd_state: the daemon's state directory (DESIGN.md "Daemon runtime").
+/* scd_state: the daemon's state directory (daemon/lib/README.md).
  *
  * Layout of the directory (systemd's StateDirectory=, default /var/lib/scourd):
  *   baseline.json          the decision engine's state (baseline, references, alert ids) in an

@@ -8,7 +8,7 @@
 #    that scourd reports for an out-of-range value, and no key that does not exist (mutated
 #    copies must be caught); its examples validate;
 #  - `make install DESTDIR=$tmp PREFIX=/usr` installs exactly the list in
-#    tests/integration/install-files.txt (mode and path; `find` against the list), the binaries
+#    the README's "Installation" list (mode and path; `find` against the list), the binaries
 #    run from the DESTDIR, the installed units start the installed binary; the same with
 #    PREFIX=/usr/local; `make uninstall` removes all but the config.
 source "$(dirname "$0")/../lib/tap.sh"
@@ -395,10 +395,10 @@ sys.exit(1 if missing or set(seen) != {"window", "alert"} else 0)' daemon/scourd
 fi
 
 # ---- make install ------------------------------------------------------------------------------
-# expected FILE PREFIX: "MODE PATH" lines of the second code block of install-files.txt, PREFIX
-# substituted, the mosquitto line expanded over the files of etc/mosquitto/.
+# expected PREFIX: "MODE PATH" lines of the second code block of the README's "Installation"
+# section, PREFIX substituted, the mosquitto and scenarios lines expanded over their folders.
 expected() {
-    awk '/^```/ {b++; next} b == 3' tests/integration/install-files.txt |
+    awk '/^## / {sec = /^## Installation/} sec && /^```/ {b++; next} sec && b == 3' README.md |
         while read -r mode path; do
             [ -n "$mode" ] || continue
             path=${path//PREFIX/$1}
@@ -406,6 +406,11 @@ expected() {
             case $path in
             */mosquitto/FILE)
                 for f in etc/mosquitto/*; do
+                    [ -f "$f" ] && echo "$mode ${path%FILE}${f##*/}"
+                done
+                ;;
+            */scenarios/FILE)
+                for f in sim/scenarios/*.scn; do
                     [ -f "$f" ] && echo "$mode ${path%FILE}${f##*/}"
                 done
                 ;;
@@ -425,7 +430,7 @@ run_make() {
     MAKEFLAGS=$mf make -C "$top" BUILD="$BUILD" "$@"
 }
 n_expected=$(expected /usr | wc -l)
-[ "$n_expected" -ge 11 ] || tap_fail "install-files.txt lists the files" "$n_expected lines"
+[ "$n_expected" -ge 11 ] || tap_fail "the README's installation list lists the files" "$n_expected lines"
 
 d1=$tmp/destdir-usr
 if run_make install DESTDIR="$d1" PREFIX=/usr >"$tmp/make1.log" 2>&1; then
@@ -487,6 +492,21 @@ if run_make install DESTDIR="$d1" PREFIX=/usr >"$tmp/make1.log" 2>&1; then
     done
     [ $ok = 1 ] && tap_ok "man -M DESTDIR/usr/share/man finds and renders all four pages" ||
         tap_fail "man finds and renders the installed pages" "$msg"
+    # the installed documentation sends nobody to a file they do not have: no literal PREFIX,
+    # no team notes, and every path below the documentation directory that a man page, the
+    # config or a unit names is installed
+    docrefs_ok() {
+        local bad="" f p
+        for f in "$d1"/usr/share/man/man*/* "$d1"/etc/scourd/scourd.conf "$d1"/usr/lib/systemd/system/*; do
+            grep -q 'PREFIX/' "$f" && bad="$bad ${f#"$d1"}: literal PREFIX;"
+            grep -qE '\b(DESIGN|MODEL|STYLE)\.md\b|\.\./shared' "$f" && bad="$bad ${f#"$d1"}: team notes;"
+            for p in $(grep -oE '/usr/share/doc/scourwatch/[A-Za-z0-9_.-]+' "$f" | sort -u); do
+                [ -e "$d1$p" ] || bad="$bad ${f#"$d1"}: $p not installed;"
+            done
+        done
+        [ -z "$bad" ] || { echo "$bad"; return 1; }
+    }
+    tap_check "installed man pages, config and units name only installed documentation" docrefs_ok
     # uninstall leaves only the config
     if run_make uninstall DESTDIR="$d1" PREFIX=/usr >"$tmp/make1u.log" 2>&1; then
         left=$(installed "$d1")

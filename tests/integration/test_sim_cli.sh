@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# bridge-sim modes / sweep / calibrate: JSON fields and values against MODEL.md (parsed with
+# bridge-sim modes / sweep / calibrate: JSON fields and values against sim/bridge-model.md (parsed with
 # Debian's /usr/bin/python3), the calibrate output's syntax, and exit codes for bad input.
 source "$(dirname "$0")/../lib/tap.sh"
 
@@ -42,7 +42,7 @@ py "modes: scour 0, T0 echoed; Rayleigh 2 %" "$tmp/modes.json" "
 assert j['scour_m'] == 0 and j['span_m'] == 25 and j['temperature_c']['deck'] == 10
 r = j['rayleigh']; assert r['zeta'] == 0.02 and r['a0'] > 0 and r['a1'] > 0"
 
-# T0 -> Tk: f falls, MSR rises (MODEL.md)
+# T0 -> Tk: f falls, MSR rises (sim/bridge-model.md)
 "$SIM" modes --temperature Tk --json >"$tmp/tk.json" 2>"$tmp/err" || true
 tap_check "modes Tk: f falls, MSR rises" "$PY" -c "import json,sys
 a = json.load(open(sys.argv[1])); b = json.load(open(sys.argv[2]))

@@ -69,7 +69,7 @@ import json, sys
 j = json.load(open(sys.argv[1]))
 assert j['samples'] == 1000 and j['fs_hz'] == 100 and j['method'] == 'wilson', j
 assert abs(j['f1_hz'] - 1.43) / 1.43 < 0.01, j['f1_hz']
-# ambient response RMS: MODEL.md/DESIGN.md say ~2e-3 m/s^2; accept 0.3 .. 10 mm/s^2
+# ambient response RMS: sim/bridge-model.md say ~2e-3 m/s^2; accept 0.3 .. 10 mm/s^2
 assert all(3e-4 < r < 1e-2 for r in j['rms_ms2']), j['rms_ms2']
 assert j['max_rss_kib'] < 64 * 1024, j['max_rss_kib']
 " "$tmp/a.json"

@@ -1,6 +1,6 @@
 /* MSR estimators under sensor noise: bias and scatter of SVD, CROSS and CROSSREF at SNR 20
- * (white noise of RMS 5 % of each channel's clean RMS, MODEL.md) on a bridge-like synthetic
- * system whose first mode has S1/S2 = 0.1 exactly.
+ * (white noise of RMS 5 % of each channel's clean RMS, sim/bridge-model.md) on a bridge-like
+ * synthetic system whose first mode has S1/S2 = 0.1 exactly.
  *
  * System: 3 DOF (S1, S2, S3) built from chosen modes: Phi = [phi1 phi2 phi3] with
  * phi1 = (0.1, 1, -0.1) (sway: small vertical at mid-spans, large horizontal at the pier),

@@ -148,8 +148,8 @@ static void test_residual_orthonormal(void **state)
 
 /* Rayleigh fit: zeta(w) = a0/(2w) + a1 w/2 hits zeta at both frequencies (closed form). */
 /* With 32 modes kept (as the modal integrator keeps them) the sway mode must still be the
- * lowest one: MODEL.md's mode 1 at 1.425 Hz with MSR +0.095, not a local pier mode high up
- * whose pier-top component happens to be larger. Tolerance 0.5 %: the prototype's figures. */
+ * lowest one: sim/bridge-model.md's mode 1 at 1.425 Hz with MSR +0.095, not a local pier mode high
+ * up whose pier-top component happens to be larger. Tolerance 0.5 %: the prototype's figures. */
 static void test_sway_with_many_modes(void **state)
 {
     (void)state;

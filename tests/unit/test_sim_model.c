@@ -1,6 +1,6 @@
-/* The bridge model (sim_model + sim_eigen) against the published numbers of MODEL.md: f1, f2,
- * the DOF count, Table 3, the temperature effect, the span variants, the sign convention; and
- * the API contracts the dynamics code relies on (state changes keep the numbering, shape
+/* The bridge model (sim_model + sim_eigen) against the published numbers of sim/bridge-model.md:
+ * f1, f2, the DOF count, Table 3, the temperature effect, the span variants, the sign convention;
+ * and the API contracts the dynamics code relies on (state changes keep the numbering, shape
  * functions, ambient DOFs, Rayleigh fit, bad input). */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -57,9 +57,9 @@ static void solve_at(struct fixture *f, double scour, const struct sim_temps *t,
     assert_int_equal(sim_eigen_solve(f->e, f->m, md), 0);
 }
 
-/* MODEL.md: 227 nodes, 681 nodal DOFs, 861 with the 180 spring ground DOFs (the published n);
- * each scour step removes two springs. 675 free DOFs (6 pinned at the tips), kd = 8 from the
- * interleaved numbering. Exact integers. */
+/* sim/bridge-model.md: 227 nodes, 681 nodal DOFs, 861 with the 180 spring ground DOFs (the
+ * published n); each scour step removes two springs. 675 free DOFs (6 pinned at the tips), kd = 8
+ * from the interleaved numbering. Exact integers. */
 static void test_dof_count(void **state)
 {
     struct fixture *f = *state;
@@ -93,7 +93,7 @@ static void test_published_frequencies(void **state)
 }
 
 /* Table 3: MSR vs pier scour depth, every value within 3 %; the relative change at 5 m within
- * 1.5 percentage points of -49.1 %. Sign convention (MODEL.md): MSR > 0, S3/S2 < 0. */
+ * 1.5 percentage points of -49.1 %. Sign convention (sim/bridge-model.md): MSR > 0, S3/S2 < 0. */
 static void test_table3(void **state)
 {
     struct fixture *f = *state;
@@ -116,7 +116,7 @@ static void test_table3(void **state)
     }
     double change = 100.0 * (md.msr / msr0 - 1.0);
     assert_true(fabs(change - (-49.1)) < 1.5);
-    /* S3/S2 about -0.093 unscoured (MODEL.md, 2 digits: 3 %) */
+    /* S3/S2 about -0.093 unscoured (sim/bridge-model.md, 2 digits: 3 %) */
     solve_at(f, 0.0, NULL, &md);
     assert_true(fabs(md.msr_s3 / -0.093 - 1.0) < 0.03);
 }
@@ -268,8 +268,8 @@ static void test_state_keeps_numbering(void **state)
     free(map0);
 }
 
-/* Sensors sit where MODEL.md puts them: S1 v at x = 12.5 m, S2 u at the pier top (x = 25,
- * y = 0), S3 v at x = 37.5 m (exact coordinates). */
+/* Sensors sit where sim/bridge-model.md puts them: S1 v at x = 12.5 m, S2 u at the pier top (x =
+ * 25, y = 0), S3 v at x = 37.5 m (exact coordinates). */
 static void test_sensors(void **state)
 {
     struct fixture *f = *state;

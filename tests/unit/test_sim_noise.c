@@ -13,8 +13,8 @@
 #include "sim/sim_noise.h"
 
 /* SNR 20 on a 1.43 Hz sine of RMS 2e-3 m/s^2 (channel 0) and a constant-free zero channel:
- * noise RMS / clean RMS must be 1/20 = 5 % (MODEL.md) within 3 % of itself (the std error of a
- * sample RMS from N = 50 000 samples is 1/sqrt(2N) = 0.32 %; 3 % leaves room for the
+ * noise RMS / clean RMS must be 1/20 = 5 % (sim/bridge-model.md) within 3 % of itself (the std
+ * error of a sample RMS from N = 50 000 samples is 1/sqrt(2N) = 0.32 %; 3 % leaves room for the
  * signal-noise cross term, std 0.45 % of the noise power here). Channel 1 gets no noise because
  * its clean RMS is zero. Same seed: same noise; another seed: another. */
 static void test_snr(void **state)
