@@ -87,7 +87,7 @@ ALL_SRCS := $(foreach d,$(SRC_DIRS),$(wildcard $(d)/*.c)) $(UNIT_SRCS) $(BENCH_S
 	$(FUZZ_SRCS)
 ALL_HDRS := $(foreach d,$(SRC_DIRS),$(wildcard $(d)/*.h)) $(wildcard tests/*/*.h)
 
-.PHONY: all deps check check-unit check-asan check-ubsan fuzz fuzz-build bench format \
+.PHONY: all deps check check-unit check-asan check-ubsan fuzz fuzz-build gen-config bench format \
 	format-check lint demo install clean
 .DELETE_ON_ERROR:
 
@@ -162,6 +162,12 @@ fuzz:
 	@tests/run-fuzz.sh $(FUZZ_BUILD) $(FUZZ_TIME)
 
 fuzz-build: $(FUZZ_BINS)
+
+# etc/scourd.conf and the key reference of scourd.conf(5) are generated from the config key
+# table (daemon/lib/scd_config_table.c); test_scd_config_doc fails when they drift.
+gen-config: $(BUILD)/tests/test_scd_config_doc
+	SCOURWATCH_TOP=$(CURDIR) SCOURWATCH_REGEN=1 $(BUILD)/tests/test_scd_config_doc
+	cp etc/scourd.conf tests/fuzz/corpus/fuzz_scd_config/shipped.conf
 
 bench: all
 	@BUILD=$(BUILD) tests/bench/run-bench.sh

@@ -38,6 +38,7 @@ void dsp_segment_params_default(struct dsp_segment_params *ret)
     ret->noverlap = 1024;
     ret->nfft = 8192;
     ret->window = DSP_WINDOW_HANN;
+    ret->detrend_mean = 1;
     ret->band_lo = 0.8;
     ret->band_hi = 3.0;
     ret->estimator = DSP_MSR_SVD;
@@ -177,7 +178,7 @@ struct dsp_segment *dsp_segment_new(const struct dsp_segment_params *p, int *ret
                                   .noverlap = p->noverlap,
                                   .nfft = p->nfft,
                                   .window = p->window,
-                                  .detrend_mean = 1};
+                                  .detrend_mean = p->detrend_mean};
     s->welch = dsp_welch_new(&wp, &err);
     if (!s->welch)
         goto fail;

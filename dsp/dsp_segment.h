@@ -45,7 +45,8 @@ struct dsp_segment_params {
     size_t noverlap; /* Welch overlap in samples, < nperseg */
     size_t nfft;     /* FFT length >= nperseg (zero padding), even */
     enum dsp_window_kind window;
-    double band_lo; /* Hz, mode search band, 0 < band_lo < band_hi <= fs / decim / 2 */
+    int detrend_mean; /* 1: subtract each Welch block's mean per channel (dsp_welch.h) */
+    double band_lo;   /* Hz, mode search band, 0 < band_lo < band_hi <= fs / decim / 2 */
     double band_hi;
     enum dsp_msr_estimator estimator;
     int ch_s1;               /* channel index of S1 (numerator of MSR) */
@@ -60,9 +61,11 @@ struct dsp_segment_params {
     enum dsp_fdd_solver solver;
 };
 
-/* Defaults (the daemon's, see etc/scourd.conf): fs 100 Hz, nch 3, n 10000 (100 s), decim 1, Hann
- * 2048 / overlap 1024 / nfft 8192, band 0.8-3 Hz, estimator SVD, S1/S2/S3 = channels 0/1/2,
- * min_valid_blocks 0.5, cross_halfwidth 8 (+-0.1 Hz), no clipping check, EFDD on, zheevd. */
+/* The library's defaults, the paper's analysis (the daemon sets every field its configuration
+ * covers, scd_pipeline_dsp_params): fs 100 Hz, nch 3, n 10000 (100 s), decim 1, Hann 2048 /
+ * overlap 1024 / nfft 8192, mean removed per block, band 0.8-3 Hz, estimator SVD, S1/S2/S3 =
+ * channels 0/1/2, min_valid_blocks 0.5, cross_halfwidth 8 (+-0.1 Hz), no clipping check, EFDD on,
+ * zheevd. */
 void dsp_segment_params_default(struct dsp_segment_params *ret);
 
 struct dsp_segment_result {

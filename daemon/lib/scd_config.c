@@ -15,6 +15,7 @@
 #include "daemon/lib/scd_config.h"
 
 #include <ctype.h>
+#include <assert.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <ini.h>
@@ -26,6 +27,7 @@
 #include <unistd.h>
 
 #include "daemon/lib/scd_config_keys.h"
+#include "daemon/lib/scd_mqtt_util.h"
 
 #if INI_HANDLER_LINENO
 #error "scd_config counts lines itself; build without INI_HANDLER_LINENO (see above)"
@@ -141,10 +143,11 @@ static int fail_unknown_section(struct parse_state *st, const char *section)
     while (b > a && isspace((unsigned char)section[b - 1]))
         b--;
     snprintf(t, sizeof(t), "%.*s", (int)(b - a), section + a);
-    for (size_t i = 0; scd_config_sections[i]; i++)
-        if (strcmp(t, scd_config_sections[i]) == 0 || similar(t, scd_config_sections[i]))
+    for (size_t i = 0; scd_config_sections[i].name; i++)
+        if (strcmp(t, scd_config_sections[i].name) == 0 || similar(t, scd_config_sections[i].name))
             return scd_config_fail(&st->msg, st->lineno, section, NULL,
-                                   "unknown section (did you mean [%s]?)", scd_config_sections[i]);
+                                   "unknown section (did you mean [%s]?)",
+                                   scd_config_sections[i].name);
     return scd_config_fail(&st->msg, st->lineno, section, NULL, "unknown section");
 }
 
@@ -344,14 +347,32 @@ static int fail_syntax(struct parse_state *st, const char *text, unsigned n)
                            "expected 'key = value', '[section]' or a comment");
 }
 
+/* bridge_id is at most SCD_MQTT_BRIDGE_ID_MAX characters (the table's buffer size), so both
+ * always fit. */
 static void derive(struct scd_config *cfg)
 {
     if (!cfg->mqtt.base_topic[0])
-        snprintf(cfg->mqtt.base_topic, sizeof(cfg->mqtt.base_topic), "scourwatch/%s",
-                 cfg->mqtt.bridge_id);
+        scd_mqtt_default_base(cfg->mqtt.bridge_id, cfg->mqtt.base_topic,
+                              sizeof(cfg->mqtt.base_topic));
     if (!cfg->mqtt.client_id[0])
-        snprintf(cfg->mqtt.client_id, sizeof(cfg->mqtt.client_id), "scourd-%.56s",
-                 cfg->mqtt.bridge_id);
+        scd_mqtt_default_client_id(cfg->mqtt.bridge_id, cfg->mqtt.client_id,
+                                   sizeof(cfg->mqtt.client_id));
+}
+
+void scd_config_defaults(struct scd_config *cfg)
+{
+    memset(cfg, 0, sizeof(*cfg));
+    char err[256];
+    struct scd_config_msg m = {.err = err, .errlen = sizeof(err)};
+    for (size_t i = 0; i < scd_config_nkeys; i++) {
+        const struct scd_config_key *k = &scd_config_keys[i];
+        if (!k->def)
+            continue;
+        int r = scd_config_parse_value(k, k->def, cfg, &m, 0);
+        assert(r == 0 && "a default of the key table does not parse"); /* our bug */
+        (void)r;
+    }
+    derive(cfg);
 }
 
 static int parse_text(const char *text, const char *name, struct scd_config *ret_cfg, char *err,

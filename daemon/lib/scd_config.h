@@ -51,8 +51,9 @@ enum scd_cfg_window {
 };
 
 enum scd_cfg_msr {
-    SCD_CFG_MSR_SVD,   /* MSR = u1(S1)/u1(S2), first singular vector of G(f) at the peak */
-    SCD_CFG_MSR_CROSS, /* noise-robust: from the cross-spectrum G12/G22 around the peak */
+    SCD_CFG_MSR_SVD,      /* MSR = u1(S1)/u1(S2), first singular vector of G(f) at the peak */
+    SCD_CFG_MSR_CROSS,    /* noise-robust: from the cross-spectrum G12/G22 around the peak */
+    SCD_CFG_MSR_CROSSREF, /* G13/G23 around the peak: S3 as the reference channel */
 };
 
 enum scd_cfg_test {
@@ -206,6 +207,26 @@ int scd_config_validate(const struct scd_config *cfg, char *err, size_t errlen);
 /* Writes the effective config as INI (sections in a fixed order, every key, numbers in the C
  * locale with the shortest text that reads back to the same double). 0 or -errno (EIO). */
 int scd_config_print(const struct scd_config *cfg, FILE *f);
+
+/* The shipped config file: every key at its default with its documentation (etc/scourd.conf is
+ * this output). 0 or -EIO. */
+int scd_config_write_template(FILE *f);
+/* The key reference of scourd.conf(5) (roff: one .SS per section, one .TP per key), the part
+ * between its "generated" markers. 0 or -EIO. */
+int scd_config_write_man_keys(FILE *f);
+
+/* SIGHUP: merges a reloaded file into the running config. old_file is the config as the file
+ * said at the last (re)load, new_file as it says now, running what runs (the file plus the
+ * command line's overrides). For each key that differs between old_file and new_file: a key
+ * the table marks live takes the new value in ret, any other keeps the running one; on_change
+ * (if not NULL) is called once per such key with its old and new value texts and whether it
+ * was applied. Keys that did not change in the file keep the running value. Returns the number
+ * of changed keys. ret may be running. */
+typedef void (*scd_config_change_fn)(void *ctx, const char *section, const char *key,
+                                     const char *old_value, const char *new_value, bool applied);
+int scd_config_reload_merge(const struct scd_config *old_file, const struct scd_config *new_file,
+                            const struct scd_config *running, struct scd_config *ret,
+                            scd_config_change_fn on_change, void *ctx);
 
 /* Field-by-field equality of every key (strings compared as strings). */
 bool scd_config_equal(const struct scd_config *a, const struct scd_config *b);

@@ -10,194 +10,6 @@
 #include <string.h>
 #include <strings.h>
 
-#define OFF(f)   offsetof(struct scd_config, f)
-#define FSIZE(f) sizeof(((struct scd_config *)0)->f)
-
-static const char *const window_names[] = {"hann", "hamming", "rect", NULL};
-static const int window_vals[] = {SCD_CFG_WINDOW_HANN, SCD_CFG_WINDOW_HAMMING, SCD_CFG_WINDOW_RECT};
-static const char *const msr_names[] = {"svd", "cross", NULL};
-static const int msr_vals[] = {SCD_CFG_MSR_SVD, SCD_CFG_MSR_CROSS};
-static const char *const test_names[] = {"ksigma", "ttest", NULL};
-static const int test_vals[] = {SCD_CFG_TEST_KSIGMA, SCD_CFG_TEST_TTEST};
-static const char *const log_names[] = {"err", "warning", "notice", "info", "debug", NULL};
-static const int log_vals[] = {SCD_CFG_LOG_ERR, SCD_CFG_LOG_WARNING, SCD_CFG_LOG_NOTICE,
-                               SCD_CFG_LOG_INFO, SCD_CFG_LOG_DEBUG};
-
-/* bridge_id is at most 56 characters so that "scourd-<bridge_id>" fits client_id. */
-#define BRIDGE_ID_SIZE (SCD_CONFIG_ID_MAX - 7)
-
-#define K_BOOL(s, n, f)                                                                            \
-    {                                                                                              \
-        s, n, SCD_KT_BOOL, OFF(f), 0, 0, 0, 0, NULL, NULL                                          \
-    }
-#define K_NUM(s, n, t, f, lo, hi, fl)                                                              \
-    {                                                                                              \
-        s, n, t, OFF(f), 0, lo, hi, fl, NULL, NULL                                                 \
-    }
-#define K_STR(s, n, f, fl)                                                                         \
-    {                                                                                              \
-        s, n, SCD_KT_STR, OFF(f), FSIZE(f), 0, 0, fl, NULL, NULL                                   \
-    }
-#define K_STRN(s, n, f, size, fl)                                                                  \
-    {                                                                                              \
-        s, n, SCD_KT_STR, OFF(f), size, 0, 0, fl, NULL, NULL                                       \
-    }
-#define K_ENUM(s, n, f, names, vals)                                                               \
-    {                                                                                              \
-        s, n, SCD_KT_ENUM, OFF(f), 0, 0, 0, 0, names, vals                                         \
-    }
-#define K_SENSOR(i, pfx)                                                                           \
-    K_STR("sensors", pfx "_name", sensors[i].name, 0),                                             \
-        K_NUM("sensors", pfx "_scale", SCD_KT_DOUBLE, sensors[i].scale, 1e-12, 1, 0),              \
-        K_NUM("sensors", pfx "_sign", SCD_KT_SIGN, sensors[i].sign, -1, 1, 0)
-
-const char *const scd_config_sections[] = {"can",  "sensors", "analysis", "decision", "calibration",
-                                           "mqtt", "state",   "log",      NULL};
-
-const struct scd_config_key scd_config_keys[] = {
-    K_STR("can", "interface", can.interface, SCD_KF_NOSPACE),
-    K_BOOL("can", "fd", can.fd),
-    K_NUM("can", "node_s1", SCD_KT_UINT, can.node[0], 1, 127, 0),
-    K_NUM("can", "node_s2", SCD_KT_UINT, can.node[1], 1, 127, 0),
-    K_NUM("can", "node_s3", SCD_KT_UINT, can.node[2], 1, 127, 0),
-    K_NUM("can", "sample_base_id", SCD_KT_HEX, can.sample_base_id, 0, 0x7FF, 0),
-    K_NUM("can", "status_base_id", SCD_KT_HEX, can.status_base_id, 0, 0x7FF, 0),
-    K_NUM("can", "rcvbuf_bytes", SCD_KT_U32, can.rcvbuf_bytes, 4096, 268435456, 0),
-    K_NUM("can", "rx_batch", SCD_KT_UINT, can.rx_batch, 1, 1024, 0),
-    K_NUM("can", "node_timeout_s", SCD_KT_DOUBLE, can.node_timeout_s, 0.1, 3600, 0),
-    K_NUM("can", "stall_timeout_s", SCD_KT_DOUBLE, can.stall_timeout_s, 1, 86400, 0),
-    K_NUM("can", "reopen_s", SCD_KT_DOUBLE, can.reopen_s, 0.1, 3600, 0),
-
-    K_SENSOR(0, "s1"),
-    K_SENSOR(1, "s2"),
-    K_SENSOR(2, "s3"),
-
-    K_NUM("analysis", "sample_rate_hz", SCD_KT_DOUBLE, analysis.sample_rate_hz, 1, 100000, 0),
-    K_NUM("analysis", "segment_s", SCD_KT_DOUBLE, analysis.segment_s, 1, 86400, 0),
-    K_NUM("analysis", "segments_per_window", SCD_KT_UINT, analysis.segments_per_window, 1, 1000, 0),
-    K_NUM("analysis", "band_low_hz", SCD_KT_DOUBLE, analysis.band_low_hz, 0, 50000,
-          SCD_KF_MIN_EXCL),
-    K_NUM("analysis", "band_high_hz", SCD_KT_DOUBLE, analysis.band_high_hz, 0, 50000,
-          SCD_KF_MIN_EXCL),
-    K_NUM("analysis", "welch_nperseg", SCD_KT_UINT, analysis.welch_nperseg, 16, 1048576, 0),
-    K_NUM("analysis", "welch_overlap", SCD_KT_DOUBLE, analysis.welch_overlap, 0, 0.95, 0),
-    K_NUM("analysis", "welch_nfft", SCD_KT_UINT, analysis.welch_nfft, 16, 1048576, SCD_KF_EVEN),
-    K_ENUM("analysis", "welch_window", analysis.window, window_names, window_vals),
-    K_BOOL("analysis", "welch_detrend", analysis.welch_detrend),
-    K_NUM("analysis", "decimation", SCD_KT_UINT, analysis.decimation, 1, 64, 0),
-    K_ENUM("analysis", "msr_estimator", analysis.msr_estimator, msr_names, msr_vals),
-    K_NUM("analysis", "max_gap_interp_samples", SCD_KT_UINT, analysis.max_gap_interp_samples, 0,
-          1000, 0),
-    K_NUM("analysis", "min_valid_fraction", SCD_KT_DOUBLE, analysis.min_valid_fraction, 0, 1,
-          SCD_KF_MIN_EXCL),
-
-    K_NUM("decision", "baseline_windows", SCD_KT_UINT, decision.baseline_windows, 1, 1000, 0),
-    K_NUM("decision", "current_windows", SCD_KT_UINT, decision.current_windows, 1, 16, 0),
-    K_ENUM("decision", "test", decision.test, test_names, test_vals),
-    K_NUM("decision", "k", SCD_KT_DOUBLE, decision.k, 0, 100, SCD_KF_MIN_EXCL),
-    K_NUM("decision", "alpha", SCD_KT_DOUBLE, decision.alpha, 0, 0.5, SCD_KF_MIN_EXCL),
-    K_NUM("decision", "min_rel_change_f", SCD_KT_DOUBLE, decision.min_rel_change_f, 0, 1,
-          SCD_KF_MAX_EXCL),
-    K_NUM("decision", "min_rel_change_msr", SCD_KT_DOUBLE, decision.min_rel_change_msr, 0, 1,
-          SCD_KF_MAX_EXCL),
-    K_NUM("decision", "raise_windows", SCD_KT_UINT, decision.raise_windows, 1, 1000, 0),
-    K_NUM("decision", "clear_windows", SCD_KT_UINT, decision.clear_windows, 1, 1000, 0),
-    K_NUM("decision", "min_window_segments", SCD_KT_UINT, decision.min_window_segments, 2, 1000, 0),
-
-    {"calibration", "point", SCD_KT_CAL, OFF(calibration), 0, 0, 0, 0, NULL, NULL},
-
-    K_STR("mqtt", "host", mqtt.host, SCD_KF_NOSPACE),
-    K_NUM("mqtt", "port", SCD_KT_UINT, mqtt.port, 1, 65535, 0),
-    K_STRN("mqtt", "bridge_id", mqtt.bridge_id, BRIDGE_ID_SIZE, SCD_KF_IDENT),
-    K_STR("mqtt", "base_topic", mqtt.base_topic, SCD_KF_TOPIC | SCD_KF_DERIVED),
-    K_STR("mqtt", "client_id", mqtt.client_id, SCD_KF_IDENT | SCD_KF_DERIVED),
-    K_NUM("mqtt", "keepalive_s", SCD_KT_UINT, mqtt.keepalive_s, 5, 3600, 0),
-    K_NUM("mqtt", "qos", SCD_KT_UINT, mqtt.qos, 0, 2, 0),
-    K_STR("mqtt", "username", mqtt.username, SCD_KF_EMPTY_OK),
-    K_STR("mqtt", "password_file", mqtt.password_file, SCD_KF_EMPTY_OK),
-    K_BOOL("mqtt", "tls", mqtt.tls),
-    K_STR("mqtt", "tls_ca_file", mqtt.tls_ca_file, SCD_KF_EMPTY_OK),
-    K_STR("mqtt", "tls_cert_file", mqtt.tls_cert_file, SCD_KF_EMPTY_OK),
-    K_STR("mqtt", "tls_key_file", mqtt.tls_key_file, SCD_KF_EMPTY_OK),
-    K_NUM("mqtt", "reconnect_min_s", SCD_KT_UINT, mqtt.reconnect_min_s, 1, 3600, 0),
-    K_NUM("mqtt", "reconnect_max_s", SCD_KT_UINT, mqtt.reconnect_max_s, 1, 3600, 0),
-    K_NUM("mqtt", "health_interval_s", SCD_KT_UINT, mqtt.health_interval_s, 1, 86400, 0),
-
-    K_STR("state", "directory", state.directory, 0),
-    K_NUM("state", "history_max", SCD_KT_UINT, state.history_max, 1, 10000000, 0),
-    K_NUM("state", "outbox_max_bytes", SCD_KT_U64, state.outbox_max_bytes, 4096, 1073741824, 0),
-
-    K_ENUM("log", "level", log.level, log_names, log_vals),
-};
-
-const size_t scd_config_nkeys = sizeof(scd_config_keys) / sizeof(scd_config_keys[0]);
-
-void scd_config_defaults(struct scd_config *cfg)
-{
-    memset(cfg, 0, sizeof(*cfg));
-    strcpy(cfg->can.interface, "can0");
-    cfg->can.fd = false;
-    for (unsigned i = 0; i < SCD_CONFIG_NSENSORS; i++) {
-        cfg->can.node[i] = i + 1;
-        snprintf(cfg->sensors[i].name, sizeof(cfg->sensors[i].name), "S%u", i + 1);
-        cfg->sensors[i].scale = 1e-5;
-        cfg->sensors[i].sign = 1;
-    }
-    cfg->can.sample_base_id = 0x180;
-    cfg->can.status_base_id = 0x280;
-    cfg->can.rcvbuf_bytes = 2097152;
-    cfg->can.rx_batch = 64;
-    cfg->can.node_timeout_s = 5;
-    cfg->can.stall_timeout_s = 60;
-    cfg->can.reopen_s = 1;
-
-    cfg->analysis.sample_rate_hz = 100;
-    cfg->analysis.segment_s = 100;
-    cfg->analysis.segments_per_window = 10;
-    cfg->analysis.band_low_hz = 0.8;
-    cfg->analysis.band_high_hz = 3.0;
-    cfg->analysis.welch_nperseg = 2048;
-    cfg->analysis.welch_overlap = 0.5;
-    cfg->analysis.welch_nfft = 8192;
-    cfg->analysis.window = SCD_CFG_WINDOW_HANN;
-    cfg->analysis.welch_detrend = true;
-    cfg->analysis.decimation = 1;
-    cfg->analysis.msr_estimator = SCD_CFG_MSR_CROSS;
-    cfg->analysis.max_gap_interp_samples = 0;
-    cfg->analysis.min_valid_fraction = 1.0;
-
-    cfg->decision.baseline_windows = 5;
-    cfg->decision.current_windows = 2;
-    cfg->decision.test = SCD_CFG_TEST_TTEST;
-    cfg->decision.k = 2.576; /* two-sided normal quantile of 0.01 */
-    cfg->decision.alpha = 0.01;
-    cfg->decision.min_rel_change_f = 0.005;
-    cfg->decision.min_rel_change_msr = 0.015;
-    cfg->decision.raise_windows = 2;
-    cfg->decision.clear_windows = 3;
-    cfg->decision.min_window_segments = 6;
-
-    cfg->calibration.n = 0;
-
-    strcpy(cfg->mqtt.host, "localhost");
-    cfg->mqtt.port = 1883;
-    strcpy(cfg->mqtt.bridge_id, "bridge1");
-    strcpy(cfg->mqtt.base_topic, "scourwatch/bridge1");
-    strcpy(cfg->mqtt.client_id, "scourd-bridge1");
-    cfg->mqtt.keepalive_s = 60;
-    cfg->mqtt.qos = 1;
-    cfg->mqtt.tls = false;
-    cfg->mqtt.reconnect_min_s = 1;
-    cfg->mqtt.reconnect_max_s = 60;
-    cfg->mqtt.health_interval_s = 60;
-
-    strcpy(cfg->state.directory, "/var/lib/scourd");
-    cfg->state.history_max = 100000;
-    cfg->state.outbox_max_bytes = 16777216;
-
-    cfg->log.level = SCD_CFG_LOG_INFO;
-}
-
 int scd_config_key_find(const char *section, const char *name)
 {
     for (size_t i = 0; i < scd_config_nkeys; i++)
@@ -209,8 +21,8 @@ int scd_config_key_find(const char *section, const char *name)
 
 bool scd_config_section_known(const char *section)
 {
-    for (size_t i = 0; scd_config_sections[i]; i++)
-        if (strcmp(scd_config_sections[i], section) == 0)
+    for (size_t i = 0; scd_config_sections[i].name; i++)
+        if (strcmp(scd_config_sections[i].name, section) == 0)
             return true;
     return false;
 }
@@ -536,6 +348,11 @@ int scd_config_parse_value(const struct scd_config_key *k, const char *text, str
 
     if (!*text && k->type != SCD_KT_STR)
         return scd_config_fail(m, line, k->section, k->name, "empty value");
+    size_t tlen = strlen(text);
+    if (tlen >= 2 && (text[0] == '"' || text[0] == '\'') && text[tlen - 1] == text[0])
+        return scd_config_fail(m, line, k->section, k->name,
+                               "quoted value (quotes are not removed): write %s = %.*s", k->name,
+                               (int)(tlen - 2), text + 1);
     switch (k->type) {
     case SCD_KT_BOOL: {
         static const char *const yes[] = {"true", "yes", "1"}, *const no[] = {"false", "no", "0"};
@@ -608,54 +425,105 @@ int scd_config_parse_value(const struct scd_config_key *k, const char *text, str
     return -EINVAL;
 }
 
-bool scd_config_equal(const struct scd_config *a, const struct scd_config *b)
+static bool key_equal(const struct scd_config_key *k, const struct scd_config *a,
+                      const struct scd_config *b)
 {
-    for (size_t i = 0; i < scd_config_nkeys; i++) {
-        const struct scd_config_key *k = &scd_config_keys[i];
-        switch (k->type) {
-        case SCD_KT_BOOL:
-            if (*KCPTR(k, a, bool) != *KCPTR(k, b, bool))
+    switch (k->type) {
+    case SCD_KT_BOOL:
+        return *KCPTR(k, a, bool) == *KCPTR(k, b, bool);
+    case SCD_KT_UINT:
+        return *KCPTR(k, a, unsigned) == *KCPTR(k, b, unsigned);
+    case SCD_KT_U32:
+    case SCD_KT_HEX:
+        return *KCPTR(k, a, uint32_t) == *KCPTR(k, b, uint32_t);
+    case SCD_KT_U64:
+        return *KCPTR(k, a, uint64_t) == *KCPTR(k, b, uint64_t);
+    case SCD_KT_SIGN:
+    case SCD_KT_ENUM:
+        return *KCPTR(k, a, int) == *KCPTR(k, b, int);
+    case SCD_KT_DOUBLE:
+        return *KCPTR(k, a, double) == *KCPTR(k, b, double);
+    case SCD_KT_STR:
+        return strncmp(KCPTR(k, a, char), KCPTR(k, b, char), k->size) == 0;
+    case SCD_KT_CAL:
+        if (a->calibration.n != b->calibration.n)
+            return false;
+        for (size_t j = 0; j < a->calibration.n && j < SCD_CONFIG_CAL_MAX; j++) {
+            const struct scd_config_cal_point *p = &a->calibration.point[j];
+            const struct scd_config_cal_point *q = &b->calibration.point[j];
+            if (p->depth_m != q->depth_m || p->msr != q->msr || p->f_hz != q->f_hz)
                 return false;
-            break;
-        case SCD_KT_UINT:
-            if (*KCPTR(k, a, unsigned) != *KCPTR(k, b, unsigned))
-                return false;
-            break;
-        case SCD_KT_U32:
-        case SCD_KT_HEX:
-            if (*KCPTR(k, a, uint32_t) != *KCPTR(k, b, uint32_t))
-                return false;
-            break;
-        case SCD_KT_U64:
-            if (*KCPTR(k, a, uint64_t) != *KCPTR(k, b, uint64_t))
-                return false;
-            break;
-        case SCD_KT_SIGN:
-        case SCD_KT_ENUM:
-            if (*KCPTR(k, a, int) != *KCPTR(k, b, int))
-                return false;
-            break;
-        case SCD_KT_DOUBLE:
-            if (*KCPTR(k, a, double) != *KCPTR(k, b, double))
-                return false;
-            break;
-        case SCD_KT_STR:
-            if (strncmp(KCPTR(k, a, char), KCPTR(k, b, char), k->size) != 0)
-                return false;
-            break;
-        case SCD_KT_CAL:
-            if (a->calibration.n != b->calibration.n)
-                return false;
-            for (size_t j = 0; j < a->calibration.n && j < SCD_CONFIG_CAL_MAX; j++) {
-                const struct scd_config_cal_point *p = &a->calibration.point[j];
-                const struct scd_config_cal_point *q = &b->calibration.point[j];
-                if (p->depth_m != q->depth_m || p->msr != q->msr || p->f_hz != q->f_hz)
-                    return false;
-            }
-            break;
         }
+        return true;
     }
     return true;
+}
+
+/* Bytes the key occupies in struct scd_config at k->off. */
+static size_t key_size(const struct scd_config_key *k)
+{
+    switch (k->type) {
+    case SCD_KT_BOOL:
+        return sizeof(bool);
+    case SCD_KT_UINT:
+        return sizeof(unsigned);
+    case SCD_KT_U32:
+    case SCD_KT_HEX:
+        return sizeof(uint32_t);
+    case SCD_KT_U64:
+        return sizeof(uint64_t);
+    case SCD_KT_SIGN:
+    case SCD_KT_ENUM:
+        return sizeof(int);
+    case SCD_KT_DOUBLE:
+        return sizeof(double);
+    case SCD_KT_STR:
+        return k->size;
+    case SCD_KT_CAL:
+        return sizeof(((struct scd_config *)0)->calibration);
+    }
+    return 0;
+}
+
+bool scd_config_equal(const struct scd_config *a, const struct scd_config *b)
+{
+    for (size_t i = 0; i < scd_config_nkeys; i++)
+        if (!key_equal(&scd_config_keys[i], a, b))
+            return false;
+    return true;
+}
+
+/* Text of a value for the reload log; calibration curves as "N points". */
+static const char *change_text(const struct scd_config_key *k, const struct scd_config *cfg,
+                               char *buf, size_t size)
+{
+    if (k->type == SCD_KT_CAL) {
+        snprintf(buf, size, "%zu points", cfg->calibration.n);
+        return buf;
+    }
+    return scd_config_fmt_value(k, cfg, buf, size);
+}
+
+int scd_config_reload_merge(const struct scd_config *old_file, const struct scd_config *new_file,
+                            const struct scd_config *running, struct scd_config *ret,
+                            scd_config_change_fn on_change, void *ctx)
+{
+    if (ret != running)
+        *ret = *running;
+    int n = 0;
+    for (size_t i = 0; i < scd_config_nkeys; i++) {
+        const struct scd_config_key *k = &scd_config_keys[i];
+        if (key_equal(k, old_file, new_file))
+            continue;
+        n++;
+        char a[SCD_CONFIG_PATH_MAX + 8], b[SCD_CONFIG_PATH_MAX + 8];
+        if (on_change)
+            on_change(ctx, k->section, k->name, change_text(k, old_file, a, sizeof(a)),
+                      change_text(k, new_file, b, sizeof(b)), k->live);
+        if (k->live)
+            memcpy((char *)ret + k->off, (const char *)new_file + k->off, key_size(k));
+    }
+    return n;
 }
 
 const char *scd_config_window_name(enum scd_cfg_window w)

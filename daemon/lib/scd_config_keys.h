@@ -1,8 +1,11 @@
 /* scd_config_keys: the table of every config key (internal to scd_config*.c).
  *
- * One row per key: section, name, type, where it lives in struct scd_config, its range. The
- * parser, the printer, the validator and scd_config_equal() all walk this one table, so a key
- * cannot be parsed but not printed, or printed but not checked.
+ * One row per key (scd_config_table.c): section, name, type, where it lives in struct
+ * scd_config, its range, default, unit, documentation, the library parameter it sets and
+ * whether a SIGHUP applies it. The parser, the printer, the validator, the defaults,
+ * scd_config_equal(), the reload merge and the generated documentation (etc/scourd.conf, the key
+ * reference of scourd.conf(5)) all walk this one table, so a key cannot be parsed but not
+ * printed, documented but not checked, or given two defaults.
  */
 #ifndef SCD_CONFIG_KEYS_H
 #define SCD_CONFIG_KEYS_H
@@ -46,11 +49,25 @@ struct scd_config_key {
     unsigned flags;
     const char *const *enum_names; /* SCD_KT_ENUM: NULL-terminated */
     const int *enum_vals;          /* SCD_KT_ENUM: value of each name */
+    const char *def;   /* the default, as a file would write it (read by the file's parser);
+                          NULL only for [calibration] point (no points by default) */
+    const char *unit;  /* for the documentation, NULL = none */
+    const char *range; /* range text for the documentation when it depends on other keys;
+                          NULL = made from min, max and flags */
+    const char *doc;   /* plain sentences */
+    const char *sets;  /* the library parameter it sets (documentation), NULL = the program's */
+    bool live;         /* a SIGHUP applies it at once (else: at the next restart) */
+    bool study;        /* default chosen by the detection study */
+};
+
+struct scd_config_section {
+    const char *name;
+    const char *doc;
 };
 
 extern const struct scd_config_key scd_config_keys[];
 extern const size_t scd_config_nkeys;
-extern const char *const scd_config_sections[]; /* NULL-terminated, in print order */
+extern const struct scd_config_section scd_config_sections[]; /* {NULL} ends; print order */
 
 /* Index of section/name in scd_config_keys, or -1. */
 int scd_config_key_find(const char *section, const char *name);

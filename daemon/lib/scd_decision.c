@@ -18,34 +18,6 @@ static const enum scd_decision_class slot_classes[SCD_DECISION_N_SLOTS] = {
     SCD_DECISION_COOLING, SCD_DECISION_INDETERMINATE,
 };
 
-void scd_decision_params_default(struct scd_decision_params *ret_params)
-{
-    /* Chosen by the detection study (issue 8, tests/bench/DETECTION.md), which drives the
-     * simulator, dsp_segment and this engine. Measured segment scatter: COV of f 0.94 %, of
-     * MSR 3.7 % (SVD) / 3.2 % (CROSS) at SNR 20; 1.0 m of scour: f -2.2 %, MSR -4.7 %. With
-     * B = 5, P = 2 and the t-test at alpha = 0.01, 1.0 m at SNR 20 gives a scour verdict
-     * within 2 windows in 98 % of 200 runs with the SVD MSR (100 % with CROSS), with no scour
-     * alert in 10 000 healthy windows with or without daily temperature cycles. alpha = 0.001
-     * misses the goal (SVD 82 %, CROSS 94 %); a longer baseline (B = 10) or pool (P = 3)
-     * changes little. The minimum sizes (f 0.5 %, MSR 1.5 %) cut nothing at 1.0 m but keep a
-     * tight baseline from flagging trivial shifts. N = 2 raises the 1.0 m alert by window 2 in
-     * 97 % (SVD) / 100 % (CROSS) of runs. */
-    struct scd_decision_params p = {
-        .baseline_windows = 5,
-        .test = SCD_DECISION_TEST_TTEST,
-        .k = 2.576, /* two-sided normal quantile of 0.01: ksigma ~ equivalent to alpha 0.01 */
-        .alpha = 0.01,
-        .pool_windows = 2,
-        .min_rel_f = 0.005,
-        .min_rel_msr = 0.015,
-        .raise_windows = 2,
-        .clear_windows = 3,
-        .min_valid_segments = 6,
-        .n_cal = 0,
-    };
-    *ret_params = p;
-}
-
 /* Relative changes of a calibration column must be strictly monotone in depth. */
 static bool column_monotone(const double *v, size_t n)
 {

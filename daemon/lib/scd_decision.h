@@ -83,8 +83,9 @@
  * Source: MSR for scour and for indeterminate with MSR down; f for the masking case (f down,
  * MSR flat), where MSR is blind.
  *
- * Defaults (scd_decision_params_default) are the operating point chosen by the detection study
- * (issue 8; figures, method and the command that reproduces them in tests/bench/DETECTION.md):
+ * Defaults (those of the config table: scd_pipeline_decision_defaults) are the operating point
+ * chosen by the detection study (figures, method and the command that reproduces them in
+ * tests/bench/DETECTION.md):
  * at SNR 20, 1.0 m of scour gives a scour verdict within 2 windows in >= 98 % of runs, with no
  * false scour alert in 10 000 healthy windows, with or without daily temperature cycles.
  */
@@ -254,11 +255,6 @@ struct scd_decision_alert {
 };
 
 struct scd_decision;
-
-/* Defaults (chosen by the detection study, tests/bench/DETECTION.md): B = 5, ttest, alpha = 0.01,
- * k = 2.576 (z of two-sided 0.01), P = 2, min_rel_f = 0.005, min_rel_msr = 0.015, N = 2, M = 3,
- * min_valid_segments = 6, no calibration curve. */
-void scd_decision_params_default(struct scd_decision_params *ret_params);
 
 /* 0 when usable, -EINVAL otherwise (ranges above, calibration curve shape). */
 int scd_decision_params_check(const struct scd_decision_params *params);

@@ -324,7 +324,7 @@ int scd_mqtt_new(const struct scd_mqtt_params *p, struct scd_mqtt **ret)
     int r;
 
     if (!p || !ret || !p->outbox || !p->host || !*p->host || p->port < 1 || p->port > 65535 ||
-        !scd_mqtt_id_ok(p->bridge_id) || p->keepalive_s < 5 || p->keepalive_s > 3600 ||
+        !scd_mqtt_bridge_id_ok(p->bridge_id) || p->keepalive_s < 5 || p->keepalive_s > 3600 ||
         p->qos < 0 || p->qos > 2 || p->reconnect_min_s < 1 || p->reconnect_min_s > 3600 ||
         p->reconnect_max_s < p->reconnect_min_s || p->reconnect_max_s > 3600 ||
         p->connect_timeout_s < 1 || p->connect_timeout_s > 600)
@@ -355,19 +355,17 @@ int scd_mqtt_new(const struct scd_mqtt_params *p, struct scd_mqtt **ret)
     m->offline_mid = -1;
     m->st.last_connack = -1;
     m->host = strdup(p->host);
-    if (p->base_topic && *p->base_topic)
-        m->base = strdup(p->base_topic);
-    else
-        m->base = scd_mqtt_join("scourwatch/", p->bridge_id);
-    if (p->client_id && *p->client_id)
-        m->client_id = strdup(p->client_id);
-    else
-        m->client_id = scd_mqtt_join("scourd-", p->bridge_id);
+    char def_base[SCD_MQTT_BRIDGE_ID_MAX + sizeof(SCD_MQTT_TOPIC_PREFIX) + 1];
+    char def_client[SCD_MQTT_ID_MAX + 1];
+    scd_mqtt_default_base(p->bridge_id, def_base, sizeof(def_base));
+    scd_mqtt_default_client_id(p->bridge_id, def_client, sizeof(def_client));
+    m->base = strdup(p->base_topic && *p->base_topic ? p->base_topic : def_base);
+    m->client_id = strdup(p->client_id && *p->client_id ? p->client_id : def_client);
     if (!m->host || !m->base || !m->client_id) {
         r = -ENOMEM;
         goto fail;
     }
-    if (!scd_mqtt_base_ok(m->base) || strlen(m->client_id) > 63) {
+    if (!scd_mqtt_base_ok(m->base) || !scd_mqtt_id_ok(m->client_id)) {
         r = -EINVAL;
         goto fail;
     }

@@ -61,10 +61,31 @@ unsigned scd_mqtt_backoff_s(unsigned min_s, unsigned max_s, unsigned failures)
     return d > max_s ? max_s : (unsigned)d;
 }
 
-bool scd_mqtt_id_ok(const char *s)
+static int put_name(char *buf, size_t size, const char *a, const char *b)
+{
+    int n = snprintf(buf, size, "%s%s", a, b);
+    if (n < 0 || (size_t)n >= size) {
+        if (size)
+            buf[0] = '\0';
+        return -ENAMETOOLONG;
+    }
+    return 0;
+}
+
+int scd_mqtt_default_base(const char *bridge_id, char *buf, size_t size)
+{
+    return put_name(buf, size, SCD_MQTT_TOPIC_PREFIX "/", bridge_id);
+}
+
+int scd_mqtt_default_client_id(const char *bridge_id, char *buf, size_t size)
+{
+    return put_name(buf, size, SCD_MQTT_CLIENT_PREFIX, bridge_id);
+}
+
+static bool ident_ok(const char *s, size_t max)
 {
     size_t n = s ? strlen(s) : 0;
-    if (n < 1 || n > 63)
+    if (n < 1 || n > max)
         return false;
     for (size_t i = 0; i < n; i++) {
         char c = s[i];
@@ -73,6 +94,16 @@ bool scd_mqtt_id_ok(const char *s)
             return false;
     }
     return true;
+}
+
+bool scd_mqtt_id_ok(const char *s)
+{
+    return ident_ok(s, SCD_MQTT_ID_MAX);
+}
+
+bool scd_mqtt_bridge_id_ok(const char *s)
+{
+    return ident_ok(s, SCD_MQTT_BRIDGE_ID_MAX);
 }
 
 bool scd_mqtt_base_ok(const char *s)

@@ -13,8 +13,24 @@
  * after the call. */
 int scd_mqtt_errno(int rc, int sys_errno);
 
-/* bridge_id: [A-Za-z0-9_-], 1..63 characters. */
+/* The names a bridge gets by default, one definition for the config and the publisher:
+ * base topic SCD_MQTT_TOPIC_PREFIX "/" bridge_id, client id SCD_MQTT_CLIENT_PREFIX bridge_id.
+ * A client id has at most SCD_MQTT_ID_MAX characters, so a bridge_id at most
+ * SCD_MQTT_BRIDGE_ID_MAX (56): its default client id always fits. */
+#define SCD_MQTT_TOPIC_PREFIX  "scourwatch"
+#define SCD_MQTT_CLIENT_PREFIX "scourd-"
+#define SCD_MQTT_ID_MAX        63
+#define SCD_MQTT_BRIDGE_ID_MAX (SCD_MQTT_ID_MAX - (sizeof(SCD_MQTT_CLIENT_PREFIX) - 1))
+
+/* The default base topic and client id of bridge_id into buf (size bytes). 0, or -ENAMETOOLONG
+ * when they do not fit (buf then holds an empty string). */
+int scd_mqtt_default_base(const char *bridge_id, char *buf, size_t size);
+int scd_mqtt_default_client_id(const char *bridge_id, char *buf, size_t size);
+
+/* client id: [A-Za-z0-9_-], 1..SCD_MQTT_ID_MAX characters. */
 bool scd_mqtt_id_ok(const char *s);
+/* bridge_id: [A-Za-z0-9_-], 1..SCD_MQTT_BRIDGE_ID_MAX characters. */
+bool scd_mqtt_bridge_id_ok(const char *s);
 /* base topic: 1..200 bytes, no '+', '#' or control characters, no leading or trailing '/'. */
 bool scd_mqtt_base_ok(const char *s);
 /* command name: [A-Za-z0-9_-/], 1..SCD_MQTT_CMD_NAME_MAX characters. */

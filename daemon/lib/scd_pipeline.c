@@ -62,7 +62,10 @@ void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_pa
     ret->window = map_window(cfg->analysis.window);
     ret->band_lo = cfg->analysis.band_low_hz;
     ret->band_hi = cfg->analysis.band_high_hz;
-    ret->estimator = cfg->analysis.msr_estimator == SCD_CFG_MSR_CROSS ? DSP_MSR_CROSS : DSP_MSR_SVD;
+    ret->estimator = cfg->analysis.msr_estimator == SCD_CFG_MSR_CROSS      ? DSP_MSR_CROSS
+                     : cfg->analysis.msr_estimator == SCD_CFG_MSR_CROSSREF ? DSP_MSR_CROSSREF
+                                                                           : DSP_MSR_SVD;
+    ret->detrend_mean = cfg->analysis.welch_detrend;
     ret->ch_s1 = 0;
     ret->ch_s2 = 1;
     ret->ch_s3 = 2;
@@ -71,7 +74,7 @@ void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_pa
 
 void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decision_params *ret)
 {
-    scd_decision_params_default(ret);
+    memset(ret, 0, sizeof(*ret));
     ret->baseline_windows = cfg->decision.baseline_windows;
     ret->test = cfg->decision.test == SCD_CFG_TEST_KSIGMA ? SCD_DECISION_TEST_KSIGMA
                                                           : SCD_DECISION_TEST_TTEST;
@@ -481,4 +484,21 @@ uint64_t scd_pipeline_progress(const struct scd_pipeline *p)
 uint64_t scd_pipeline_lag_limit(const struct scd_pipeline *p)
 {
     return (uint64_t)(p->cfg.can.node_timeout_s * p->fs);
+}
+
+/* The defaults are the config table's. They were chosen by the detection study
+ * (tests/bench/DETECTION.md), which drives the simulator, dsp_segment and the decision engine:
+ * measured segment scatter COV of f 0.94 %, of MSR 3.7 % (SVD) / 3.2 % (CROSS) at SNR 20;
+ * 1.0 m of scour: f -2.2 %, MSR -4.7 %. With B = 5, P = 2 and the t-test at alpha = 0.01,
+ * 1.0 m at SNR 20 gives a scour verdict within 2 windows in 98 % of 200 runs with the SVD MSR
+ * (100 % with CROSS), with no scour alert in 10 000 healthy windows with or without daily
+ * temperature cycles. alpha = 0.001 misses the goal (SVD 82 %, CROSS 94 %); a longer baseline
+ * (B = 10) or pool (P = 3) changes little. The minimum sizes (f 0.5 %, MSR 1.5 %) cut nothing at
+ * 1.0 m but keep a tight baseline from flagging trivial shifts. N = 2 raises the 1.0 m alert by
+ * window 2 in 97 % (SVD) / 100 % (CROSS) of runs. */
+void scd_pipeline_decision_defaults(struct scd_decision_params *ret)
+{
+    struct scd_config cfg;
+    scd_config_defaults(&cfg);
+    scd_pipeline_decision_params(&cfg, ret);
 }

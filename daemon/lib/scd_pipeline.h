@@ -125,6 +125,8 @@ uint64_t scd_pipeline_lag_limit(const struct scd_pipeline *p);
 
 /* The decision parameters the config gives (one mapping, used by the pipeline and the tools). */
 void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decision_params *ret);
+/* The decision parameters of the default config (the shipped operating point). */
+void scd_pipeline_decision_defaults(struct scd_decision_params *ret);
 /* The dsp segment parameters the config gives. */
 void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_params *ret);
 

@@ -37,6 +37,7 @@
 struct loop {
     const struct scourd_opts *o;
     struct scd_config *cfg;
+    struct scd_config file_cfg; /* the file as last (re)loaded, before the overrides */
     sd_event *e;
     struct drv_input *in;
     struct scd_pipeline *pl;
@@ -585,33 +586,41 @@ static int on_term(sd_event_source *s, const struct signalfd_siginfo *si, void *
     return 0;
 }
 
+static void on_reload_change(void *ctx, const char *section, const char *key, const char *old_value,
+                             const char *new_value, bool applied)
+{
+    (void)ctx;
+    if (applied)
+        scourd_log(LOG_NOTICE, "reload: [%s] %s: %s -> %s", section, key, old_value, new_value);
+    else
+        scourd_log(LOG_WARNING, "reload: [%s] %s: %s -> %s needs a restart; still running with %s",
+                   section, key, old_value, new_value, old_value);
+}
+
+/* SIGHUP: every key the file changed is logged; live keys apply at once, the others keep their
+ * running value until a restart (the key table says which is which). */
 static int on_hup(sd_event_source *s, const struct signalfd_siginfo *si, void *ud)
 {
     (void)s;
     (void)si;
     struct loop *l = ud;
     sd_notify(0, "RELOADING=1");
-    static struct scd_config nc;
+    static struct scd_config nc, merged;
     char err[512];
     int r = scd_config_load(l->o->config_path, &nc, err, sizeof(err));
-    if (r >= 0) {
-        /* keep what the command line and systemd set */
-        memcpy(nc.can.interface, l->cfg->can.interface, sizeof(nc.can.interface));
-        memcpy(nc.state.directory, l->cfg->state.directory, sizeof(nc.state.directory));
-        r = scd_pipeline_reconfigure(l->pl, &nc, err, sizeof(err));
-    }
     if (r < 0) {
         scourd_log(LOG_ERR, "reload: %s; keeping the running configuration", err);
     } else {
-        static struct scd_config cmp;
-        cmp = *l->cfg;
-        cmp.mqtt = nc.mqtt; /* differs from the running config only in [mqtt], if at all */
-        if (!scd_config_equal(&cmp, l->cfg))
-            scourd_log(LOG_WARNING, "reload: [mqtt] changes take effect at the next restart");
-        nc.mqtt = l->cfg->mqtt;
-        *l->cfg = nc;
-        scourd_set_log_level((int)nc.log.level);
-        scourd_log(LOG_NOTICE, "reload: configuration %s applied", l->o->config_path);
+        int n = scd_config_reload_merge(&l->file_cfg, &nc, l->cfg, &merged, on_reload_change, l);
+        r = scd_pipeline_reconfigure(l->pl, &merged, err, sizeof(err));
+        if (r < 0) {
+            scourd_log(LOG_ERR, "reload: %s; keeping the running configuration", err);
+        } else {
+            l->file_cfg = nc;
+            *l->cfg = merged;
+            scourd_set_log_level((int)merged.log.level);
+            scourd_log(LOG_NOTICE, "reload: %s: %d key(s) changed", l->o->config_path, n);
+        }
     }
     sd_notify(0, "READY=1");
     return 0;
@@ -804,6 +813,7 @@ int scourd_run(const struct scourd_opts *o, struct scd_config *cfg)
     memset(&l, 0, sizeof(l));
     l.o = o;
     l.cfg = cfg;
+    l.file_cfg = o->file_cfg ? *o->file_cfg : *cfg;
     l.can_state = o->replay ? "replay" : "up";
     char err[512];
     int r = scd_pipeline_new(cfg, on_window, &l, &l.pl, err, sizeof(err));

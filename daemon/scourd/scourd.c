@@ -34,6 +34,7 @@ static void usage(FILE *f)
     fprintf(f, "usage: scourd [-c FILE] [--interface IF] [--replay FILE|-] [--speed X]\n"
                "              [--state-dir DIR] [--exit-on-eof] [--drain-timeout S]\n"
                "       scourd --check-config FILE\n"
+               "       scourd --config-template\n"
                "       scourd --version\n"
                "\n"
                "  -c, --config FILE     configuration (default /etc/scourd/scourd.conf)\n"
@@ -45,7 +46,9 @@ static void usage(FILE *f)
                "                        $STATE_DIRECTORY\n"
                "  --exit-on-eof         at the end of a replay: finish, deliver, exit\n"
                "  --drain-timeout S     seconds to wait for the broker then (default 30)\n"
-               "  --check-config FILE   validate FILE, print the effective config, exit\n");
+               "  --check-config FILE   validate FILE, print the effective config, exit\n"
+               "  --config-template     print a config file with every key at its default and\n"
+               "                        its documentation (the shipped scourd.conf), exit\n");
 }
 
 static int parse_double(const char *s, double *ret)
@@ -75,7 +78,17 @@ static int check_config(const char *path)
 
 int main(int argc, char **argv)
 {
-    enum { O_IFACE = 256, O_REPLAY, O_SPEED, O_STATE, O_EOF, O_DRAIN, O_CHECK, O_VERSION };
+    enum {
+        O_IFACE = 256,
+        O_REPLAY,
+        O_SPEED,
+        O_STATE,
+        O_EOF,
+        O_DRAIN,
+        O_CHECK,
+        O_TEMPLATE,
+        O_VERSION
+    };
     static const struct option lo[] = {
         {"config", required_argument, NULL, 'c'},
         {"interface", required_argument, NULL, O_IFACE},
@@ -85,6 +98,7 @@ int main(int argc, char **argv)
         {"exit-on-eof", no_argument, NULL, O_EOF},
         {"drain-timeout", required_argument, NULL, O_DRAIN},
         {"check-config", required_argument, NULL, O_CHECK},
+        {"config-template", no_argument, NULL, O_TEMPLATE},
         {"version", no_argument, NULL, O_VERSION},
         {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0},
@@ -125,6 +139,8 @@ int main(int argc, char **argv)
             break;
         case O_CHECK:
             return check_config(optarg);
+        case O_TEMPLATE:
+            return scd_config_write_template(stdout) < 0 || fflush(stdout) != 0 ? 1 : 0;
         case O_VERSION:
             printf("scourd %s (CAN protocol v1)\n", SCOURD_VERSION);
             return 0;
@@ -148,6 +164,9 @@ int main(int argc, char **argv)
         scourd_log(LOG_ERR, "%s", err);
         return 1;
     }
+    static struct scd_config file_cfg;
+    file_cfg = cfg;
+    o.file_cfg = &file_cfg;
     scourd_set_log_level((int)cfg.log.level);
     if (o.interface) {
         if (strlen(o.interface) >= sizeof(cfg.can.interface) || !*o.interface) {

@@ -12,14 +12,16 @@
 #define SCOURD_VERSION "0.1.0"
 
 struct scourd_opts {
-    const char *config_path; /* -c FILE */
-    const char *interface;   /* --interface IF: overrides [can] interface */
-    const char *replay;      /* --replay FILE|-: candump log instead of SocketCAN */
-    double speed;            /* --speed X: replay pacing, 0 = as fast as possible */
-    const char *state_dir;   /* --state-dir DIR: overrides [state] directory (and
-                                $STATE_DIRECTORY from systemd) */
-    bool exit_on_eof;        /* --exit-on-eof: at the end of a replay, deliver and stop */
-    double drain_timeout_s;  /* --drain-timeout S: how long to wait for the broker then */
+    const char *config_path;           /* -c FILE */
+    const char *interface;             /* --interface IF: overrides [can] interface */
+    const char *replay;                /* --replay FILE|-: candump log instead of SocketCAN */
+    double speed;                      /* --speed X: replay pacing, 0 = as fast as possible */
+    const char *state_dir;             /* --state-dir DIR: overrides [state] directory (and
+                                          $STATE_DIRECTORY from systemd) */
+    bool exit_on_eof;                  /* --exit-on-eof: at the end of a replay, deliver and stop */
+    double drain_timeout_s;            /* --drain-timeout S: how long to wait for the broker then */
+    const struct scd_config *file_cfg; /* the config as the file said at start, before the
+                                          command line's overrides (what SIGHUP compares) */
 };
 
 /* Log to stderr with a "<N>" syslog priority prefix (the journal reads it). Messages above the

@@ -830,7 +830,7 @@ static void grid(const struct study *s)
     printf("%-3s %-9s %-5s %-2s %-2s %-5s %-2s | %-32s | %-32s | %-32s\n", "est", "test", "B", "P",
            "N", "mrel", "ok", "off: P2 fa_w fa_a tc_w tc_a", "SNR20", "SNR10");
     struct scd_decision_params base;
-    scd_decision_params_default(&base);
+    scd_pipeline_decision_defaults(&base);
     static const struct {
         enum scd_decision_test test;
         double th;

@@ -343,8 +343,8 @@ if [ -x "$BIN/scourd" ]; then
     # the examples of scourd.conf(5) are valid: the EXAMPLES file and the [calibration] points
     awk '/^\.SH EXAMPLES/ {e=1} e && /^\.EX/ {x=1; next} x && /^\.EE/ {exit} x' daemon/scourd/scourd.conf.5 |
         sed -e 's/^\.sp$//' -e 's/\\-/-/g' >"$tmp/example.conf"
-    { echo "[calibration]"; awk '/^\.SS "\[calibration\]"/ {c=1} c && /^\.EX/ {x=1; next}
-        x && /^\.EE/ {exit} x' daemon/scourd/scourd.conf.5; } >>"$tmp/example.conf"
+    awk '/^\.SH EXAMPLES/ {e=1} e && /^\.EX/ {n++; x=1; next} x && /^\.EE/ {x=0}
+        x && n == 2' daemon/scourd/scourd.conf.5 >>"$tmp/example.conf"
     if [ "$(grep -c '^point = ' "$tmp/example.conf")" -ge 2 ] && grep -q '^\[mqtt\]' "$tmp/example.conf" &&
         "$BIN/scourd" --check-config "$tmp/example.conf" >/dev/null 2>"$tmp/ex.err"; then
         tap_ok "the example configuration and calibration points of scourd.conf(5) are valid"

@@ -117,11 +117,16 @@ rm -f "$T/sub6.txt"; mqtt_sub "$T/sub6.txt"
 "$SCOURD" -c "$T/s6.conf" --replay "$T/tone.log" --speed 200 --exit-on-eof 2>"$T/log6.txt" &
 D=$!
 wait_for grep -q "window 2:" "$T/log6.txt"
-tone_conf "$T/s6.conf" "$T/state6" "min_rel_change_msr = 0.5"
+# one live key (applied) and one restart-only key (logged, not applied)
+tone_conf "$T/s6.conf" "$T/state6" "min_rel_change_msr = 0.5" "[can]" "rcvbuf_bytes = 4096"
 kill -HUP $D
 wait $D; rc=$?
 sub_stop "$T/sub6.txt" "status offline"
-tap_check "SIGHUP: reload logged" grep -q "reload: configuration .* applied" "$T/log6.txt"
+tap_check "SIGHUP: each changed key logged, 2 in all" grep -q "reload: .*s6.conf: 2 key(s) changed" "$T/log6.txt"
+tap_check "SIGHUP: a live key is logged as applied" \
+    grep -qx "<5>reload: \[decision\] min_rel_change_msr: 0.015 -> 0.5" "$T/log6.txt"
+tap_check "SIGHUP: a restart-only key is logged as not applied" \
+    grep -q "reload: \[can\] rcvbuf_bytes: 2097152 -> 4096 needs a restart; still running with 2097152" "$T/log6.txt"
 tap_check "SIGHUP: the new threshold decides windows 4 and 5 (indeterminate, not scour)" \
     $PY "$LIB/mqtt_check.py" "$T/sub6.txt" --windows 5 \
     --classes baseline,baseline,normal,indeterminate,indeterminate

@@ -11,6 +11,7 @@
 #include <cmocka.h>
 
 #include "daemon/lib/scd_decision.h"
+#include "daemon/lib/scd_pipeline.h"
 #include "tests/unit/test_scd_decision_rng.h"
 
 #include <errno.h>
@@ -94,7 +95,7 @@ static void test_four_classes(void **state)
         {+0.06, -0.15, SCD_DECISION_COOLING, "cooling"},
     };
     struct scd_decision_params p;
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     for (size_t c = 0; c < 4; c++) {
         struct feeder fd;
         feeder_init(&fd, &p, 1000 + c, 0.0096, 0.038);
@@ -125,7 +126,7 @@ static void test_indeterminate_and_masking(void **state)
 {
     (void)state;
     struct scd_decision_params p;
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     struct scd_decision_result r;
 
     /* MSR down, f flat: indeterminate, no masking */
@@ -189,7 +190,7 @@ static void test_statistics_defined(void **state)
     (void)state;
     const double e = 0.01, dl = -0.01;
     struct scd_decision_params p;
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     p.pool_windows = 1;
     p.min_rel_f = 0.0;
     struct scd_decision_result r;
@@ -270,7 +271,7 @@ static void test_persistence_raise_clear(void **state)
 {
     (void)state;
     struct scd_decision_params p;
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     p.pool_windows = 1;
     p.raise_windows = 3;
     p.clear_windows = 2;
@@ -328,7 +329,7 @@ static void test_invalid_windows_skipped(void **state)
 {
     (void)state;
     struct scd_decision_params p;
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     p.pool_windows = 1;
     p.raise_windows = 3;
     p.clear_windows = 2;
@@ -388,7 +389,7 @@ static void test_rebaseline_and_ids(void **state)
 {
     (void)state;
     struct scd_decision_params p;
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     p.pool_windows = 1;
     p.raise_windows = 2;
     p.clear_windows = 2;
@@ -477,7 +478,7 @@ static void test_depth_interpolation(void **state)
 {
     (void)state;
     struct scd_decision_params p;
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     p.pool_windows = 1;
     set_curve(&p);
     assert_int_equal(scd_decision_params_check(&p), 0);
@@ -547,7 +548,7 @@ static void test_scour_episode(void **state)
 {
     (void)state;
     struct scd_decision_params p;
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     p.pool_windows = 1;
     struct feeder fd;
     feeder_init(&fd, &p, 1, 0, 0);
@@ -602,7 +603,7 @@ static void test_bad_input(void **state)
 {
     (void)state;
     struct scd_decision_params p;
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     struct feeder fd;
     feeder_init(&fd, &p, 1, 0, 0);
     const_baseline(&fd, 1);
@@ -672,7 +673,7 @@ static void test_names_and_set_params(void **state)
     assert_string_equal(scd_decision_event_name(SCD_DECISION_EV_UPDATED), "updated");
 
     struct scd_decision_params p;
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     p.baseline_windows = 8;
     p.pool_windows = 4;
     struct feeder fd;

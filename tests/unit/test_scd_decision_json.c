@@ -10,6 +10,7 @@
 #include <cmocka.h>
 
 #include "daemon/lib/scd_decision.h"
+#include "daemon/lib/scd_pipeline.h"
 #include "tests/unit/test_scd_decision_rng.h"
 
 #include <errno.h>
@@ -37,7 +38,7 @@ static void step(struct scd_decision *d, struct trng *rng, uint64_t seq, double 
 static struct scd_decision *busy_engine(struct trng *rng, uint64_t *seq)
 {
     struct scd_decision_params p;
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     struct scd_decision *d;
     assert_int_equal(scd_decision_new(&p, &d), 0);
     struct scd_decision_result r;
@@ -85,7 +86,7 @@ static void test_round_trip_exact(void **state)
     assert_non_null(js);
 
     struct scd_decision_params p;
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     struct scd_decision *b;
     assert_int_equal(scd_decision_new(&p, &b), 0);
     assert_int_equal(scd_decision_state_from_json(b, js), 0);
@@ -227,7 +228,7 @@ static void test_hand_written_state(void **state)
         "\"agree_run\":0,\"other_run\":1}}}";
     char buf[4096];
     struct scd_decision_params p;
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     struct scd_decision *d;
     assert_int_equal(scd_decision_new(&p, &d), 0);
     snprintf(buf, sizeof(buf), tmpl, 50);

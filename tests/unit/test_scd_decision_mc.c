@@ -30,6 +30,7 @@
 #include <cmocka.h>
 
 #include "daemon/lib/scd_decision.h"
+#include "daemon/lib/scd_pipeline.h"
 #include "tests/unit/test_scd_decision_rng.h"
 
 #include <stdio.h>
@@ -121,7 +122,7 @@ static void test_detection_defaults(void **state)
 {
     (void)state;
     struct scd_decision_params p;
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     int alert3;
     double pd = detection(&p, 500, 0x5c0u << 20, &alert3);
     printf("# ttest defaults: 1.0 m detected by the 2nd scoured window in %.1f %% of 500 runs; "
@@ -140,7 +141,7 @@ static void test_detection_defaults(void **state)
      * 4.9 / (3.8 sqrt(2/10)) = 2.9 SE against ~2.9 critical (df ~ 18): ~0.5 per window; two
      * tries sharing one baseline: measured ~0.65.
      * Asserting < 0.90 shows the 90 % threshold above separates the designs. */
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     p.baseline_windows = 1;
     p.pool_windows = 1;
     pd = detection(&p, 500, 0x5c2u << 20, &alert3);
@@ -152,7 +153,7 @@ static void test_false_alarms_defaults(void **state)
 {
     (void)state;
     struct scd_decision_params p;
-    scd_decision_params_default(&p);
+    scd_pipeline_decision_defaults(&p);
     struct healthy h;
     healthy(&p, 100, 50, 0xfa15eu << 16, &h);
     printf("# healthy: %d windows, scour verdicts %d, scour alerts %d, f down %d, MSR down %d\n",

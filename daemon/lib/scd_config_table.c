@@ -1,0 +1,298 @@
+/* scd_config_table: the one table of configuration keys.
+ *
+ * Each row is everything known about a key: section, name, type, where it lives in struct
+ * scd_config, its range, its default (as the text a file would hold, read by the same parser
+ * as a file), its unit, its documentation, what it sets, and whether a SIGHUP applies it
+ * (SCD_KF_LIVE) or it needs a restart. The parser, printer, validator, defaults, the reload
+ * merge, etc/scourd.conf and the key reference of scourd.conf(5) (both generated:
+ * scd_config_write_template, scd_config_write_man_keys; `make gen-config`) all come from here.
+ *
+ * Documentation text is plain: sentences, no markup; it is wrapped for the config file and
+ * escaped for the man page by the writers.
+ */
+#include "daemon/lib/scd_config_keys.h"
+#include "daemon/lib/scd_mqtt_util.h"
+
+#define OFF(f)   offsetof(struct scd_config, f)
+#define FSIZE(f) sizeof(((struct scd_config *)0)->f)
+
+static const char *const window_names[] = {"hann", "hamming", "rect", NULL};
+static const int window_vals[] = {SCD_CFG_WINDOW_HANN, SCD_CFG_WINDOW_HAMMING, SCD_CFG_WINDOW_RECT};
+static const char *const msr_names[] = {"svd", "cross", "crossref", NULL};
+static const int msr_vals[] = {SCD_CFG_MSR_SVD, SCD_CFG_MSR_CROSS, SCD_CFG_MSR_CROSSREF};
+static const char *const test_names[] = {"ksigma", "ttest", NULL};
+static const int test_vals[] = {SCD_CFG_TEST_KSIGMA, SCD_CFG_TEST_TTEST};
+static const char *const log_names[] = {"err", "warning", "notice", "info", "debug", NULL};
+static const int log_vals[] = {SCD_CFG_LOG_ERR, SCD_CFG_LOG_WARNING, SCD_CFG_LOG_NOTICE,
+                               SCD_CFG_LOG_INFO, SCD_CFG_LOG_DEBUG};
+
+/* Row heads; the rest of each row is given by name. */
+#define K_BOOL(s, n, f) .section = s, .name = n, .type = SCD_KT_BOOL, .off = OFF(f)
+#define K_NUM(s, n, t, f, lo, hi)                                                                  \
+    .section = s, .name = n, .type = t, .off = OFF(f), .min = lo, .max = hi
+#define K_STR(s, n, f) .section = s, .name = n, .type = SCD_KT_STR, .off = OFF(f), .size = FSIZE(f)
+#define K_ENUM(s, n, f, names, vals)                                                               \
+    .section = s, .name = n, .type = SCD_KT_ENUM, .off = OFF(f), .enum_names = names,              \
+    .enum_vals = vals
+
+#define SENSOR_KEYS(i, pfx, where)                                                                 \
+    {K_STR("sensors", pfx "_name", sensors[i].name), .def = where, .live = true,                   \
+     .doc = "Name of " where " in messages."},                                                     \
+        {K_NUM("sensors", pfx "_scale", SCD_KT_DOUBLE, sensors[i].scale, 1e-12, 1),                \
+         .def = "1e-05",                                                                           \
+         .unit = "m/s^2 per LSB",                                                                  \
+         .live = true,                                                                             \
+         .sets = "drv_proto scale of the node's samples",                                          \
+         .doc = "Scale of the 24-bit samples of " where "."},                                      \
+    {                                                                                              \
+        K_NUM("sensors", pfx "_sign", SCD_KT_SIGN, sensors[i].sign, -1, 1),                        \
+            .def = "+1", .live = true,                                                             \
+            .doc =                                                                                 \
+                "Orientation: every sample of " where " is multiplied by it, so that all sensors " \
+                "follow the axes of the bridge model (x to the right, y up)."                      \
+    }
+
+const struct scd_config_section scd_config_sections[] = {
+    {"can", "The CAN bus and the sensor nodes (CAN protocol v1)."},
+    {"sensors", "Per sensor S1, S2, S3: a name, the scale of its samples and its orientation."},
+    {"analysis", "Segments, windows and the Frequency Domain Decomposition of each segment."},
+    {"decision", "The verdict of each window against the commissioning baseline (scourd(8))."},
+    {"calibration",
+     "Optional calibration curve for the scour depth estimate, as printed by bridge-sim "
+     "calibrate for this bridge. Either no points (no depth estimate: the default) or 2..64."},
+    {"mqtt", "The broker connection. Topics are <base>/status, <base>/window, <base>/alert, "
+             "<base>/health and <base>/cmd/<name> (scourd(8))."},
+    {"state", "The state directory and what is kept in it."},
+    {"log", "What scourd logs."},
+    {NULL, NULL},
+};
+
+const struct scd_config_key scd_config_keys[] = {
+    /* [can] */
+    {K_STR("can", "interface", can.interface), .flags = SCD_KF_NOSPACE, .def = "can0",
+     .doc = "CAN interface the sensor nodes are on. Overridden by scourd --interface (and by the "
+            "instance name of scourd@IF.service)."},
+    {K_BOOL("can", "fd", can.fd), .def = "false",
+     .doc = "true: the nodes send CAN FD sample frames (more samples per frame); false: classic "
+            "CAN."},
+    {K_NUM("can", "node_s1", SCD_KT_UINT, can.node[0], 1, 127), .def = "1", .unit = "node number",
+     .doc = "Node number N of S1 (vertical, mid-span of the left span)."},
+    {K_NUM("can", "node_s2", SCD_KT_UINT, can.node[1], 1, 127), .def = "2", .unit = "node number",
+     .doc = "Node number of S2 (horizontal, top of the pier)."},
+    {K_NUM("can", "node_s3", SCD_KT_UINT, can.node[2], 1, 127), .def = "3", .unit = "node number",
+     .doc = "Node number of S3 (vertical, mid-span of the right span). The three node numbers "
+            "must differ."},
+    {K_NUM("can", "sample_base_id", SCD_KT_HEX, can.sample_base_id, 0, 0x7FF), .def = "0x180",
+     .unit = "11-bit",
+     .doc = "Sample frames of node N have the ID sample_base_id + N, which must stay within "
+            "0x7FF."},
+    {K_NUM("can", "status_base_id", SCD_KT_HEX, can.status_base_id, 0, 0x7FF), .def = "0x280",
+     .unit = "11-bit",
+     .doc = "Status frames (1 Hz: sample counter, temperature, flags) of node N have the ID "
+            "status_base_id + N; the status IDs must not overlap the sample IDs."},
+    {K_NUM("can", "rcvbuf_bytes", SCD_KT_U32, can.rcvbuf_bytes, 4096, 268435456), .def = "2097152",
+     .unit = "bytes",
+     .doc = "Socket receive buffer requested (SO_RCVBUF); large, so that a long analysis never "
+            "makes the kernel drop frames."},
+    {K_NUM("can", "rx_batch", SCD_KT_UINT, can.rx_batch, 1, 1024), .def = "64", .unit = "frames",
+     .doc = "Frames fetched per recvmmsg() call."},
+    {K_NUM("can", "node_timeout_s", SCD_KT_DOUBLE, can.node_timeout_s, 0.1, 3600), .def = "5",
+     .unit = "s",
+     .doc = "A node that sends nothing for this long is reported lost in the health message, "
+            "and an open segment waits no longer for it."},
+    {K_NUM("can", "stall_timeout_s", SCD_KT_DOUBLE, can.stall_timeout_s, 1, 86400), .def = "60",
+     .unit = "s", .live = true,
+     .doc = "No sample from any node for this long: the systemd watchdog is no longer fed."},
+    {K_NUM("can", "reopen_s", SCD_KT_DOUBLE, can.reopen_s, 0.1, 3600), .def = "1", .unit = "s",
+     .live = true, .doc = "Retry interval while the interface is down or gone."},
+
+    /* [sensors] */
+    SENSOR_KEYS(0, "s1", "S1"),
+    SENSOR_KEYS(1, "s2", "S2"),
+    SENSOR_KEYS(2, "s3", "S3"),
+
+    /* [analysis] */
+    {K_NUM("analysis", "sample_rate_hz", SCD_KT_DOUBLE, analysis.sample_rate_hz, 1, 100000),
+     .def = "100", .unit = "Hz", .sets = "dsp_segment_params.fs",
+     .doc = "Sample rate fs of the nodes."},
+    {K_NUM("analysis", "segment_s", SCD_KT_DOUBLE, analysis.segment_s, 1, 86400), .def = "100",
+     .unit = "s", .sets = "dsp_segment_params.n (segment_s * sample_rate_hz)",
+     .doc = "Segment length: one estimate of f and MSR per segment. segment_s * sample_rate_hz "
+            "must be a whole number of samples, at most 10000000, divisible by decimation."},
+    {K_NUM("analysis", "segments_per_window", SCD_KT_UINT, analysis.segments_per_window, 1, 1000),
+     .def = "10", .unit = "segments",
+     .doc = "Segments per window: one verdict per window (default 10 x 100 s = 1000 s)."},
+    {K_NUM("analysis", "band_low_hz", SCD_KT_DOUBLE, analysis.band_low_hz, 0, 50000),
+     .flags = SCD_KF_MIN_EXCL, .def = "0.8", .unit = "Hz", .range = "0 < x < band_high_hz",
+     .live = true, .sets = "dsp_segment_params.band_lo",
+     .doc = "Lower edge of the band searched for the first mode."},
+    {K_NUM("analysis", "band_high_hz", SCD_KT_DOUBLE, analysis.band_high_hz, 0, 50000),
+     .flags = SCD_KF_MIN_EXCL, .def = "3", .unit = "Hz",
+     .range = "band_low_hz < x < sample_rate_hz / decimation / 2", .live = true,
+     .sets = "dsp_segment_params.band_hi", .doc = "Upper edge of the search band."},
+    {K_NUM("analysis", "welch_nperseg", SCD_KT_UINT, analysis.welch_nperseg, 16, 1048576),
+     .def = "2048", .unit = "samples after decimation", .range = "16..segment samples / decimation",
+     .live = true, .sets = "dsp_segment_params.nperseg", .doc = "Welch block length."},
+    {K_NUM("analysis", "welch_overlap", SCD_KT_DOUBLE, analysis.welch_overlap, 0, 0.95),
+     .def = "0.5", .unit = "fraction of a block", .live = true,
+     .sets = "dsp_segment_params.noverlap (floor(welch_overlap * welch_nperseg))",
+     .doc = "Overlap of consecutive Welch blocks; in samples floor(welch_overlap * "
+            "welch_nperseg)."},
+    {K_NUM("analysis", "welch_nfft", SCD_KT_UINT, analysis.welch_nfft, 16, 1048576),
+     .flags = SCD_KF_EVEN, .def = "8192", .unit = "samples",
+     .range = "even, welch_nperseg..1048576", .live = true, .sets = "dsp_segment_params.nfft",
+     .doc = "FFT length (zero padding beyond the block)."},
+    {K_ENUM("analysis", "welch_window", analysis.window, window_names, window_vals), .def = "hann",
+     .live = true, .sets = "dsp_segment_params.window", .doc = "Window of each Welch block."},
+    {K_BOOL("analysis", "welch_detrend", analysis.welch_detrend), .def = "true", .live = true,
+     .sets = "dsp_segment_params.detrend_mean",
+     .doc = "Remove each block's mean (per channel) before the window: a sensor offset then "
+            "leaks no power into the lowest lines."},
+    {K_NUM("analysis", "decimation", SCD_KT_UINT, analysis.decimation, 1, 64), .def = "1",
+     .unit = "factor", .live = true, .sets = "dsp_segment_params.decim",
+     .doc = "Integer decimation, with an anti-alias filter, before the analysis (1 = off)."},
+    {K_ENUM("analysis", "msr_estimator", analysis.msr_estimator, msr_names, msr_vals),
+     .def = "cross", .live = true, .study = true, .sets = "dsp_segment_params.estimator",
+     .doc = "MSR estimator: svd (u1(S1)/u1(S2), the first singular vector at the peak; the "
+            "paper's), cross (from the cross-spectra G12/G22 around the peak, robust to "
+            "uncorrelated sensor noise) or crossref (G13/G23, S3 as the reference; smallest "
+            "bias at low noise, more scatter as noise grows)."},
+    {K_NUM("analysis", "max_gap_interp_samples", SCD_KT_UINT, analysis.max_gap_interp_samples, 0,
+           1000),
+     .def = "0", .unit = "samples", .sets = "scd_align max_interp",
+     .doc = "Gaps of at most this many samples are interpolated (0 = never); longer gaps and "
+            "invalid samples count against min_valid_fraction."},
+    {K_NUM("analysis", "min_valid_fraction", SCD_KT_DOUBLE, analysis.min_valid_fraction, 0, 1),
+     .flags = SCD_KF_MIN_EXCL, .def = "1", .unit = "fraction", .sets = "scd_align min_valid",
+     .doc = "Fraction of a segment's samples that must be valid (received, or interpolated) for "
+            "the segment to be analysed."},
+
+    /* [decision] */
+    {K_NUM("decision", "baseline_windows", SCD_KT_UINT, decision.baseline_windows, 1, 1000),
+     .def = "5", .unit = "windows", .live = true, .study = true,
+     .sets = "scd_decision_params.baseline_windows",
+     .doc = "Valid windows pooled into the commissioning baseline."},
+    {K_NUM("decision", "current_windows", SCD_KT_UINT, decision.current_windows, 1, 16), .def = "2",
+     .unit = "windows", .live = true, .study = true, .sets = "scd_decision_params.pool_windows",
+     .doc = "Latest valid windows pooled and tested together against the baseline."},
+    {K_ENUM("decision", "test", decision.test, test_names, test_vals), .def = "ttest", .live = true,
+     .study = true, .sets = "scd_decision_params.test",
+     .doc = "Significance test of a change: ksigma (the paper's rule: the change exceeds k "
+            "standard errors of the difference of the means) or ttest (two-sample Welch t-test "
+            "at level alpha)."},
+    {K_NUM("decision", "k", SCD_KT_DOUBLE, decision.k, 0, 100), .flags = SCD_KF_MIN_EXCL,
+     .def = "2.576", .unit = "standard errors", .live = true, .study = true,
+     .sets = "scd_decision_params.k", .doc = "Threshold of ksigma; 2.576 matches alpha = 0.01."},
+    {K_NUM("decision", "alpha", SCD_KT_DOUBLE, decision.alpha, 0, 0.5), .flags = SCD_KF_MIN_EXCL,
+     .def = "0.01", .unit = "probability", .live = true, .study = true,
+     .sets = "scd_decision_params.alpha", .doc = "Two-sided significance level of ttest."},
+    {K_NUM("decision", "min_rel_change_f", SCD_KT_DOUBLE, decision.min_rel_change_f, 0, 1),
+     .flags = SCD_KF_MAX_EXCL, .def = "0.005", .unit = "fraction", .live = true, .study = true,
+     .sets = "scd_decision_params.min_rel_f",
+     .doc = "A significant change of the frequency counts only if |change / baseline| is at "
+            "least this (0.005 = 0.5 %)."},
+    {K_NUM("decision", "min_rel_change_msr", SCD_KT_DOUBLE, decision.min_rel_change_msr, 0, 1),
+     .flags = SCD_KF_MAX_EXCL, .def = "0.015", .unit = "fraction", .live = true, .study = true,
+     .sets = "scd_decision_params.min_rel_msr", .doc = "The same for the MSR (0.015 = 1.5 %)."},
+    {K_NUM("decision", "raise_windows", SCD_KT_UINT, decision.raise_windows, 1, 1000), .def = "2",
+     .unit = "windows", .live = true, .study = true, .sets = "scd_decision_params.raise_windows",
+     .doc = "Consecutive agreeing windows needed to raise an alert."},
+    {K_NUM("decision", "clear_windows", SCD_KT_UINT, decision.clear_windows, 1, 1000), .def = "3",
+     .unit = "windows", .live = true, .study = true, .sets = "scd_decision_params.clear_windows",
+     .doc = "Consecutive windows of another class needed to clear it."},
+    {K_NUM("decision", "min_window_segments", SCD_KT_UINT, decision.min_window_segments, 2, 1000),
+     .def = "6", .unit = "segments", .range = "2..segments_per_window", .live = true, .study = true,
+     .sets = "scd_decision_params.min_valid_segments",
+     .doc = "A window with fewer valid segments gives no verdict (class invalid)."},
+
+    /* [calibration] */
+    {.section = "calibration",
+     .name = "point",
+     .type = SCD_KT_CAL,
+     .off = OFF(calibration),
+     .live = true,
+     .sets = "scd_decision_params.cal_*",
+     .doc = "One line per depth: depth_m, msr, f_hz. Scour depth at the pier in m (the first "
+            "point at 0, then strictly increasing, at most 100), the MSR at that depth (nonzero, "
+            "|x| <= 1000) and the first natural frequency in Hz (0 < x <= 1000); MSR and "
+            "frequency each strictly monotone over the curve. Example: point = 0, 0.095, 1.425 "
+            "(scourd.conf(5), EXAMPLES, has a whole curve)."},
+
+    /* [mqtt] */
+    {K_STR("mqtt", "host", mqtt.host), .flags = SCD_KF_NOSPACE, .def = "localhost",
+     .sets = "scd_mqtt_params.host",
+     .doc = "Broker host name or address. A name is looked up in a thread of its own, so a DNS "
+            "server that does not answer never stalls the CAN input; a lookup that fails or "
+            "takes longer than 30 s counts as a failed connection attempt (logged with the "
+            "resolver's reason) and is retried with the backoff."},
+    {K_NUM("mqtt", "port", SCD_KT_UINT, mqtt.port, 1, 65535), .def = "1883", .unit = "TCP port",
+     .sets = "scd_mqtt_params.port", .doc = "Broker port."},
+    {.section = "mqtt",
+     .name = "bridge_id",
+     .type = SCD_KT_STR,
+     .off = OFF(mqtt.bridge_id),
+     .size = SCD_MQTT_BRIDGE_ID_MAX + 1,
+     .flags = SCD_KF_IDENT,
+     .def = "bridge1",
+     .sets = "scd_mqtt_params.bridge_id",
+     .doc = "Identifies this bridge in topics, messages and the journal. Each daemon needs its "
+            "own."},
+    {K_STR("mqtt", "base_topic", mqtt.base_topic), .flags = SCD_KF_TOPIC | SCD_KF_DERIVED,
+     .def = "", .sets = "scd_mqtt_params.base_topic",
+     .doc = "Topic base; empty means " SCD_MQTT_TOPIC_PREFIX "/<bridge_id>. scourd "
+            "--check-config prints the effective topic."},
+    {K_STR("mqtt", "client_id", mqtt.client_id), .flags = SCD_KF_IDENT | SCD_KF_DERIVED, .def = "",
+     .sets = "scd_mqtt_params.client_id",
+     .doc = "Fixed client id of the persistent session (clean session off); empty "
+            "means " SCD_MQTT_CLIENT_PREFIX "<bridge_id>. Two clients with one id would keep "
+            "disconnecting each other."},
+    {K_NUM("mqtt", "keepalive_s", SCD_KT_UINT, mqtt.keepalive_s, 5, 3600), .def = "60", .unit = "s",
+     .sets = "scd_mqtt_params.keepalive_s", .doc = "MQTT keepalive interval."},
+    {K_NUM("mqtt", "qos", SCD_KT_UINT, mqtt.qos, 0, 2), .def = "1", .sets = "scd_mqtt_params.qos",
+     .doc = "QoS of the window and alert messages."},
+    {K_STR("mqtt", "username", mqtt.username), .flags = SCD_KF_EMPTY_OK, .def = "",
+     .sets = "scd_mqtt_params.username", .doc = "Broker account (empty = none)."},
+    {K_STR("mqtt", "password_file", mqtt.password_file), .flags = SCD_KF_EMPTY_OK, .def = "",
+     .sets = "scd_mqtt_params.password_file",
+     .doc = "File whose first line is the password (readable by scourd only); needs username. "
+            "The password itself is never written in this file: a password key is refused."},
+    {K_BOOL("mqtt", "tls", mqtt.tls), .def = "false", .sets = "scd_mqtt_params.tls",
+     .doc = "TLS to the broker (the peer certificate is always verified); needs tls_ca_file."},
+    {K_STR("mqtt", "tls_ca_file", mqtt.tls_ca_file), .flags = SCD_KF_EMPTY_OK, .def = "",
+     .sets = "scd_mqtt_params.tls_ca_file",
+     .doc = "CA certificate (PEM); ignored while tls is false."},
+    {K_STR("mqtt", "tls_cert_file", mqtt.tls_cert_file), .flags = SCD_KF_EMPTY_OK, .def = "",
+     .sets = "scd_mqtt_params.tls_cert_file",
+     .doc = "Client certificate (PEM); needs tls_key_file."},
+    {K_STR("mqtt", "tls_key_file", mqtt.tls_key_file), .flags = SCD_KF_EMPTY_OK, .def = "",
+     .sets = "scd_mqtt_params.tls_key_file", .doc = "Client key (PEM); needs tls_cert_file."},
+    {K_NUM("mqtt", "reconnect_min_s", SCD_KT_UINT, mqtt.reconnect_min_s, 1, 3600), .def = "1",
+     .unit = "s", .range = "1..reconnect_max_s", .sets = "scd_mqtt_params.reconnect_min_s",
+     .doc = "First reconnect delay; it doubles after each failed attempt."},
+    {K_NUM("mqtt", "reconnect_max_s", SCD_KT_UINT, mqtt.reconnect_max_s, 1, 3600), .def = "60",
+     .unit = "s", .range = "reconnect_min_s..3600", .sets = "scd_mqtt_params.reconnect_max_s",
+     .doc = "Longest reconnect delay."},
+    {K_NUM("mqtt", "health_interval_s", SCD_KT_UINT, mqtt.health_interval_s, 1, 86400), .def = "60",
+     .unit = "s", .live = true, .doc = "Period of the retained health message."},
+
+    /* [state] */
+    {K_STR("state", "directory", state.directory), .def = "/var/lib/scourd",
+     .doc = "State directory: decision state, window history, outbox. It must exist and be "
+            "writable: scourd does not create it; systemd does, from the unit's "
+            "StateDirectory=. Overridden by $STATE_DIRECTORY (systemd) and by scourd "
+            "--state-dir."},
+    {K_NUM("state", "history_max", SCD_KT_UINT, state.history_max, 1, 10000000), .def = "100000",
+     .unit = "lines", .sets = "scd_state_params.history_max",
+     .doc = "Window history lines kept (100000 windows of 1000 s are about 3 years); the file is "
+            "rotated once to history.jsonl.1 when full."},
+    {K_NUM("state", "outbox_max_bytes", SCD_KT_U64, state.outbox_max_bytes, 4096, 1073741824),
+     .def = "16777216", .unit = "bytes", .sets = "scd_outbox_params.max_bytes",
+     .doc = "Largest outbox of unsent messages (16 MiB are about 6 months of windows); when "
+            "full, the oldest are dropped and counted."},
+
+    /* [log] */
+    {K_ENUM("log", "level", log.level, log_names, log_vals), .def = "info", .live = true,
+     .doc = "Least important message logged."},
+};
+
+const size_t scd_config_nkeys = sizeof(scd_config_keys) / sizeof(scd_config_keys[0]);
