@@ -1,25 +1,34 @@
 /* bridge-sim run: model -> response (sim_dyn) -> sensor noise -> CSV / candump / SocketCAN.
  * Output is streamed: memory does not grow with the duration (the only buffer is the SNR
- * calibration window, 100 s by default). */
+ * calibration window, 100 s by default).
+ *
+ * Long runs: a progress line on stderr when it is a terminal (sim_progress), and SIGINT/SIGTERM
+ * end the run between two samples: the handler only records the signal, the sample loop sees
+ * it, the outputs are flushed and closed whole, and the exit status is 128 + the signal. */
 #include "sim/bridge-sim-run.h"
 
 #include <errno.h>
 #include <getopt.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "sim/sim_dyn.h"
 #include "sim/sim_noise.h"
 #include "sim/sim_output.h"
+#include "sim/sim_progress.h"
 #include "sim/sim_scenario.h"
 
-#define EXIT_FAIL  1
-#define EXIT_USAGE 2
-#define CHUNK      256
+#define EXIT_FAIL   1
+#define EXIT_USAGE  2
+#define CHUNK       256
+#define RUN_STOPPED 1  /* advance/push: a signal asked the run to end */
+#define TICK        16 /* samples between two looks at the clock for the progress line */
 
 static const char run_usage[] =
     "usage: bridge-sim run [OPTIONS]\n"
@@ -62,7 +71,13 @@ static const char run_usage[] =
     "  --start-epoch S       candump time of t = 0, s since 1970 (default 1767225600)\n"
     "  --json                a JSON summary at the end (stdout, or stderr when stdout\n"
     "                        carries data; fields in sim/README.md)\n"
-    "  -h, --help            this text\n";
+    "  --progress            a progress line on stderr even when it is not a terminal\n"
+    "  --quiet               no progress line (default: one when stderr is a terminal)\n"
+    "  -h, --help            this text\n"
+    "\n"
+    "SIGINT or SIGTERM ends the run after the current sample: the outputs end with a complete\n"
+    "line, stderr says how far the run got, and the exit status is 128 + the signal number\n"
+    "(130, 143). Exit status otherwise: 0 done, 1 a failure while running, 2 bad usage.\n";
 
 struct run_opts {
     double duration_s;
@@ -81,6 +96,7 @@ struct run_opts {
     unsigned per_frame;
     double epoch_s;
     int json;
+    int progress; /* 1 forced (--progress), -1 off (--quiet), 0 when stderr is a terminal */
 };
 
 static int num(const char *s, double *ret)
@@ -129,7 +145,9 @@ static int parse(int argc, char **argv, struct run_opts *o)
         O_EPOCH,
         O_JSON,
         O_HELP,
-        O_MLOAD
+        O_MLOAD,
+        O_PROGRESS,
+        O_QUIET
     };
     static const struct option lo[] = {
         {"duration", required_argument, NULL, O_DUR},
@@ -158,6 +176,8 @@ static int parse(int argc, char **argv, struct run_opts *o)
         {"fd", required_argument, NULL, O_FD},
         {"start-epoch", required_argument, NULL, O_EPOCH},
         {"json", no_argument, NULL, O_JSON},
+        {"progress", no_argument, NULL, O_PROGRESS},
+        {"quiet", no_argument, NULL, O_QUIET},
         {"help", no_argument, NULL, O_HELP},
         {NULL, 0, NULL, 0},
     };
@@ -318,6 +338,12 @@ static int parse(int argc, char **argv, struct run_opts *o)
         case O_JSON:
             o->json = 1;
             break;
+        case O_PROGRESS:
+            o->progress = 1;
+            break;
+        case O_QUIET:
+            o->progress = -1;
+            break;
         case O_HELP:
         case 'h':
             fputs(run_usage, stdout);
@@ -365,7 +391,55 @@ struct pipe {
     long index; /* output sample index */
     double sum2[3];
     int err;
+    long seen;                /* samples of response taken in (written or held for calibration) */
+    double warm_s;            /* simulated warm-up seconds done before the output */
+    struct sim_progress *bar; /* NULL: no progress line */
 };
+
+/* The signal that asks the run to end (0: none). The handler does nothing else. */
+static volatile sig_atomic_t stop_signo;
+
+static void on_stop_signal(int signo)
+{
+    stop_signo = signo;
+}
+
+/* SIGINT and SIGTERM end the run cleanly; a second one acts at once (SA_RESETHAND). A signal
+ * ignored by the parent (a background job of a script, nohup) stays ignored. */
+static void catch_stop_signals(void)
+{
+    static const int sigs[] = {SIGINT, SIGTERM};
+    for (size_t i = 0; i < sizeof(sigs) / sizeof(sigs[0]); i++) {
+        struct sigaction old, sa;
+        if (sigaction(sigs[i], NULL, &old) == 0 && old.sa_handler == SIG_IGN)
+            continue;
+        memset(&sa, 0, sizeof(sa));
+        sa.sa_handler = on_stop_signal;
+        sigemptyset(&sa.sa_mask);
+        sa.sa_flags = SA_RESTART | SA_RESETHAND;
+        sigaction(sigs[i], &sa, NULL);
+    }
+}
+
+static double now_s(clockid_t id)
+{
+    struct timespec ts;
+    clock_gettime(id, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* The progress line, if one is due: simulated seconds done = warm-up + response taken in. */
+static void progress(struct pipe *p, int final)
+{
+    if (!p->bar)
+        return;
+    char line[SIM_PROGRESS_LINE_MAX];
+    double done = final ? p->bar->total_s : p->warm_s + p->seen / p->o->dp.fs;
+    if (sim_progress_line(p->bar, done, now_s(CLOCK_MONOTONIC), line, sizeof(line)) > 0)
+        fprintf(stderr, "\rbridge-sim run: %s", line);
+    if (final && p->bar->lines > 0)
+        fputc('\n', stderr);
+}
 
 static int emit(struct pipe *p, const double clean[3])
 {
@@ -409,9 +483,14 @@ static int calibrate_and_flush(struct pipe *p)
     return 0;
 }
 
+/* Returns 0, RUN_STOPPED (a signal came: samples from i on are dropped) or -errno. */
 static int push(struct pipe *p, const double *acc, long n)
 {
     for (long i = 0; i < n; i++) {
+        if (stop_signo)
+            return RUN_STOPPED;
+        if (p->seen++ % TICK == 0)
+            progress(p, 0);
         const double *a = acc + 3 * i;
         for (int c = 0; c < 3; c++)
             p->sum2[c] += a[c] * a[c];
@@ -450,7 +529,7 @@ static int advance(struct runner *r, double seconds, double fs)
         if (rc < 0)
             return rc;
         rc = push(r->pipe, r->acc, n);
-        if (rc < 0)
+        if (rc != 0)
             return rc;
         r->samples += n;
         want -= n;
@@ -481,13 +560,6 @@ static int set_state_line(struct sim_dyn *d, const struct sim_state *s, int line
     }
     (*changes)++;
     return 0;
-}
-
-static double now_s(clockid_t id)
-{
-    struct timespec ts;
-    clock_gettime(id, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
 static void json_summary(FILE *f, const struct run_opts *o, struct runner *r, double f1,
@@ -542,6 +614,8 @@ int bridge_sim_run(int argc, char **argv)
     if (rc < 0)
         return EXIT_USAGE;
     double wall0 = now_s(CLOCK_MONOTONIC), cpu0 = now_s(CLOCK_PROCESS_CPUTIME_ID);
+    stop_signo = 0;
+    catch_stop_signals();
     int status = EXIT_FAIL;
     struct sim_scenario *scn = NULL;
     struct sim_model *model = NULL;
@@ -554,6 +628,10 @@ int bridge_sim_run(int argc, char **argv)
     double *cal = NULL;
     struct pipe pipe;
     memset(&pipe, 0, sizeof(pipe));
+    struct sim_progress bar;
+    int stopped = 0;
+    double dur = o.duration_s;
+    long nw = 0;
     struct runner *run = calloc(1, sizeof(*run));
     if (!run)
         goto out;
@@ -666,32 +744,40 @@ int bridge_sim_run(int argc, char **argv)
     run->dyn = dyn;
     run->pipe = &pipe;
 
+    /* the output's duration, for the progress line and the message on a signal */
+    if (scn) {
+        dur = scn->total_s;
+    } else if ((o.loads & SIM_LOAD_TRUCK) && !o.have_duration) {
+        const struct sim_truck_params *tp = &o.dp.truck;
+        dur = (tp->approach_m + 2 * o.mp.span_m + tp->wheelbase_m) / tp->speed_mps + 40.0;
+    }
+    nw = lround(o.warmup_s * fs);
+    if (o.progress > 0 || (o.progress == 0 && isatty(STDERR_FILENO))) {
+        sim_progress_start(&bar, (double)nw / fs + dur, now_s(CLOCK_MONOTONIC));
+        pipe.bar = &bar;
+    }
+
     /* warm-up: simulated, not output */
     sim_dyn_set_load(dyn, o.loads & SIM_LOAD_AMBIENT);
-    if (o.warmup_s > 0) {
-        long nw = lround(o.warmup_s * fs);
-        while (nw > 0) {
-            long n = nw > CHUNK ? CHUNK : nw;
-            sim_dyn_advance(dyn, n, run->acc);
-            nw -= n;
-        }
+    rc = 0;
+    for (long k = 0; k < nw && rc == 0; k += CHUNK) {
+        long n = nw - k > CHUNK ? CHUNK : nw - k;
+        rc = stop_signo ? RUN_STOPPED : sim_dyn_advance(dyn, n, run->acc);
+        pipe.warm_s = (double)(k + n) / fs;
+        progress(&pipe, 0);
     }
 
     long changes = 0;
     int nseg = 0;
-    if (!scn) {
-        double dur = o.duration_s;
+    if (rc != 0) {
+        /* stopped (or failed) in the warm-up */
+    } else if (!scn) {
         sim_dyn_set_load(dyn, o.loads);
-        if ((o.loads & SIM_LOAD_TRUCK) && !o.have_duration) {
-            const struct sim_truck_params *tp = &o.dp.truck;
-            dur = (tp->approach_m + 2 * o.mp.span_m + tp->wheelbase_m) / tp->speed_mps + 40.0;
-        }
         nseg = 1;
         rc = advance(run, dur, fs);
     } else {
         unsigned loads = o.loads;
         struct sim_state cur = o.state;
-        rc = 0;
         for (int i = 0; i < scn->n && rc == 0; i++) {
             const struct sim_scn_event *e = &scn->ev[i];
             switch (e->kind) {
@@ -729,10 +815,19 @@ int bridge_sim_run(int argc, char **argv)
             }
         }
     }
+    /* a signal: what was taken in is written out like the end of a shorter run */
+    stopped = rc == RUN_STOPPED;
+    if (stopped)
+        rc = 0;
     if (rc == 0 && !pipe.calibrated)
         rc = calibrate_and_flush(&pipe); /* runs shorter than the noise window */
     if (rc == 0 && framer)
         rc = sim_framer_flush(framer);
+    if (pipe.bar && rc == 0 && !stopped)
+        progress(&pipe, 1); /* the 100 % line and its newline */
+    else if (pipe.bar && pipe.bar->lines > 0)
+        fputc('\n', stderr);
+    pipe.bar = NULL;
     if (rc < 0) {
         fprintf(stderr, "bridge-sim run: %s\n", strerror(-rc));
         goto out;
@@ -756,6 +851,17 @@ out:
         status = EXIT_FAIL;
     }
     sim_can_close(&can);
+    if (status == 0 && stopped) { /* every output complete and closed */
+        int sig = stop_signo;
+        double t = pipe.index / fs;
+        fprintf(stderr,
+                "bridge-sim run: interrupted by %s at %.3f s of %g s (%.1f %%)%s; output ends "
+                "with a complete %s\n",
+                sig == SIGINT ? "SIGINT" : "SIGTERM", t, dur, 100.0 * t / dur,
+                pipe.index == 0 && nw > 0 ? " (in the warm-up)" : "",
+                o.can && !o.csv ? "frame" : "line");
+        status = 128 + sig;
+    }
     sim_framer_free(framer);
     sim_noise_free(noise);
     free(cal);
