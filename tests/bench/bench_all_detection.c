@@ -21,7 +21,7 @@
  *
  * Usage: bench_all_detection [--check | --quick | --full] [--jobs N] [--plot FILE]
  *                            [--estimator svd|cross|crossref] [--seed N] [--runs N] [--grid]
- *                            [--modes N]
+ *                            [--modes N] [--pool-cap N] [--progress | --quiet]
  *   (no mode)  --check: the model checks only (reduced modal truncation against the full model,
  *              ~10 s); what `make bench` runs on the bare binary.
  *   --quick    small pools and 100 runs per cell (bench_all_detection.sh, under ~90 s).
@@ -30,6 +30,11 @@
  *   --estimator  the MSR estimator of the plot's solid curves and of the goal line (default:
  *              the shipped config's); the tables always cover all three.
  *   --modes N  modes kept in the modal superposition (default 8).
+ *   --pool-cap N  at most N segments per pool (a quick run of the program itself, for its
+ *              tests; the figures then mean nothing).
+ *   --progress, --quiet  the long phases (model check, segment pools) keep a progress line on
+ *              stderr (sim_progress: percent, simulated seconds, x real time, ETA) when it is a
+ *              terminal; --progress shows it on a file too, --quiet never.
  */
 #include <errno.h>
 #include <math.h>
@@ -53,6 +58,7 @@
 #include "sim/sim_load.h"
 #include "sim/sim_model.h"
 #include "sim/sim_noise.h"
+#include "sim/sim_progress.h"
 
 #define FS        100.0
 #define SEG_N     10000 /* 100 s at 100 Hz */
@@ -75,6 +81,34 @@ static double now_s(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ---- progress of the long phases (stderr; the tables go to stdout) ----------------------- */
+
+static int show_progress; /* stderr is a terminal, or --progress; 0 with --quiet */
+static struct sim_progress bar;
+static const char *bar_phase;
+
+static void bar_start(const char *phase, double total_s)
+{
+    bar_phase = phase;
+    sim_progress_start(&bar, total_s, now_s());
+}
+
+static void bar_tick(double done_s)
+{
+    char line[SIM_PROGRESS_LINE_MAX];
+    if (show_progress && sim_progress_line(&bar, done_s, now_s(), line, sizeof(line)) > 0)
+        fprintf(stderr, "\rbench_all_detection: %s: %s", bar_phase, line);
+}
+
+/* done: the 100 % line; not done (a failure): the line stays where it got to */
+static void bar_end(int done)
+{
+    if (done)
+        bar_tick(bar.total_s);
+    if (show_progress && bar.lines > 0)
+        fputc('\n', stderr);
 }
 
 /* ---- segment estimates ------------------------------------------------------------------ */
@@ -100,11 +134,13 @@ struct shared {
     int next_job;
     int njobs;
     int fail;
+    long segs_done; /* segments simulated and analysed (the progress line) */
     double cpu_s[8];
 };
 
 struct study {
     int quick, full, grid, jobs;
+    int pool_cap; /* --pool-cap: at most this many segments per pool (0: no cap) */
     uint64_t seed;
     int runs;       /* detection runs per cell */
     int fa_runs;    /* healthy runs (each fa_windows monitoring windows) */
@@ -216,6 +252,7 @@ static int simulate_record(struct sim_model *model, const struct study *s, int s
         rc = sim_dyn_advance(d, SEG_N, clean);
         for (int l = 0; l < NLEV && rc == 0; l++)
             analyse(dsp, noise[l], clean, work, est_at(s, state, seg0 + g, l));
+        __atomic_add_fetch(&s->sh->segs_done, 1, __ATOMIC_RELAXED);
     }
     for (int l = 0; l < NLEV; l++)
         sim_noise_free(noise[l]);
@@ -281,12 +318,16 @@ static int check_truncation(int *ret_ok)
            "f_wil", "msr_8", "msr_32", "msr_wil", "dmsr8/32_%", "dmsr8/wil_%");
     double worst_f = 0, worst_m = 0, worst_fw = 0, worst_mw = 0;
     const double depths[2] = {0.0, 3.0};
+    double f2[2][3][3], msr2[2][3][3]; /* [depth][method][segment] */
+    fflush(stdout);                    /* the rows follow the progress line */
+    bar_start("model check", 2 * 3 * (WARMUP_S + 3 * SEG_N / FS));
+    double sim_done = 0;
     for (int di = 0; di < 2 && rc == 0; di++) {
         struct sim_state ss;
         sim_state_default(&ss);
         ss.scour_m = depths[di];
         sim_model_set_state(m, &ss);
-        double f[3][3], msr[3][3];
+        double(*f)[3] = f2[di], (*msr)[3] = msr2[di];
         for (int meth = 0; meth < 3 && rc == 0; meth++) {
             struct sim_dyn_params dp;
             sim_dyn_params_default(&dp);
@@ -299,16 +340,22 @@ static int check_truncation(int *ret_ok)
                 break;
             sim_dyn_set_load(d, SIM_LOAD_AMBIENT);
             sim_dyn_advance(d, (long)(WARMUP_S * FS), clean);
+            bar_tick(sim_done += WARMUP_S);
             for (int g = 0; g < 3; g++) {
                 sim_dyn_advance(d, SEG_N, clean);
                 struct est e;
                 analyse(dsp, NULL, clean, work, &e);
                 f[meth][g] = e.f;
                 msr[meth][g] = e.msr[0];
+                bar_tick(sim_done += SEG_N / FS);
             }
             sim_dyn_free(d);
         }
-        for (int g = 0; g < 3 && rc == 0; g++) {
+    }
+    bar_end(rc == 0);
+    for (int di = 0; di < 2 && rc == 0; di++) {
+        double(*f)[3] = f2[di], (*msr)[3] = msr2[di];
+        for (int g = 0; g < 3; g++) {
             double df = fabs(f[0][g] / f[1][g] - 1), dm = fabs(msr[0][g] / msr[1][g] - 1);
             double dfw = fabs(f[0][g] / f[2][g] - 1), dmw = fabs(msr[0][g] / msr[2][g] - 1);
             worst_f = fmax(worst_f, df), worst_m = fmax(worst_m, dm);
@@ -400,6 +447,7 @@ static int build_pools(struct study *s)
     fflush(stdout);
     pid_t pid[8];
     int nw = s->jobs < 1 ? 1 : s->jobs > 8 ? 8 : s->jobs, fail = 0;
+    bar_start("segment pools", 100.0 * (double)s->nseg_total);
     for (int w = 0; w < nw; w++) {
         pid[w] = fork();
         if (pid[w] == 0)
@@ -407,11 +455,27 @@ static int build_pools(struct study *s)
         if (pid[w] < 0)
             fail = 1;
     }
-    for (int w = 0; w < nw; w++) {
-        int st = 0;
-        if (pid[w] > 0 && (waitpid(pid[w], &st, 0) < 0 || !WIFEXITED(st) || WEXITSTATUS(st)))
-            fail = 1;
+    /* wait for the workers, showing their progress (100 s of response per segment) */
+    for (int left = nw; left > 0;) {
+        left = 0;
+        for (int w = 0; w < nw; w++) {
+            int st = 0;
+            if (pid[w] <= 0)
+                continue;
+            pid_t r = waitpid(pid[w], &st, WNOHANG);
+            if (r == 0) {
+                left++;
+                continue;
+            }
+            if (r < 0 || !WIFEXITED(st) || WEXITSTATUS(st))
+                fail = 1;
+            pid[w] = 0;
+        }
+        bar_tick(100.0 * (double)__atomic_load_n(&s->sh->segs_done, __ATOMIC_RELAXED));
+        if (left > 0)
+            nanosleep(&(struct timespec){.tv_sec = 0, .tv_nsec = 50000000}, NULL);
     }
+    bar_end(!fail);
     free(jobs);
     return fail ? -EIO : nj;
 }
@@ -927,6 +991,8 @@ static int add_state(struct study *s, enum state_kind k, double scour, double dt
     if (s->nstates >= MAXSTATES)
         return -1;
     struct state *st = &s->st[s->nstates];
+    if (s->pool_cap > 0 && nseg > s->pool_cap)
+        nseg = s->pool_cap;
     st->kind = k;
     st->scour_m = scour;
     st->dt_deck = dt;
@@ -993,7 +1059,7 @@ static void setup_states(struct study *s)
         int n = demand[i + nl] + demand[i + nl] / 10 + 5;
         s->temp_idx[i + nl] = add_state(s, ST_TEMP, 0.0, i * s->temp_step, n);
     }
-    if (demand[nl] > s->st[s->healthy].nseg)
+    if (!s->pool_cap && demand[nl] > s->st[s->healthy].nseg)
         s->st[s->healthy].nseg = demand[nl]; /* never: the healthy pool is larger */
     static const double mfull[][2] = {{1.0, 4.0}, {1.0, 8.0}, {2.0, 8.0}},
                         mquick[][2] = {{1.0, 8.0}};
@@ -1007,9 +1073,9 @@ static void setup_states(struct study *s)
 
 static int usage(void)
 {
-    fprintf(stderr,
-            "usage: bench_all_detection [--check|--quick|--full] [--jobs N] [--plot FILE] "
-            "[--estimator svd|cross|crossref] [--seed N] [--runs N] [--grid] [--modes N]\n");
+    fprintf(stderr, "usage: bench_all_detection [--check|--quick|--full] [--jobs N] [--plot FILE] "
+                    "[--estimator svd|cross|crossref] [--seed N] [--runs N] [--grid] [--modes N] "
+                    "[--pool-cap N] [--progress|--quiet]\n");
     return 2;
 }
 
@@ -1018,7 +1084,7 @@ int main(int argc, char **argv)
     static struct study s;
     s.jobs = 2;
     s.seed = 2026;
-    int check_only = 1, est_main = -1;
+    int check_only = 1, est_main = -1, progress = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--check"))
             check_only = 1;
@@ -1046,9 +1112,16 @@ int main(int argc, char **argv)
             s.seed = strtoull(argv[++i], NULL, 10);
         else if (!strcmp(argv[i], "--runs") && i + 1 < argc)
             s.runs = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--pool-cap") && i + 1 < argc)
+            s.pool_cap = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--progress"))
+            progress = 1;
+        else if (!strcmp(argv[i], "--quiet"))
+            progress = -1;
         else
             return usage();
     }
+    show_progress = progress > 0 || (progress == 0 && isatty(STDERR_FILENO));
     double t0 = now_s();
     int ok_trunc = 0;
     if (check_truncation(&ok_trunc) < 0) {

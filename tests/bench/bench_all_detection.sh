@@ -12,6 +12,8 @@
 # 2-core machine):
 #     make BUILD=build all
 #     build/bench/bench_all_detection --full --grid --plot tests/bench/detection.png
+# On a terminal the long phases (model check, segment pools) keep a progress line on stderr
+# (percent, simulated seconds, x real time, ETA); --quiet turns it off. The tables go to stdout.
 set -u
 BUILD=${BUILD:-build}
 top=${SCOURWATCH_TOP:-$(cd "$(dirname "$0")/../.." && pwd)}
