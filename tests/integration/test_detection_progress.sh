@@ -19,29 +19,13 @@ if [ ! -x "$STUDY" ]; then
     exit
 fi
 
+PTY=$(dirname "$0")/../lib/pty_run.py
+
 # on_pty TTY OUT ARGS...: the study with stderr (only) on a pseudo-terminal, what the terminal
 # received in TTY, stdout in OUT; exit status the study's.
 on_pty() {
-    "$PY" - "$@" <<'PY'
-import os, pty, subprocess, sys
-tty, out, argv = sys.argv[1], sys.argv[2], [os.environ["STUDY"]] + sys.argv[3:]
-master, slave = pty.openpty()
-p = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=open(out, "wb"), stderr=slave)
-os.close(slave)
-data = b""
-while True:
-    try:
-        chunk = os.read(master, 4096)
-    except OSError:  # EIO: the child closed the terminal
-        break
-    if not chunk:
-        break
-    data += chunk
-open(tty, "wb").write(data)
-sys.exit(p.wait())
-PY
+    "$PY" "$PTY" "$1" "$2" "$STUDY" "${@:3}"
 }
-export STUDY
 
 if on_pty "$tmp/tty.txt" "$tmp/out.txt" --quick --pool-cap 6 --runs 1; then
     tap_ok "tiny study with stderr on a terminal exits 0"

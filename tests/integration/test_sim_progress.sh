@@ -25,34 +25,19 @@ if [ ! -x "$SIM" ]; then
     exit
 fi
 
-# on_pty OUT -- ARGS...: bridge-sim ARGS with stderr (only) on a pseudo-terminal; what the
-# terminal received goes to OUT, the exit status is bridge-sim's.
+PTY=$(dirname "$0")/../lib/pty_run.py
+
+# on_pty TTY ARGS...: bridge-sim ARGS with stderr (only) on a pseudo-terminal; what the
+# terminal received goes to TTY, the exit status is bridge-sim's.
 on_pty() {
-    local out=$1
-    shift 2
-    "$PY" - "$out" "$SIM" "$@" <<'PY'
-import os, pty, subprocess, sys
-out, argv = sys.argv[1], sys.argv[2:]
-master, slave = pty.openpty()
-p = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=slave)
-os.close(slave)
-data = b""
-while True:
-    try:
-        chunk = os.read(master, 4096)
-    except OSError:  # EIO: the child closed the terminal
-        break
-    if not chunk:
-        break
-    data += chunk
-open(out, "wb").write(data)
-sys.exit(p.wait())
-PY
+    local tty=$1
+    shift
+    "$PY" "$PTY" "$tty" /dev/null "$SIM" "$@"
 }
 
 # ---- progress on a terminal ----------------------------------------------------------------
 # 1000 s of direct Wilson-theta is about 1 s here: several lines at 4 a second.
-if on_pty "$tmp/tty.txt" -- run --duration 1000 --seed 2 --csv "$tmp/p.csv"; then
+if on_pty "$tmp/tty.txt" run --duration 1000 --seed 2 --csv "$tmp/p.csv"; then
     tap_ok "run with stderr on a terminal exits 0"
 else
     tap_fail "run with stderr on a terminal exits 0" "$(cat "$tmp/tty.txt")"
@@ -91,7 +76,7 @@ n=$(wc -l <"$tmp/p.csv")
     tap_fail "CSV complete beside the progress line (100001 lines)" "got $n"
 
 # 500 s: about 0.5 s, two progress intervals
-on_pty "$tmp/quiet.txt" -- run --duration 500 --seed 2 --quiet --csv /dev/null
+on_pty "$tmp/quiet.txt" run --duration 500 --seed 2 --quiet --csv /dev/null
 [ ! -s "$tmp/quiet.txt" ] && tap_ok "--quiet: nothing on the terminal" ||
     tap_fail "--quiet: nothing on the terminal" "$(head -c 300 "$tmp/quiet.txt")"
 
