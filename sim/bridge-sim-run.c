@@ -752,7 +752,9 @@ int bridge_sim_run(int argc, char **argv)
         dur = (tp->approach_m + 2 * o.mp.span_m + tp->wheelbase_m) / tp->speed_mps + 40.0;
     }
     nw = lround(o.warmup_s * fs);
-    if (o.progress > 0 || (o.progress == 0 && isatty(STDERR_FILENO))) {
+    /* automatic: stderr is a terminal, and stdout does not write data onto one */
+    int tty = isatty(STDERR_FILENO) && !(stdout_data && isatty(STDOUT_FILENO));
+    if (o.progress > 0 || (o.progress == 0 && tty)) {
         sim_progress_start(&bar, (double)nw / fs + dur, now_s(CLOCK_MONOTONIC));
         pipe.bar = &bar;
     }
