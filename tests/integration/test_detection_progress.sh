@@ -39,15 +39,19 @@ raw = open(sys.argv[1], "rb").read().decode()
 out = open(sys.argv[2]).read()
 assert raw.endswith("\n"), repr(raw[-80:])
 pat = re.compile(r"bench_all_detection: (model check|segment pools): +(\d+\.\d) %  +(\d+\.\d) / "
-                 r"(\d+\.\d) s  x (\d+(?:\.\d+)?) real time  elapsed \d+:\d\d:\d\d  "
-                 r"ETA (\d+):(\d\d):(\d\d) *$")
+                 r"(\d+\.\d) s  x (\d+(?:\.\d+)?|-) real time  elapsed \d+:\d\d:\d\d  "
+                 r"ETA (\d+:\d\d:\d\d|--:--:--) *$")
 phases = {}
 for x in re.split(r"[\r\n]+", raw):
     if not x.strip():
         continue
     m = pat.match(x)
     assert m, "not a progress line: %r" % x
-    phases.setdefault(m[1], []).append([float(g) for g in m.groups()[1:]])
+    # no rate and no ETA yet only while nothing is done (a loaded machine: the first line
+    # can come before the first segment is finished)
+    assert (m[5] == "-") == (float(m[3]) == 0) and (m[6] == "--:--:--") == (m[5] == "-"), x
+    phases.setdefault(m[1], []).append([float(m[2]), float(m[3]), float(m[4]),
+                                        float(m[5]) if m[5] != "-" else 0.0])
 assert list(phases) == ["model check", "segment pools"], list(phases)
 # the pools' total is the study's own count of segments x 100 s
 nseg = int(re.search(r"^pools: \d+ states, (\d+) segments", out, re.M)[1])
@@ -55,9 +59,9 @@ totals = {"model check": 2 * 3 * (50 + 300), "segment pools": 100 * nseg}
 for ph, rows in phases.items():
     pct = [r[0] for r in rows]
     done = [r[1] for r in rows]
-    assert all(b > a for a, b in zip(pct, pct[1:])), (ph, pct)
-    assert all(b > a for a, b in zip(done, done[1:])), (ph, done)
-    assert all(r[2] == totals[ph] and r[3] > 0 for r in rows), (ph, rows)
+    assert all(b >= a for a, b in zip(pct, pct[1:])), (ph, pct)
+    assert all(b >= a for a, b in zip(done, done[1:])), (ph, done)
+    assert all(r[2] == totals[ph] and (r[3] > 0) == (r[1] > 0) for r in rows), (ph, rows)
     assert pct[-1] == 100.0 and done[-1] == totals[ph], (ph, rows[-1])
     assert len(rows) >= 2, (ph, rows)
 # each phase's lines end with a newline before the next phase
