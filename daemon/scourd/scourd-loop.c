@@ -234,6 +234,68 @@ static void publish_alert_event(struct loop *l, const struct scd_decision_event 
     scd_mqtt_clear_retained_alert(l->mq);
 }
 
+/* The window's log line: info, with its numbers as journal fields (F_REL, MSR_REL: relative
+ * changes against the baseline, fractions, as "rel" in the window message). */
+static void log_window(const struct scd_pipeline_window *w)
+{
+    const struct scd_decision_result *d = &w->dec;
+    struct scourd_fields f = {0};
+    scourd_fields_add(&f, "WINDOW_SEQ=%llu", (unsigned long long)w->seq);
+    scourd_fields_add(&f, "CLASS=%s", scd_decision_class_name(d->cls));
+    if (isfinite(d->f.mean))
+        scourd_fields_add(&f, "F_HZ=%.6f", d->f.mean);
+    if (isfinite(d->msr.mean))
+        scourd_fields_add(&f, "MSR=%.6g", d->msr.mean);
+    if (d->f_vs_baseline.valid)
+        scourd_fields_add(&f, "F_REL=%.6g", d->f_vs_baseline.rel);
+    if (d->msr_vs_baseline.valid)
+        scourd_fields_add(&f, "MSR_REL=%.6g", d->msr_vs_baseline.rel);
+    if (d->masking)
+        scourd_fields_add(&f, "MASKING=1");
+    if (d->depth_source != SCD_DECISION_DEPTH_NONE)
+        scourd_fields_add(&f, "DEPTH_M=%.3f", d->depth_m);
+    scourd_fields_add(&f, "SEGMENTS_VALID=%zu", d->f.n);
+    scourd_logf(LOG_INFO, f.v,
+                "window %llu: class %s%s, f %.4f Hz (%+.2f %%), MSR %.5f (%+.2f %%), %zu/%u "
+                "segments",
+                (unsigned long long)w->seq, scd_decision_class_name(d->cls),
+                d->masking ? " (masking)" : "", d->f.mean,
+                d->f_vs_baseline.valid ? 100 * d->f_vs_baseline.rel : 0.0, d->msr.mean,
+                d->msr_vs_baseline.valid ? 100 * d->msr_vs_baseline.rel : 0.0, d->f.n, w->n_seg);
+}
+
+/* An alert event's log line: raised and cleared at the alert's severity (critical: crit,
+ * warning: warning, info: notice), updated (once per window while active) at info. F_REL and
+ * MSR_REL are the evidence of the event: against the baseline, or against the scoured state
+ * when ALERT_AGAINST=scoured_state (fractions, as "rel" of f_change / msr_change). */
+static void log_alert_event(const struct scd_decision_event *ev)
+{
+    int prio = ev->severity == SCD_DECISION_SEV_CRITICAL  ? LOG_CRIT
+               : ev->severity == SCD_DECISION_SEV_WARNING ? LOG_WARNING
+                                                          : LOG_NOTICE;
+    if (ev->type == SCD_DECISION_EV_UPDATED)
+        prio = LOG_INFO;
+    struct scourd_fields f = {0};
+    scourd_fields_add(&f, "ALERT_ID=%llu", (unsigned long long)ev->alert_id);
+    scourd_fields_add(&f, "ALERT_EVENT=%s", scd_decision_event_name(ev->type));
+    scourd_fields_add(&f, "ALERT_CLASS=%s", scd_decision_class_name(ev->cls));
+    scourd_fields_add(&f, "SEVERITY=%s", scd_decision_severity_name(ev->severity));
+    scourd_fields_add(&f, "WINDOW_SEQ=%llu", (unsigned long long)ev->seq);
+    scourd_fields_add(&f, "RAISED_SEQ=%llu", (unsigned long long)ev->raised_seq);
+    scourd_fields_add(&f, "ALERT_WINDOWS=%u", ev->windows);
+    scourd_fields_add(&f, "ALERT_AGAINST=%s", ev->against_episode ? "scoured_state" : "baseline");
+    if (ev->f_change.valid)
+        scourd_fields_add(&f, "F_REL=%.6g", ev->f_change.rel);
+    if (ev->msr_change.valid)
+        scourd_fields_add(&f, "MSR_REL=%.6g", ev->msr_change.rel);
+    if (ev->depth_source != SCD_DECISION_DEPTH_NONE)
+        scourd_fields_add(&f, "DEPTH_M=%.3f", ev->depth_m);
+    char text[400];
+    scd_report_alert_text(ev, text, sizeof(text));
+    scourd_logf(prio, f.v, "alert %llu %s: %s", (unsigned long long)ev->alert_id,
+                scd_decision_event_name(ev->type), text);
+}
+
 static void on_window(void *ctx, const struct scd_pipeline_window *w)
 {
     struct loop *l = ctx;
@@ -269,23 +331,9 @@ static void on_window(void *ctx, const struct scd_pipeline_window *w)
     }
     free(line);
     const struct scd_decision_result *d = &w->dec;
-    scourd_log(LOG_INFO,
-               "window %llu: class %s%s, f %.4f Hz (%+.2f %%), MSR %.5f (%+.2f %%), %zu/%u "
-               "segments",
-               (unsigned long long)w->seq, scd_decision_class_name(d->cls),
-               d->masking ? " (masking)" : "", d->f.mean,
-               d->f_vs_baseline.valid ? 100 * d->f_vs_baseline.rel : 0.0, d->msr.mean,
-               d->msr_vs_baseline.valid ? 100 * d->msr_vs_baseline.rel : 0.0, d->f.n, w->n_seg);
+    log_window(w);
     for (size_t i = 0; i < d->n_events; i++) {
-        const struct scd_decision_event *ev = &d->events[i];
-        char text[400];
-        scd_report_alert_text(ev, text, sizeof(text));
-        int prio = ev->type == SCD_DECISION_EV_CLEARED         ? LOG_NOTICE
-                   : ev->severity == SCD_DECISION_SEV_CRITICAL ? LOG_CRIT
-                   : ev->severity == SCD_DECISION_SEV_WARNING  ? LOG_WARNING
-                                                               : LOG_NOTICE;
-        scourd_log(prio, "alert %llu %s: %s", (unsigned long long)ev->alert_id,
-                   scd_decision_event_name(ev->type), text);
+        log_alert_event(&d->events[i]);
         l->alerts++;
     }
     sd_notifyf(0, "STATUS=window %llu: %s, f %.4f Hz, MSR %.5f", (unsigned long long)w->seq,
@@ -815,6 +863,7 @@ int scourd_run(const struct scourd_opts *o, struct scd_config *cfg)
     l.cfg = cfg;
     l.file_cfg = o->file_cfg ? *o->file_cfg : *cfg;
     l.can_state = o->replay ? "replay" : "up";
+    scourd_log_set_bridge_id(cfg->mqtt.bridge_id);
     char err[512];
     int r = scd_pipeline_new(cfg, on_window, &l, &l.pl, err, sizeof(err));
     if (r < 0) {

@@ -1,33 +1,12 @@
-/* scourd: the scour monitoring daemon. Options, configuration and logging; the loop is in
- * scourd-loop.c. See scourd(8) and daemon/README.md. */
+/* scourd: the scour monitoring daemon. Options and configuration; the logging is in
+ * scourd-log.c, the loop in scourd-loop.c. See scourd(8) and daemon/README.md. */
 #include "daemon/scourd/scourd.h"
 
 #include <errno.h>
 #include <getopt.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-static int log_level = LOG_INFO;
-
-void scourd_set_log_level(int prio)
-{
-    log_level = prio;
-}
-
-void scourd_log(int prio, const char *fmt, ...)
-{
-    if (prio > log_level)
-        return;
-    char buf[1024];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(buf, sizeof(buf), fmt,
-              ap); // NOLINT(clang-analyzer-valist.Uninitialized): false positive
-    va_end(ap);
-    fprintf(stderr, "<%d>%s\n", prio, buf);
-}
 
 static void usage(FILE *f)
 {

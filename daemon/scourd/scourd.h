@@ -1,6 +1,7 @@
 /* scourd: the program's own parts (not in libscd.a): command line, logging and the event loop.
- * scourd.c holds main, options and logging; scourd-loop.c the sd-event loop that ties the input
- * driver, the pipeline, the MQTT publisher and the state directory together. */
+ * scourd.c holds main and options; scourd-log.c the logging; scourd-loop.c the sd-event loop
+ * that ties the input driver, the pipeline, the MQTT publisher and the state directory
+ * together. */
 #ifndef SCOURD_H
 #define SCOURD_H
 
@@ -24,10 +25,39 @@ struct scourd_opts {
                                           command line's overrides (what SIGHUP compares) */
 };
 
-/* Log to stderr with a "<N>" syslog priority prefix (the journal reads it). Messages above the
- * configured level are dropped. */
-void scourd_log(int prio, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* Logging (scourd-log.c): every message of the program goes through scourd_logf(). prio is a
+ * syslog priority (LOG_ERR ... LOG_DEBUG); messages above the configured level are dropped.
+ * fields: NULL, or a NULL-terminated array of "KEY=value" journal fields (KEY upper case,
+ * [A-Z0-9_], not starting with '_'), built by the caller (struct scourd_fields below).
+ *
+ * Where a message goes is decided once, at the first message, from stderr:
+ *  - stderr is the journal stream systemd connected ($JOURNAL_STREAM = "DEV:INODE" equals
+ *    stderr's st_dev:st_ino): sent natively (sd_journal_sendv) with MESSAGE=, PRIORITY=,
+ *    SYSLOG_IDENTIFIER=scourd, BRIDGE_ID= (once set) and the fields, so that
+ *    `journalctl ALERT_CLASS=scour` works; if the journal socket refuses a message, it goes to
+ *    stderr as "<N>message", which the same stream still reads with its priority;
+ *  - a terminal or a regular file: "scourd: LEVEL: message" (LEVEL = err, warning, notice, ...);
+ *  - anything else (a pipe or a socket: systemd-cat, a syslog-style collector): "<N>message",
+ *    the sd-daemon(3) priority prefix such readers parse.
+ * The fields are for the journal only; the other forms print the message. */
+void scourd_logf(int prio, const char *const *fields, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+#define scourd_log(prio, ...) scourd_logf(prio, NULL, __VA_ARGS__)
 void scourd_set_log_level(int prio);
+/* BRIDGE_ID= of every later journal message ([mqtt] bridge_id). */
+void scourd_log_set_bridge_id(const char *bridge_id);
+
+/* A field list for scourd_logf() on the caller's stack: struct scourd_fields f = {0}; then
+ * scourd_fields_add(&f, "WINDOW_SEQ=%llu", seq) ...; scourd_logf(prio, f.v, ...). A field that
+ * does not fit (more than SCOURD_FIELDS_MAX, or buf full) is left out, never cut. */
+#define SCOURD_FIELDS_MAX 16
+struct scourd_fields {
+    const char *v[SCOURD_FIELDS_MAX + 1]; /* NULL-terminated */
+    size_t n, used;
+    char buf[768];
+};
+void scourd_fields_add(struct scourd_fields *f, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
 
 /* Runs the daemon until SIGTERM/SIGINT (or the end of a replay with exit_on_eof). Returns the
  * process exit status. */

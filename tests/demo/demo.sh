@@ -95,8 +95,8 @@ fi
 "$bin/scour-analyze" --windows "$out/messages.txt" --plot "$out/scourwatch-demo.png" \
     2>"$tmp/plot.log" || { cat "$tmp/plot.log" >&2; exit 1; }
 echo
-echo "scourd's log (journal priorities <N>):"
-grep -E '^<[0-5]>' "$tmp/scourd.log" | sed 's/^/  /'
+echo "scourd's log (notice and above):"
+grep -E '^scourd: (emerg|alert|crit|err|warning|notice): ' "$tmp/scourd.log" | sed 's/^/  /'
 echo
 echo "done in $(($(date +%s) - start)) s"
 echo "  plot      $out/scourwatch-demo.png"

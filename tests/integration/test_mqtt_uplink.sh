@@ -89,7 +89,7 @@ wait_for grep -q "window 2:" "$T/scourd.log"
 msec_stop "$C_PID"
 t_down=$(date +%s.%N)
 wait_for grep -q "window 5:" "$T/scourd.log"
-last=$(sed -n 's/^<6>window \([0-9]*\):.*/\1/p' "$T/scourd.log" | tail -n 1)
+last=$(sed -n 's/^scourd: info: window \([0-9]*\):.*/\1/p' "$T/scourd.log" | tail -n 1)
 msec_start "$T/central.conf" "$CP"
 C_PID=$MSEC_PID
 t_up=$(date +%s.%N)

@@ -37,7 +37,7 @@ tap_check "windows: baseline x2, normal, scour x2; alert raised then updated; on
     --status online,offline
 tap_check "bad log lines are counted and skipped (3)" grep -q "3 bad lines skipped" "$T/log1.txt"
 tap_check "history has one line per window" test "$(wc -l <"$T/state1/history.jsonl")" -eq 5
-tap_check "log lines carry syslog priorities" grep -q '^<2>alert 1 raised: Scour suspected' "$T/log1.txt"
+tap_check "log lines in a file name their level (crit: the scour alert)" grep -q '^scourd: crit: alert 1 raised: Scour suspected' "$T/log1.txt"
 
 # 2. the broker is down during the whole run: everything waits in the outbox and goes out, in
 # order, when the daemon runs again with the broker back
