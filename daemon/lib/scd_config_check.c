@@ -27,6 +27,21 @@ static unsigned blame(const struct scd_config_msg *m, const char *section, const
     return l;
 }
 
+/* [mqtt] password_file: an absolute path, or the name of a systemd credential (the program
+ * reads it from $CREDENTIALS_DIRECTORY): [A-Za-z0-9_.-], not starting with '.'. */
+static bool password_file_ok(const char *v)
+{
+    if (v[0] == '/')
+        return true;
+    if (v[0] == '.')
+        return false;
+    for (const char *p = v; *p; p++)
+        if (!((*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z') || (*p >= '0' && *p <= '9') ||
+              *p == '_' || *p == '.' || *p == '-'))
+            return false;
+    return true;
+}
+
 static int sgn(double x)
 {
     return (x > 0) - (x < 0);
@@ -190,6 +205,11 @@ static int check_mqtt(const struct scd_config *cfg, const struct scd_config_msg 
     if (cfg->mqtt.password_file[0] && !cfg->mqtt.username[0])
         return scd_config_fail(m, key_line(m, s, "password_file"), s, "password_file",
                                "needs username");
+    if (cfg->mqtt.password_file[0] && !password_file_ok(cfg->mqtt.password_file))
+        return scd_config_fail(m, key_line(m, s, "password_file"), s, "password_file",
+                               "'%s' is neither an absolute path nor a credential name "
+                               "([A-Za-z0-9_.-], not starting with '.')",
+                               cfg->mqtt.password_file);
     return 0;
 }
 

@@ -13,6 +13,7 @@
 #include "daemon/scourd/scourd.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <netdb.h>
 #include <signal.h>
@@ -20,11 +21,13 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/epoll.h>
+#include <sys/stat.h>
 #include <systemd/sd-daemon.h>
 #include <systemd/sd-event.h>
 #include <time.h>
 
 #include "daemon/lib/scd_mqtt.h"
+#include "daemon/lib/scd_mqtt_util.h"
 #include "daemon/lib/scd_outbox.h"
 #include "daemon/lib/scd_pipeline.h"
 #include "daemon/lib/scd_report.h"
@@ -756,6 +759,54 @@ static int open_state(struct loop *l)
     return 0;
 }
 
+/* [mqtt] password_file as a file name: an absolute path as it is; a credential name (no '/',
+ * checked by the config) in $CREDENTIALS_DIRECTORY, where systemd puts what the unit's
+ * LoadCredential= names. 0 or -errno, said in the log. */
+static int password_path(const char *pf, char *buf, size_t size)
+{
+    if (pf[0] == '/') {
+        snprintf(buf, size, "%s", pf);
+        return 0;
+    }
+    const char *dir = getenv("CREDENTIALS_DIRECTORY");
+    if (!dir || !*dir) {
+        scourd_log(LOG_ERR,
+                   "mqtt: password_file = %s is a credential name, but $CREDENTIALS_DIRECTORY is "
+                   "not set: run scourd from its unit (LoadCredential=%s:FILE) or give an "
+                   "absolute path",
+                   pf, pf);
+        return -ENOENT;
+    }
+    if (snprintf(buf, size, "%s/%s", dir, pf) >= (int)size) {
+        scourd_log(LOG_ERR, "mqtt: credential path %s/%s is too long", dir, pf);
+        return -ENAMETOOLONG;
+    }
+    return 0;
+}
+
+/* The password file is read by scd_mqtt_new(); read it here first to say what is wrong with
+ * it (the library only returns an errno). */
+static int check_password_file(const char *path)
+{
+    char pw[SCD_MQTT_PASSWORD_MAX + 1];
+    int r = scd_mqtt_read_password(path, pw, sizeof(pw));
+    explicit_bzero(pw, sizeof(pw));
+    struct stat st;
+    if (r == -EINVAL && stat(path, &st) == 0 && st.st_size <= 1) /* "" or "\n" */
+        scourd_log(LOG_ERR,
+                   "mqtt: the password file %s is empty (a credential whose LoadCredential= "
+                   "source file is missing is empty: see systemd/README.md)",
+                   path);
+    else if (r == -EINVAL)
+        scourd_log(LOG_ERR,
+                   "mqtt: the first line of the password file %s is not a password (empty, or "
+                   "longer than %d bytes)",
+                   path, SCD_MQTT_PASSWORD_MAX);
+    else if (r < 0)
+        scourd_log(LOG_ERR, "mqtt: cannot read the password file %s: %s", path, strerror(-r));
+    return r;
+}
+
 static int open_mqtt(struct loop *l)
 {
     struct scd_mqtt_params mp;
@@ -769,7 +820,14 @@ static int open_mqtt(struct loop *l)
     mp.keepalive_s = c->mqtt.keepalive_s;
     mp.qos = (int)c->mqtt.qos;
     mp.username = c->mqtt.username[0] ? c->mqtt.username : NULL;
-    mp.password_file = c->mqtt.password_file[0] ? c->mqtt.password_file : NULL;
+    char pw_path[PATH_MAX];
+    mp.password_file = NULL;
+    if (c->mqtt.password_file[0]) {
+        int r = password_path(c->mqtt.password_file, pw_path, sizeof(pw_path));
+        if (r < 0 || (r = check_password_file(pw_path)) < 0)
+            return r;
+        mp.password_file = pw_path;
+    }
     mp.tls = c->mqtt.tls;
     mp.tls_ca_file = c->mqtt.tls_ca_file[0] ? c->mqtt.tls_ca_file : NULL;
     mp.tls_cert_file = c->mqtt.tls_cert_file[0] ? c->mqtt.tls_cert_file : NULL;

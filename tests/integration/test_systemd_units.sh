@@ -4,7 +4,8 @@
 #  - the same check reports a deliberately broken copy (so this check can fail);
 #  - `systemd-analyze security --offline=true` exposure is at most 2.0 (measured 1.3 when
 #    written; a regression of the hardening fails here) and is printed;
-#  - the directives DESIGN.md requires are present.
+#  - the directives DESIGN.md requires are present, and Documentation= names the man pages,
+#    LoadCredential= the MQTT password file with its SetCredential= fallback.
 #
 # Why a stub binary: verify checks that ExecStart='s program exists and is executable, and the
 # units name the installed path /usr/local/bin/scourd, which a build machine need not have.
@@ -43,9 +44,14 @@ for u in scourd.service scourd@.service; do
     fi
 done
 
+# verify runs man(1) for every man: page of Documentation=; the pages are the source tree's
+# (an uninstalled build machine has none), in a man tree of their own.
+mkdir -p "$tmp/man/man5" "$tmp/man/man8"
+cp "$SCOURWATCH_TOP/daemon/scourd/scourd.8" "$tmp/man/man8/"
+cp "$SCOURWATCH_TOP/daemon/scourd/scourd.conf.5" "$tmp/man/man5/"
 verify() { # UNIT-PATH: passes when verify exits 0 and prints nothing on stderr
     local err rc
-    err=$(systemd-analyze verify "$1" 2>&1 >/dev/null)
+    err=$(MANPATH=$tmp/man systemd-analyze verify "$1" 2>&1 >/dev/null)
     rc=$?
     if [ $rc -eq 0 ] && [ -z "$err" ]; then return 0; fi
     printf 'rc=%s\n%s\n' "$rc" "$err"
@@ -108,6 +114,8 @@ required=(
     'ProtectControlGroups=yes'
     'RestrictNamespaces=yes'
     'RestrictRealtime=yes'
+    'Documentation=man:scourd(8) man:scourd.conf(5)'
+    'SetCredential=mqtt-password:\n'
 )
 for u in scourd.service scourd@.service; do
     missing=()
@@ -116,6 +124,8 @@ for u in scourd.service scourd@.service; do
     done
     grep -qE '^WatchdogSec=[1-9]' "$units/$u" || missing+=("WatchdogSec=<n>")
     grep -qE '^StateDirectory=scourd' "$units/$u" || missing+=("StateDirectory=scourd...")
+    grep -qE '^LoadCredential=mqtt-password:/etc/scourd/[^ ]+$' "$units/$u" ||
+        missing+=("LoadCredential=mqtt-password:/etc/scourd/...")
     if grep -qE '^PrivateNetwork=(yes|true|1)' "$units/$u"; then
         missing+=("no PrivateNetwork (CAN lives in the host namespace)")
     fi

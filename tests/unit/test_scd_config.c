@@ -303,6 +303,12 @@ static const struct bad_case bad_cases[] = {
     {"[mqtt]\ntls_cert_file = /etc/c.pem\n",
      "bad.conf:2: [mqtt] tls_cert_file: needs tls_key_file"},
     {"[mqtt]\npassword_file = /etc/p\n", "bad.conf:2: [mqtt] password_file: needs username"},
+    {"[mqtt]\nusername = u\npassword_file = etc/p\n",
+     "bad.conf:3: [mqtt] password_file: 'etc/p' is neither an absolute path nor a credential "
+     "name ([A-Za-z0-9_.-], not starting with '.')"},
+    {"[mqtt]\nusername = u\npassword_file = ../p\n",
+     "bad.conf:3: [mqtt] password_file: '../p' is neither an absolute path nor a credential "
+     "name ([A-Za-z0-9_.-], not starting with '.')"},
     /* calibration curve */
     {"[calibration]\npoint = 0, 0.095\n",
      "bad.conf:2: [calibration] point: expected 'depth_m, msr, f_hz', got '0, 0.095'"},
@@ -513,6 +519,24 @@ static void roundtrip(const struct scd_config *c)
     free(t2);
 }
 
+/* password_file: an absolute path or a systemd credential name (scourd resolves the latter
+ * against $CREDENTIALS_DIRECTORY); both parse and are kept as written. */
+static void test_password_credential(void **state)
+{
+    (void)state;
+    static const char *const ok[] = {"mqtt-password", "river_x.pw", "/etc/scourd/mqtt.password"};
+    for (size_t i = 0; i < sizeof(ok) / sizeof(ok[0]); i++) {
+        char text[256];
+        snprintf(text, sizeof(text), "[mqtt]\nusername = u\npassword_file = %s\n", ok[i]);
+        struct scd_config c;
+        char err[512] = "";
+        int r = scd_config_parse_string(text, "ok.conf", &c, err, sizeof(err));
+        if (r)
+            fail_msg("%s: %d %s", ok[i], r, err);
+        assert_string_equal(c.mqtt.password_file, ok[i]);
+    }
+}
+
 static void test_roundtrip_defaults(void **state)
 {
     (void)state;
@@ -705,6 +729,7 @@ int main(void)
         cmocka_unit_test(test_line_length),
         cmocka_unit_test(test_io_errors),
         cmocka_unit_test(test_syntax_accepted),
+        cmocka_unit_test(test_password_credential),
         cmocka_unit_test(test_roundtrip_defaults),
         cmocka_unit_test(test_roundtrip_every_key_changed),
         cmocka_unit_test(test_validate_struct),
