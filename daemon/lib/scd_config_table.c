@@ -255,7 +255,13 @@ const struct scd_config_key scd_config_keys[] = {
     {K_STR("mqtt", "password_file", mqtt.password_file), .flags = SCD_KF_EMPTY_OK, .def = "",
      .sets = "scd_mqtt_params.password_file",
      .doc = "File whose first line is the password (readable by scourd only); needs username. "
-            "The password itself is never written in this file: a password key is refused."},
+            "Either an absolute path, or the name of a systemd credential ([A-Za-z0-9_.-], not "
+            "starting with a dot) that scourd reads from $CREDENTIALS_DIRECTORY: the shipped "
+            "units load the credential mqtt-password from /etc/scourd/mqtt.password "
+            "(/etc/scourd/IF.mqtt.password for scourd@IF.service), so password_file = "
+            "mqtt-password and that file (mode 0600, owner root) are all a password needs. A "
+            "relative path is refused. The password itself is never written in this file: a "
+            "password key is refused."},
     {K_BOOL("mqtt", "tls", mqtt.tls), .def = "false", .sets = "scd_mqtt_params.tls",
      .doc = "TLS to the broker (the peer certificate is always verified); needs tls_ca_file."},
     {K_STR("mqtt", "tls_ca_file", mqtt.tls_ca_file), .flags = SCD_KF_EMPTY_OK, .def = "",
