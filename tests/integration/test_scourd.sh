@@ -124,7 +124,7 @@ wait $D; rc=$?
 sub_stop "$T/sub6.txt" "status offline"
 tap_check "SIGHUP: each changed key logged, 2 in all" grep -q "reload: .*s6.conf: 2 key(s) changed" "$T/log6.txt"
 tap_check "SIGHUP: a live key is logged as applied" \
-    grep -qx "<5>reload: \[decision\] min_rel_change_msr: 0.015 -> 0.5" "$T/log6.txt"
+    grep -qx "scourd: notice: reload: \[decision\] min_rel_change_msr: 0.015 -> 0.5" "$T/log6.txt"
 tap_check "SIGHUP: a restart-only key is logged as not applied" \
     grep -q "reload: \[can\] rcvbuf_bytes: 2097152 -> 4096 needs a restart; still running with 2097152" "$T/log6.txt"
 tap_check "SIGHUP: the new threshold decides windows 4 and 5 (indeterminate, not scour)" \
