@@ -33,7 +33,7 @@ struct scd_mqtt {
     struct mosquitto *mosq;
     struct scd_outbox *ob;
     char *host, *base, *client_id;
-    char *t_status, *t_window, *t_alert, *t_health, *t_cmd_sub;
+    char *t_status, *t_window, *t_alert, *t_alerts, *t_health, *t_cmd_sub;
     size_t cmd_prefix_len; /* strlen("<base>/cmd/") */
     unsigned port, keepalive_s, reconnect_min_s, reconnect_max_s, connect_timeout_s;
     int qos;
@@ -372,9 +372,11 @@ int scd_mqtt_new(const struct scd_mqtt_params *p, struct scd_mqtt **ret)
     m->t_status = scd_mqtt_join(m->base, "/status");
     m->t_window = scd_mqtt_join(m->base, "/window");
     m->t_alert = scd_mqtt_join(m->base, "/alert");
+    m->t_alerts = scd_mqtt_join(m->base, "/alerts");
     m->t_health = scd_mqtt_join(m->base, "/health");
     m->t_cmd_sub = scd_mqtt_join(m->base, "/cmd/#");
-    if (!m->t_status || !m->t_window || !m->t_alert || !m->t_health || !m->t_cmd_sub) {
+    if (!m->t_status || !m->t_window || !m->t_alert || !m->t_alerts || !m->t_health ||
+        !m->t_cmd_sub) {
         r = -ENOMEM;
         goto fail;
     }
@@ -405,6 +407,7 @@ struct scd_mqtt *scd_mqtt_free(struct scd_mqtt *m)
     free(m->t_status);
     free(m->t_window);
     free(m->t_alert);
+    free(m->t_alerts);
     free(m->t_health);
     free(m->t_cmd_sub);
     free(m->health);
@@ -445,11 +448,18 @@ int scd_mqtt_publish_window(struct scd_mqtt *m, const char *json, uint64_t *ret_
     return publish_record(m, m->t_window, json, false, ret_id);
 }
 
-int scd_mqtt_publish_alert(struct scd_mqtt *m, const char *json, bool retain, uint64_t *ret_id)
+int scd_mqtt_publish_alert(struct scd_mqtt *m, const char *json, uint64_t *ret_id)
 {
     if (!m || !json)
         return -EINVAL;
-    return publish_record(m, m->t_alert, json, retain, ret_id);
+    return publish_record(m, m->t_alert, json, false, ret_id);
+}
+
+int scd_mqtt_publish_alerts(struct scd_mqtt *m, const char *json, uint64_t *ret_id)
+{
+    if (!m || !json)
+        return -EINVAL;
+    return publish_record(m, m->t_alerts, json, true, ret_id);
 }
 
 int scd_mqtt_clear_retained_alert(struct scd_mqtt *m)
@@ -677,6 +687,24 @@ int scd_mqtt_run(struct scd_mqtt *m, int timeout_ms)
     if (n > 0)
         (void)scd_mqtt_handle_io(m, pfd.revents);
     (void)scd_mqtt_tick(m);
+    return 0;
+}
+
+int scd_mqtt_settle(struct scd_mqtt *m, int timeout_ms)
+{
+    uint64_t deadline;
+
+    if (!m)
+        return -EINVAL;
+    deadline = mono_ms() + (uint64_t)(timeout_ms > 0 ? timeout_ms : 0);
+    while (scd_outbox_pending(m->ob) > 0) {
+        uint64_t now = mono_ms();
+        if (m->state != SCD_MQTT_CONNECTED)
+            return -ENOTCONN;
+        if (now >= deadline)
+            return -ETIMEDOUT;
+        scd_mqtt_run(m, (int)(deadline - now < 100 ? deadline - now : 100));
+    }
     return 0;
 }
 

@@ -8,19 +8,20 @@
  *                  waits for its PUBACK and then disconnects cleanly (which cancels the Will).
  *   <base>/window  QoS params.qos (1), not retained: one JSON object per window, through the
  *                  outbox (no loss, in order).
- *   <base>/alert   QoS params.qos, through the outbox. Raised/updated alerts are retained (the
- *                  retained message is "the active alert"); a cleared alert is published NOT
- *                  retained (a "cleared" event for live subscribers), and the retained message is
- *                  then removed explicitly by an empty retained message
- *                  (scd_mqtt_clear_retained_alert). Recipe for the daemon, per decision event:
- *                    RAISED / UPDATED  -> scd_mqtt_publish_alert(m, json, true)
- *                    CLEARED           -> scd_mqtt_publish_alert(m, json, false), then, if another
- *                                         alert is still active, publish that one again with
- *                                         retain (it becomes the retained one), else
- *                                         scd_mqtt_clear_retained_alert(m).
- *                  A consumer therefore ignores empty payloads on alert (they only delete the
- *                  retained message) and de-duplicates by "msg_id" (transport) or the
- *                  decision's own alert id (one alert's life).
+ *   <base>/alert   QoS params.qos, through the outbox, NOT retained: the event stream, one JSON
+ *                  object per raised / updated / cleared event (scd_mqtt_publish_alert). It is
+ *                  not retained because the newest event is not the alert state: with two
+ *                  alerts active, a retained event shows only one of them (a warming "info"
+ *                  event hid an active critical scour alert).
+ *   <base>/alerts  QoS params.qos, RETAINED, through the outbox (in order with the window and
+ *                  the events it follows, never lost): one JSON object listing every active
+ *                  alert (scd_alerts.h: the document and the policy that builds it;
+ *                  scd_mqtt_publish_alerts). Never an empty payload: no active alert is
+ *                  {"active":[],...}, so JSON consumers always get an object. A late
+ *                  subscriber reads the whole alert state from it.
+ *                  Versions before this topic retained alert events on <base>/alert; the owner
+ *                  removes such a leftover once, with scd_mqtt_clear_retained_alert (an empty
+ *                  retained message: live subscribers of alert see one empty payload then).
  *   <base>/health  retained, QoS params.qos, NOT through the outbox: a snapshot where only the
  *                  newest matters. While disconnected only the newest one is kept (in memory) and
  *                  published on the next connect.
@@ -31,10 +32,11 @@
  *                  keys rejected) of at most SCD_MQTT_CMD_MAX bytes. Everything else is counted in
  *                  stats.cmd_rejected and dropped. Access control is the broker's ACL.
  *
- * Payload ids: window and alert payloads must be JSON objects; the publisher adds a first member
- * "msg_id": <outbox record id> (strictly increasing; see scd_outbox.h) before storing them, so
- * the stored and the published bytes are the same and consumers can de-duplicate after an
- * at-least-once redelivery. A "msg_id" member given by the caller is replaced.
+ * Payload ids: window, alert and alerts payloads must be JSON objects; the publisher adds a
+ * first member "msg_id": <outbox record id> (strictly increasing; see scd_outbox.h) before
+ * storing them, so the stored and the published bytes are the same and consumers can
+ * de-duplicate after an at-least-once redelivery. A "msg_id" member given by the caller is
+ * replaced.
  *
  * Session: fixed client id (default "scourd-<bridge_id>"), clean_session = false, so the broker
  * keeps the subscription and queues QoS 1 commands while the daemon is away, and the library
@@ -80,7 +82,7 @@ struct scd_mqtt;
 
 #define SCD_MQTT_CMD_MAX      4096u   /* bytes: longest command body accepted */
 #define SCD_MQTT_CMD_NAME_MAX 64u     /* characters of a command name */
-#define SCD_MQTT_JSON_MAX     262144u /* bytes (256 KiB): longest window/alert/health JSON */
+#define SCD_MQTT_JSON_MAX     262144u /* bytes (256 KiB): longest window/alert(s)/health JSON */
 
 /* name: NUL-terminated command name ("rebaseline"); json: the NUL-terminated body (len bytes,
  * a valid JSON object). Called inside scd_mqtt_handle_io/run/tick; it may call
@@ -95,7 +97,7 @@ struct scd_mqtt_params {
                                    leading or trailing '/' */
     const char *client_id;      /* NULL or "" = "scourd-<bridge_id>" */
     unsigned keepalive_s;       /* 5..3600; default 60 */
-    int qos;                    /* window, alert, health; 0..2; default 1 (0 gives up no-loss:
+    int qos;                    /* window, alert(s), health; 0..2; default 1 (0 gives up no-loss:
                                    the record leaves the outbox once written to the socket) */
     const char *username;       /* NULL = anonymous */
     const char *password_file;  /* NULL = no password; needs username */
@@ -161,12 +163,16 @@ struct scd_mqtt *scd_mqtt_free(struct scd_mqtt *m);
  * -EINVAL not a JSON object; -EMSGSIZE; -errno of the outbox. */
 int scd_mqtt_publish_window(struct scd_mqtt *m, const char *json, uint64_t *ret_id);
 
-/* Alert message (see the recipe above): retain = true for a raised or updated alert, false for
- * the "cleared" event. Same returns as scd_mqtt_publish_window. */
-int scd_mqtt_publish_alert(struct scd_mqtt *m, const char *json, bool retain, uint64_t *ret_id);
+/* Alert event (raised / updated / cleared) on <base>/alert, not retained. Same returns as
+ * scd_mqtt_publish_window. */
+int scd_mqtt_publish_alert(struct scd_mqtt *m, const char *json, uint64_t *ret_id);
 
-/* Empty retained message on <base>/alert, through the outbox (ordered after the alerts before
- * it): removes the retained alert. */
+/* The active-alerts document (scd_alerts_document) on <base>/alerts, retained, through the
+ * outbox. Same returns as scd_mqtt_publish_window. */
+int scd_mqtt_publish_alerts(struct scd_mqtt *m, const char *json, uint64_t *ret_id);
+
+/* Empty retained message on <base>/alert, through the outbox (ordered after the records before
+ * it): removes a retained alert event left by an older version. */
 int scd_mqtt_clear_retained_alert(struct scd_mqtt *m);
 
 /* Health snapshot (a JSON object, sent as given, no msg_id): published now if connected, else
@@ -188,6 +194,12 @@ int scd_mqtt_tick(struct scd_mqtt *m);
 /* Convenience loop for tests and simple programs: poll()s the socket for up to timeout_ms (0 =
  * do not wait), then handle_io and tick. 0 or -errno of poll. */
 int scd_mqtt_run(struct scd_mqtt *m, int timeout_ms);
+
+/* Runs the loop (scd_mqtt_run) until every outbox record is acknowledged, for at most
+ * timeout_ms: for a clean stop that reports the truth (a health message with outbox_pending 0)
+ * before scd_mqtt_shutdown. 0 when nothing is pending; -ENOTCONN when not connected (nothing can
+ * be acknowledged; returns at once); -ETIMEDOUT. */
+int scd_mqtt_settle(struct scd_mqtt *m, int timeout_ms);
 
 /* Clean stop: if connected, publishes "offline" (retained) on status, runs the loop until its
  * PUBACK or timeout_ms, then DISCONNECTs and flushes the outbox. Pending outbox records stay on

@@ -8,7 +8,8 @@
  * and the drain timer at the end of a replay.
  *
  * Each finished window is, in this order: stored in the on-disk outbox for publication (window,
- * then its alert events), appended to the history (fsync), its decision state saved atomically,
+ * then its alert events, then the retained document of the active alerts when it changed, also
+ * saved as alerts.json), appended to the history (fsync), its decision state saved atomically,
  * and logged; STATUS= says what the latest window was. */
 #include "daemon/scourd/scourd.h"
 
@@ -24,6 +25,7 @@
 #include <systemd/sd-event.h>
 #include <time.h>
 
+#include "daemon/lib/scd_alerts.h"
 #include "daemon/lib/scd_mqtt.h"
 #include "daemon/lib/scd_outbox.h"
 #include "daemon/lib/scd_pipeline.h"
@@ -59,6 +61,8 @@ struct loop {
     uint64_t max_dispatch_usec;
     uint64_t windows, alerts;
     int exit_code;
+    json_t *alerts_doc;   /* the last document published on <base>/alerts (scd_alerts.h) */
+    uint64_t mq_connects; /* CONNACKs seen by health_on_connect */
 };
 
 static uint64_t now_mono(struct loop *l)
@@ -79,6 +83,7 @@ static uint64_t mono_usec(void)
 
 static int on_mq_io(sd_event_source *s, int fd, uint32_t revents, void *ud);
 static int on_mq_timer(sd_event_source *s, uint64_t usec, void *ud);
+static void publish_health(struct loop *l);
 
 static void mq_sync(struct loop *l)
 {
@@ -151,6 +156,19 @@ static void mq_log_state(struct loop *l)
     last_fail = ms.connect_failures;
 }
 
+/* A health message made while disconnected (the one at the end of a fast replay, say) says
+ * "connected": false and waits for the connection: after each CONNACK a fresh one follows, so
+ * the retained health tells the truth. */
+static void health_on_connect(struct loop *l)
+{
+    struct scd_mqtt_stats ms;
+    scd_mqtt_get_stats(l->mq, &ms);
+    if (ms.connects == l->mq_connects)
+        return;
+    l->mq_connects = ms.connects;
+    publish_health(l);
+}
+
 static int on_mq_io(sd_event_source *s, int fd, uint32_t revents, void *ud)
 {
     (void)s;
@@ -159,6 +177,7 @@ static int on_mq_io(sd_event_source *s, int fd, uint32_t revents, void *ud)
     scd_mqtt_handle_io(l->mq, (short)revents);
     mq_log_state(l);
     mq_sync(l);
+    health_on_connect(l);
     return 0;
 }
 
@@ -170,6 +189,7 @@ static int on_mq_timer(sd_event_source *s, uint64_t usec, void *ud)
     int ms = scd_mqtt_tick(l->mq);
     mq_log_state(l);
     mq_sync(l);
+    health_on_connect(l);
     mq_arm(l, ms);
     return 0;
 }
@@ -185,53 +205,76 @@ static char *dump(json_t *j)
     return s;
 }
 
+/* An alert event on <base>/alert: the event stream, not retained (the alert state is the
+ * retained <base>/alerts document, publish_alerts). */
 static void publish_alert_event(struct loop *l, const struct scd_decision_event *ev,
                                 const struct scd_pipeline_window *w)
 {
     char *js = dump(scd_report_alert(ev, w));
     if (!js)
         return;
-    bool cleared = ev->type == SCD_DECISION_EV_CLEARED;
-    int r = scd_mqtt_publish_alert(l->mq, js, !cleared, NULL);
+    int r = scd_mqtt_publish_alert(l->mq, js, NULL);
     if (r < 0)
         scourd_log(LOG_ERR, "mqtt: alert %llu not stored: %s", (unsigned long long)ev->alert_id,
                    strerror(-r));
     free(js);
-    if (!cleared)
+}
+
+/* The retained document of every active alert (scd_alerts.h) after window w, or at start (w =
+ * NULL: always published, so that the broker's retained copy matches the restored state).
+ * Published through the outbox after the window's events when it differs from the last one,
+ * and saved as alerts.json: the next start carries the alerts' evidence over from it (which
+ * alerts are active comes from the decision state alone). */
+static void publish_alerts(struct loop *l, const struct scd_pipeline_window *w)
+{
+    struct scd_alerts_slot slots[SCD_ALERTS_N];
+    if (scd_alerts_slots_get(scd_pipeline_decision(l->pl), slots) < 0)
         return;
-    /* the retained alert is the newest active one, or nothing */
-    struct scd_decision *d = scd_pipeline_decision(l->pl);
-    static const enum scd_decision_class order[] = {SCD_DECISION_SCOUR, SCD_DECISION_INDETERMINATE,
-                                                    SCD_DECISION_REFILLING, SCD_DECISION_WARMING,
-                                                    SCD_DECISION_COOLING};
-    for (size_t i = 0; i < sizeof(order) / sizeof(order[0]); i++) {
-        struct scd_decision_alert a;
-        if (scd_decision_alert_get(d, order[i], &a) == 0 && a.active) {
-            for (size_t k = 0; k < w->dec.n_events; k++)
-                if (w->dec.events[k].cls == order[i] &&
-                    w->dec.events[k].type != SCD_DECISION_EV_CLEARED)
-                    return; /* published in this window already, retained */
-            struct scd_decision_event again = {
-                .type = SCD_DECISION_EV_UPDATED,
-                .cls = order[i],
-                .severity = a.severity,
-                .alert_id = a.alert_id,
-                .raised_seq = a.raised_seq,
-                .seq = w->seq,
-                .windows = a.windows,
-                .f_vs_baseline = w->dec.f_vs_baseline,
-                .msr_vs_baseline = w->dec.msr_vs_baseline,
-                .f_change = w->dec.f_vs_baseline,
-                .msr_change = w->dec.msr_vs_baseline,
-            };
-            char *j2 = dump(scd_report_alert(&again, w));
-            if (j2)
-                scd_mqtt_publish_alert(l->mq, j2, true, NULL);
-            free(j2);
-            return;
-        }
+    json_t *doc = scd_alerts_document(l->alerts_doc, slots, w);
+    if (doc && w && l->alerts_doc && json_equal(doc, l->alerts_doc)) {
+        json_decref(doc);
+        return;
     }
-    scd_mqtt_clear_retained_alert(l->mq);
+    char *js = dump(doc); /* the text saved and published; kept re-read, as a restart reads it */
+    json_t *kept = js ? json_loads(js, 0, NULL) : NULL;
+    if (!kept) {
+        scourd_log(LOG_ERR, "mqtt: alerts document not built: out of memory");
+        free(js);
+        return;
+    }
+    int r = scd_mqtt_publish_alerts(l->mq, js, NULL);
+    if (r < 0)
+        scourd_log(LOG_ERR, "mqtt: alerts document not stored: %s", strerror(-r));
+    r = scd_state_save_json(l->st, SCD_ALERTS_STATE, js, time(NULL));
+    if (r < 0)
+        scourd_log(LOG_ERR, "state: saving %s failed: %s", SCD_ALERTS_STATE, strerror(-r));
+    free(js);
+    json_decref(l->alerts_doc);
+    l->alerts_doc = kept;
+}
+
+/* At start, after the decision state is loaded: the last alerts document (for the evidence),
+ * then the document of the restored state. Without alerts.json this version runs for the first
+ * time on this state directory: an older one retained alert events on <base>/alert, and such a
+ * leftover would still read as "the active alert", so it is removed (once). */
+static void alerts_start(struct loop *l)
+{
+    char *js = NULL;
+    int r = scd_state_load_json(l->st, SCD_ALERTS_STATE, time(NULL), &js);
+    if (r == 0) {
+        l->alerts_doc = json_loads(js, 0, NULL);
+        free(js);
+    } else if (r == -ENOENT) {
+        r = scd_mqtt_clear_retained_alert(l->mq);
+        if (r < 0)
+            scourd_log(LOG_ERR, "mqtt: clearing the retained alert failed: %s", strerror(-r));
+    } else {
+        scourd_log(LOG_WARNING,
+                   "state: %s/%s unreadable (%s); active alerts are listed without their "
+                   "latest evidence until their next window",
+                   l->cfg->state.directory, SCD_ALERTS_STATE, strerror(-r));
+    }
+    publish_alerts(l, NULL);
 }
 
 static void on_window(void *ctx, const struct scd_pipeline_window *w)
@@ -260,6 +303,7 @@ static void on_window(void *ctx, const struct scd_pipeline_window *w)
     }
     for (size_t i = 0; i < w->dec.n_events; i++)
         publish_alert_event(l, &w->dec.events[i], w);
+    publish_alerts(l, w);
     char *state = scd_decision_state_to_json(scd_pipeline_decision(l->pl));
     if (state) {
         int r = scd_state_save_json(l->st, SCD_STATE_BASELINE, state, now);
@@ -783,6 +827,16 @@ static int add_timers_and_signals(struct loop *l)
 
 static void teardown(struct loop *l)
 {
+    if (l->mq && l->pl && l->ob) {
+        /* the last health, before "offline": what the broker has acknowledged (all of it, if
+         * it answers within 2 s) and whether it is connected */
+        if (scd_mqtt_settle(l->mq, 2000) == -ETIMEDOUT)
+            scourd_log(LOG_WARNING,
+                       "mqtt: %zu message(s) unacknowledged at the stop stay in "
+                       "the outbox",
+                       scd_outbox_pending(l->ob));
+        publish_health(l);
+    }
     if (l->mq) {
         int r = scd_mqtt_shutdown(l->mq, 3000);
         if (r == -ETIMEDOUT)
@@ -805,6 +859,8 @@ static void teardown(struct loop *l)
     l->ob = scd_outbox_free(l->ob);
     l->st = scd_state_free(l->st);
     l->e = sd_event_unref(l->e);
+    json_decref(l->alerts_doc);
+    l->alerts_doc = NULL;
 }
 
 int scourd_run(const struct scourd_opts *o, struct scd_config *cfg)
@@ -830,6 +886,7 @@ int scourd_run(const struct scourd_opts *o, struct scd_config *cfg)
         teardown(&l);
         return 1;
     }
+    alerts_start(&l);
     r = open_input(&l);
     if (r == -EAFNOSUPPORT) {
         scourd_log(LOG_ERR, "can: this kernel has no SocketCAN support (AF_CAN): load the can "

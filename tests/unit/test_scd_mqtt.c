@@ -666,51 +666,77 @@ static void test_commands_validated(void **state)
     pub_close(&p);
 }
 
-static bool acked3(struct scd_mqtt *m)
-{
-    struct scd_mqtt_stats st;
-    scd_mqtt_get_stats(m, &st);
-    return st.acked >= 3;
-}
-
-/* A raised alert is retained; a cleared one goes out as an event and the retained message is
- * removed by an empty retained message. */
-static void test_alert_retained_then_cleared(void **state)
+/* Alert events go out in order and are NOT retained; the alerts document is retained, the newer
+ * replacing the older; scd_mqtt_clear_retained_alert removes an alert event that an older
+ * version left retained; scd_mqtt_settle returns once the broker has acknowledged everything. */
+static void test_alert_events_and_alerts_document(void **state)
 {
     (void)state;
     NEED_BROKER();
     static struct msg got[SUB_MAX];
-    struct sub *live = sub_start(NULL, "test/w6/alert");
+    static const char legacy[] = "{\"type\":\"alert\",\"alert_id\":7,\"event\":\"raised\"}";
+    /* the leftover of an older version: a retained alert event */
+    struct sub *older = sub_start(NULL, NULL);
+    assert_int_equal(
+        mosquitto_publish(older->mosq, NULL, "test/w6/alert", (int)strlen(legacy), legacy, 1, true),
+        MOSQ_ERR_SUCCESS);
+    struct sub *late = NULL;
+    for (uint64_t t0 = now_ms(); now_ms() - t0 < 3000; usleep(50000)) {
+        sub_stop(late);
+        late = sub_start(NULL, "test/w6/alert");
+        if (sub_wait(late, "test/w6/alert", 1, 200) == 1)
+            break;
+    }
+    assert_int_equal(sub_count(late, "test/w6/alert"), 1); /* it is there, retained */
+    sub_stop(late);
+    sub_stop(older);
+
+    struct sub *live = sub_start(NULL, "test/w6/#");
     struct pub p;
     pub_open(&p, "w6", port, NULL, NULL);
-    assert_true(run_until(p.m, connected, 5000));
-    assert_int_equal(
-        scd_mqtt_publish_alert(p.m, "{\"class\":\"scour\",\"alert_id\":1}", true, NULL), 0);
-    assert_true(run_until(p.m, drained, 5000));
-    struct sub *late = sub_start(NULL, "test/w6/alert");
-    assert_int_equal(sub_wait(late, "test/w6/alert", 1, 3000), 1);
-    sub_get(late, "test/w6/alert", got, 1);
-    assert_true(got[0].retain);
-    assert_int_equal(json_int(got[0].payload, "alert_id"), 1);
-    assert_true(json_int(got[0].payload, "msg_id") > 0);
-    sub_stop(late);
-
-    assert_int_equal(scd_mqtt_publish_alert(p.m,
-                                            "{\"class\":\"scour\",\"alert_id\":1,"
-                                            "\"event\":\"cleared\"}",
-                                            false, NULL),
-                     0);
+    assert_int_equal(scd_mqtt_settle(p.m, 1000), 0); /* nothing to acknowledge */
     assert_int_equal(scd_mqtt_clear_retained_alert(p.m), 0);
-    assert_true(run_until(p.m, acked3, 5000));
+    assert_int_equal(scd_mqtt_settle(p.m, 1000), -ENOTCONN); /* not connected yet */
+    assert_true(run_until(p.m, connected, 5000));
+    assert_int_equal(scd_mqtt_publish_alert(p.m, "{\"alert_id\":1,\"event\":\"raised\"}", NULL), 0);
+    assert_int_equal(
+        scd_mqtt_publish_alerts(p.m, "{\"count\":1,\"active\":[{\"alert_id\":1}]}", NULL), 0);
+    assert_int_equal(scd_mqtt_publish_alert(p.m, "{\"alert_id\":1,\"event\":\"cleared\"}", NULL),
+                     0);
+    assert_int_equal(scd_mqtt_publish_alerts(p.m, "{\"count\":0,\"active\":[]}", NULL), 0);
+    assert_int_equal(scd_mqtt_settle(p.m, 5000), 0);
+    assert_int_equal(scd_outbox_pending(p.ob), 0);
+
+    /* live (subscribed after the leftover was retained, so it gets that first): the clear, the
+     * events and both documents, in publication order */
+    assert_int_equal(sub_wait(live, "test/w6/alert", 4, 3000), 4);
+    assert_int_equal(sub_wait(live, "test/w6/alerts", 2, 3000), 2);
+    sub_get(live, "test/w6/alert", got, 4);
+    assert_string_equal(got[0].payload, legacy);
+    assert_true(got[0].retain);
+    assert_int_equal(got[1].len, 0); /* the clear */
+    assert_non_null(strstr(got[2].payload, "\"event\":\"raised\""));
+    assert_non_null(strstr(got[3].payload, "\"event\":\"cleared\""));
+    assert_true(json_int(got[2].payload, "msg_id") < json_int(got[3].payload, "msg_id"));
+    sub_get(live, "test/w6/alerts", got, 2);
+    assert_int_equal(json_int(got[0].payload, "count"), 1);
+    assert_int_equal(json_int(got[1].payload, "count"), 0);
+    assert_true(json_int(got[1].payload, "msg_id") > json_int(got[0].payload, "msg_id"));
+
+    /* late: no alert event retained (neither the leftover nor ours), the newest document is */
     late = sub_start(NULL, "test/w6/alert");
     usleep(500000); /* a retained message would arrive right after the SUBACK */
     assert_int_equal(sub_count(late, "test/w6/alert"), 0);
     sub_stop(late);
-    assert_int_equal(sub_wait(live, "test/w6/alert", 3, 3000), 3);
-    sub_get(live, "test/w6/alert", got, 3);
-    assert_int_equal(json_int(got[0].payload, "alert_id"), 1);
-    assert_non_null(strstr(got[1].payload, "\"event\":\"cleared\""));
-    assert_int_equal(got[2].len, 0);
+    late = sub_start(NULL, "test/w6/alerts");
+    assert_int_equal(sub_wait(late, "test/w6/alerts", 1, 3000), 1);
+    usleep(200000);
+    assert_int_equal(sub_count(late, "test/w6/alerts"), 1);
+    sub_get(late, "test/w6/alerts", got, 1);
+    assert_true(got[0].retain);
+    assert_int_equal(json_int(got[0].payload, "count"), 0);
+    assert_true(json_int(got[0].payload, "msg_id") > 0);
+    sub_stop(late);
     scd_mqtt_shutdown(p.m, 2000);
     pub_close(&p);
     sub_stop(live);
@@ -1086,7 +1112,7 @@ int main(void)
         cmocka_unit_test(test_online_windows_in_order_offline),
         cmocka_unit_test(test_last_will_on_sigkill),
         cmocka_unit_test(test_commands_validated),
-        cmocka_unit_test(test_alert_retained_then_cleared),
+        cmocka_unit_test(test_alert_events_and_alerts_document),
         cmocka_unit_test(test_health_newest_on_connect),
         cmocka_unit_test(test_outbox_survives_sigkill_online),
         cmocka_unit_test(test_outbox_survives_sigkill_offline),
