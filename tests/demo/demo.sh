@@ -52,7 +52,7 @@ for _ in $(seq 50); do (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null && break
 "$bin/scourd" --check-config "$tmp/scourd.conf" >/dev/null || exit 1
 
 echo "scourwatch demo: a two-span integral bridge, 22 windows of 1000 s (about 6 hours)"
-echo "  broker  mosquitto on 127.0.0.1:$port, topics scourwatch/demo/{status,window,alert,health}"
+echo "  broker  mosquitto on 127.0.0.1:$port, topics scourwatch/demo/{status,window,alert,alerts,health}"
 echo "  work    $tmp (removed at the end)"
 
 # the subscriber: what a control room would see

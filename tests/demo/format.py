@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """make demo: turns `mosquitto_sub -v` output of scourd's topics into what an operator reads:
-one line per window (time, f, MSR, change against the baseline, class) and the alerts as they
-are raised and cleared. Reads standard input, writes standard output, line-buffered."""
+one line per window (time, f, MSR, change against the baseline, class), the alerts as they
+are raised and cleared (the `alert` events) and, when it changes, the set of active alerts (the
+retained `alerts` document). Reads standard input, writes standard output, line-buffered."""
 import json
 import sys
 
@@ -20,6 +21,7 @@ def pct(change):
     return "%+6.2f %%" % (100 * change["rel"]) if change else "   --   "
 
 
+active = None  # the last active set shown
 print("%-4s %-16s %-11s %-9s %-9s %-9s  %s" % ("win", "end (UTC)", "f (Hz)", "df", "MSR",
                                                 "dMSR", "class"), flush=True)
 for line in sys.stdin:
@@ -41,6 +43,12 @@ for line in sys.stdin:
             "%.4f" % f if f is not None else "--", pct(ch.get("f_vs_baseline")),
             "%.5f" % m if m is not None else "--", pct(ch.get("msr_vs_baseline")),
             paint(cls, cls + (" (masking)" if doc.get("masking") else ""))), flush=True)
+    elif kind == "alerts":
+        now = ", ".join("%s #%d [%s]" % (a["class"], a["alert_id"], a["severity"])
+                        for a in doc["active"]) or "none"
+        if now != active:
+            print("   === active: %s" % now, flush=True)
+            active = now
     elif kind == "alert":
         ev = doc["event"]
         if ev == "updated":
