@@ -52,15 +52,12 @@ static void scen_window(uint64_t seq, double *rf, double *rm)
 {
     *rf = 1.0;
     *rm = 1.0;
-    if (seq >= 6 && seq <= 7) {
+    if ((seq >= 6 && seq <= 7) || (seq >= 10 && seq <= 12)) { /* scoured */
         *rf = 0.95;
         *rm = 0.86;
-    } else if (seq >= 8 && seq <= 9) {
+    } else if (seq >= 8 && seq <= 9) { /* warm spell on the scoured bridge */
         *rf = 0.91;
         *rm = 0.92;
-    } else if (seq >= 10 && seq <= 12) {
-        *rf = 0.95;
-        *rm = 0.86;
     }
 }
 
