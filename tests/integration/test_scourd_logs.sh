@@ -151,7 +151,9 @@ bid = sys.argv[3]
 mq_alerts, mq_windows = [], {}
 for line in open(sys.argv[2]):
     topic, _, payload = line.rstrip("\n").partition(" ")
-    if topic.endswith("/alert") and payload:
+    # "(null)": mosquitto_sub's text for the empty retained message that clears an older
+    # version's retained alert once, at the first start
+    if topic.endswith("/alert") and payload not in ("", "(null)"):
         mq_alerts.append(json.loads(payload))
     elif topic.endswith("/window"):
         w = json.loads(payload)
