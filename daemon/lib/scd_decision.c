@@ -490,6 +490,13 @@ int scd_decision_alert_get(const struct scd_decision *d, enum scd_decision_class
     return 0;
 }
 
+const char *scd_decision_class_reference(const struct scd_decision_result *d)
+{
+    if (d->cls == SCD_DECISION_BASELINE || d->cls == SCD_DECISION_INVALID)
+        return "none";
+    return d->cls != d->cls_baseline ? "scoured_state" : "baseline";
+}
+
 const char *scd_decision_class_name(enum scd_decision_class cls)
 {
     if ((int)cls < 0 || (int)cls >= SCD_DECISION_N_CLASSES)

@@ -304,6 +304,11 @@ int scd_decision_state_from_json(struct scd_decision *d, const char *json);
 
 /* Stable lowercase names, and the reverse (0 or -EINVAL; *ret untouched on failure). */
 const char *scd_decision_class_name(enum scd_decision_class cls);
+/* What a window's class was decided against, for every table, log line and message that shows
+ * it beside changes: "baseline"; "scoured_state" when the scour episode reference made the class
+ * (warming, cooling or refilling of a scoured bridge; cls differs from cls_baseline); "none"
+ * for baseline and invalid windows (no comparison). */
+const char *scd_decision_class_reference(const struct scd_decision_result *d);
 int scd_decision_class_from_name(const char *name, enum scd_decision_class *ret);
 const char *scd_decision_test_name(enum scd_decision_test test);
 int scd_decision_test_from_name(const char *name, enum scd_decision_test *ret);

@@ -111,6 +111,7 @@ json_t *scd_report_window(const struct scd_pipeline_window *w, int with_segments
                       stats(&d->f_baseline, &d->msr_baseline, d->baseline_windows)));
         json_object_set_new(o, "current",
                             stats(&d->f_current, &d->msr_current, d->current_windows));
+        json_object_set_new(o, "class_against", json_string(scd_decision_class_reference(d)));
         json_object_set_new(o, "class_vs_baseline",
                             json_string(scd_decision_class_name(d->cls_baseline)));
         json_object_set_new(o, "scour_episode", json_boolean(d->episode));

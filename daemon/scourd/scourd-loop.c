@@ -288,6 +288,7 @@ static void log_window(const struct scd_pipeline_window *w)
     struct scourd_fields f = {0};
     scourd_fields_add(&f, "WINDOW_SEQ=%llu", (unsigned long long)w->seq);
     scourd_fields_add(&f, "CLASS=%s", scd_decision_class_name(d->cls));
+    scourd_fields_add(&f, "CLASS_AGAINST=%s", scd_decision_class_reference(d));
     if (isfinite(d->f.mean))
         scourd_fields_add(&f, "F_HZ=%.6f", d->f.mean);
     if (isfinite(d->msr.mean))
@@ -301,11 +302,16 @@ static void log_window(const struct scd_pipeline_window *w)
     if (d->depth_source != SCD_DECISION_DEPTH_NONE)
         scourd_fields_add(&f, "DEPTH_M=%.3f", d->depth_m);
     scourd_fields_add(&f, "SEGMENTS_VALID=%zu", d->f.n);
+    /* the class names its reference when it is not the baseline the changes are against */
+    char against[64] = "";
+    if (strcmp(scd_decision_class_reference(d), "scoured_state") == 0)
+        snprintf(against, sizeof(against), " against the scoured state (%s against the baseline)",
+                 scd_decision_class_name(d->cls_baseline));
     scourd_logf(LOG_INFO, f.v,
-                "window %llu: class %s%s, f %.4f Hz (%+.2f %%), MSR %.5f (%+.2f %%), %zu/%u "
-                "segments",
+                "window %llu: class %s%s%s, f %.4f Hz (%+.2f %% vs baseline), MSR %.5f (%+.2f %% "
+                "vs baseline), %zu/%u segments",
                 (unsigned long long)w->seq, scd_decision_class_name(d->cls),
-                d->masking ? " (masking)" : "", d->f.mean,
+                d->masking ? " (masking)" : "", against, d->f.mean,
                 d->f_vs_baseline.valid ? 100 * d->f_vs_baseline.rel : 0.0, d->msr.mean,
                 d->msr_vs_baseline.valid ? 100 * d->msr_vs_baseline.rel : 0.0, d->f.n, w->n_seg);
 }

@@ -22,8 +22,11 @@ def pct(change):
 
 
 active = None  # the last active set shown
+# df and dMSR are against the commissioning baseline; a class decided against the scoured state
+# (the scour episode: warming, cooling or refilling of a scoured bridge) says so
 print("%-4s %-16s %-11s %-9s %-9s %-9s  %s" % ("win", "end (UTC)", "f (Hz)", "df", "MSR",
                                                 "dMSR", "class"), flush=True)
+print("%-4s %-16s %-11s %-9s %-9s %-9s" % ("", "", "", "vs base", "", "vs base"), flush=True)
 for line in sys.stdin:
     topic, _, payload = line.rstrip("\n").partition(" ")
     kind = topic.rsplit("/", 1)[-1]
@@ -42,7 +45,9 @@ for line in sys.stdin:
             doc["seq"], (doc.get("end_utc") or "")[:16].replace("T", " "),
             "%.4f" % f if f is not None else "--", pct(ch.get("f_vs_baseline")),
             "%.5f" % m if m is not None else "--", pct(ch.get("msr_vs_baseline")),
-            paint(cls, cls + (" (masking)" if doc.get("masking") else ""))), flush=True)
+            paint(cls, cls + (" (masking)" if doc.get("masking") else "") +
+                  (" vs scoured state" if doc.get("class_against") == "scoured_state" else ""))),
+            flush=True)
     elif kind == "alerts":
         now = ", ".join("%s #%d [%s]" % (a["class"], a["alert_id"], a["severity"])
                         for a in doc["active"]) or "none"
