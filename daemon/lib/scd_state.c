@@ -142,10 +142,7 @@ int scd_state_new(const struct scd_state_params *p, struct scd_state **ret)
         r = -ENOMEM;
         goto fail;
     }
-    if (mkdir(p->dir, 0700) < 0 && errno != EEXIST) {
-        r = -errno;
-        goto fail;
-    }
+    /* never created here: the directory is systemd's (StateDirectory=) or the operator's */
     s->dirfd = open(p->dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (s->dirfd < 0) {
         r = -errno;

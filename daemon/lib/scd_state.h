@@ -47,8 +47,8 @@ struct scd_state;
 #define SCD_STATE_LINE_MAX     65536u    /* bytes (64 KiB): longest history line accepted */
 
 struct scd_state_params {
-    const char *dir;      /* state directory; created (mode 0700) if missing, its parent must
-                             exist; default "/var/lib/scourd" */
+    const char *dir;      /* state directory; must exist (it is not created: systemd's
+                             StateDirectory= or the caller makes it); default "/var/lib/scourd" */
     unsigned history_max; /* lines per history file, 1..10000000; default 100000 */
 };
 
@@ -64,8 +64,9 @@ struct scd_state_stats {
 
 void scd_state_params_default(struct scd_state_params *p);
 
-/* Opens (creating if needed) the directory, repairs a torn history tail (see above) and counts
- * the history lines. 0, -EINVAL (bad params), -errno of mkdir/open/read otherwise. */
+/* Opens the existing directory, repairs a torn history tail (see above) and counts the history
+ * lines. 0, -EINVAL (bad params), -ENOENT if the directory does not exist (nothing is created),
+ * -errno of open/read otherwise. */
 int scd_state_new(const struct scd_state_params *p, struct scd_state **ret);
 struct scd_state *scd_state_free(struct scd_state *s);
 

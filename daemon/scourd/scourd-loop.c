@@ -20,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/epoll.h>
+#include <sysexits.h>
 #include <systemd/sd-daemon.h>
 #include <systemd/sd-event.h>
 #include <time.h>
@@ -49,6 +50,7 @@ struct loop {
     uint64_t mq_gen;
     int mq_fd;
     sd_event_source *health_timer, *wd_timer, *drain_timer;
+    struct scourd_statedir sd;
 
     struct drv_rx rx[RX_BATCH_MAX];
     const char *can_state;
@@ -795,6 +797,7 @@ static void teardown(struct loop *l)
     l->pl = scd_pipeline_free(l->pl);
     l->ob = scd_outbox_free(l->ob);
     l->st = scd_state_free(l->st);
+    scourd_statedir_done(&l->sd);
     l->e = sd_event_unref(l->e);
 }
 
@@ -816,6 +819,13 @@ int scourd_run(const struct scourd_opts *o, struct scd_config *cfg)
         teardown(&l);
         return 1;
     }
+    r = scourd_statedir_pick(o, cfg, &l.sd);
+    if (r < 0) {
+        teardown(&l);
+        return r == -ENOENT || r == -ENAMETOOLONG ? EX_CONFIG : 1;
+    }
+    snprintf(cfg->state.directory, sizeof(cfg->state.directory), "%s", l.sd.path);
+    scourd_log(LOG_INFO, "state: %s (%s)", l.sd.path, l.sd.source);
     if (open_state(&l) < 0 || open_mqtt(&l) < 0 || add_timers_and_signals(&l) < 0) {
         teardown(&l);
         return 1;

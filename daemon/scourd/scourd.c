@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sysexits.h>
 
 static int log_level = LOG_INFO;
 
@@ -141,6 +142,11 @@ int main(int argc, char **argv)
         usage(stderr);
         return 2;
     }
+    if (o.state_dir && (!*o.state_dir || strlen(o.state_dir) >= SCD_CONFIG_PATH_MAX)) {
+        fprintf(stderr, "scourd: --state-dir: the path must be 1 to %d characters\n",
+                SCD_CONFIG_PATH_MAX - 1);
+        return 2;
+    }
     static struct scd_config cfg;
     char err[512];
     int r = scd_config_load(o.config_path, &cfg, err, sizeof(err));
@@ -155,16 +161,6 @@ int main(int argc, char **argv)
             return 2;
         }
         snprintf(cfg.can.interface, sizeof(cfg.can.interface), "%s", o.interface);
-    }
-    const char *sd = o.state_dir ? o.state_dir : getenv("STATE_DIRECTORY");
-    if (sd && *sd) {
-        /* systemd may pass several directories separated by ':'; the first is ours */
-        char tmp[sizeof(cfg.state.directory)];
-        snprintf(tmp, sizeof(tmp), "%s", sd);
-        char *colon = strchr(tmp, ':');
-        if (colon)
-            *colon = '\0';
-        snprintf(cfg.state.directory, sizeof(cfg.state.directory), "%s", tmp);
     }
     return scourd_run(&o, &cfg);
 }

@@ -46,6 +46,7 @@ for _ in $(seq 50); do (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null && break
     printf '[mqtt]\nhost = 127.0.0.1\nport = %s\nbridge_id = demo\n' "$port"
     printf '[state]\ndirectory = %s/state\n' "$tmp"
 } >"$tmp/scourd.conf"
+mkdir -p "$tmp/state" # scourd does not create a [state] directory
 # commissioning: the calibration curve MSR(depth), f(depth) of this bridge's model, so that the
 # scour alert carries an estimated depth
 "$bin/bridge-sim" calibrate >>"$tmp/scourd.conf" || exit 1

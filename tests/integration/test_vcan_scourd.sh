@@ -51,18 +51,18 @@ echo "$BIN" >"$out/bin"
 # the broker of scourd-live.sh: any port is free in the guest; on the host path it must be free here
 MQTT_PORT=$(free_port)
 echo "$MQTT_PORT" >"$out/port"
-conf() { # NAME STATE [extra lines appended]
-    local n=$1 st=$2
-    shift 2
-    tone_conf "$out/$n.conf" "$st" "test = ksigma"
+conf() { # NAME [extra lines appended]; the guest runs it with --state-dir /tmp/st-NAME
+    local n=$1
+    shift
+    tone_conf "$out/$n.conf" "$T/st-$n" "test = ksigma"
     printf '[can]\ninterface = vcan0\n' >>"$out/$n.conf"
     for l in "$@"; do echo "$l" >>"$out/$n.conf"; done
 }
-conf a /tmp/st-a
-conf b /tmp/st-b
-conf c /tmp/st-c
-conf c2 /tmp/st-c2 "rcvbuf_bytes = 4096"
-conf d /tmp/st-d "reopen_s = 0.2" "[analysis]" "segment_s = 20" "welch_nperseg = 1024"
+conf a
+conf b
+conf c
+conf c2 "rcvbuf_bytes = 4096"
+conf d "reopen_s = 0.2" "[analysis]" "segment_s = 20" "welch_nperseg = 1024"
 for n in a c2 d; do
     tap_check "config $n.conf is valid" "$BIN/scourd" --check-config "$out/$n.conf"
 done
@@ -118,6 +118,7 @@ ref() { # CONF LOG NAME: history of scourd --replay LOG into $T/ref-NAME.jsonl
     local c=$T/ref-$3.conf
     # port 1: nothing listens there, so nothing reaches any broker on this host
     sed -e "s|^directory = .*|directory = $T/ref-$3|" -e "s|^port = .*|port = 1|" "$1" >"$c"
+    mkdir -p "$T/ref-$3"
     "$BIN/scourd" -c "$c" --replay "$2" --exit-on-eof --drain-timeout 0 2>"$T/ref-$3.log"
     cp "$T/ref-$3/history.jsonl" "$T/ref-$3.jsonl" 2>/dev/null
 }

@@ -70,9 +70,11 @@ sub_stop() {
 }
 
 # scourd config for the tone logs: 3 segments of 100 s per window, baseline of 2 windows,
-# one window tested, alerts raised at once: a short log exercises every class.
+# one window tested, alerts raised at once: a short log exercises every class. STATE_DIR is
+# created (scourd uses a [state] directory only if it exists, as systemd's StateDirectory= would).
 tone_conf() { # FILE STATE_DIR [EXTRA LINES in [decision]]
     local f=$1 st=$2; shift 2
+    mkdir -p "$st"
     cat >"$f" <<CONF
 [analysis]
 segments_per_window = 3

@@ -301,6 +301,26 @@ static void test_history_torn_and_bad_lines(void **state)
     scd_state_free(s);
 }
 
+/* The state directory belongs to systemd (StateDirectory=) or the operator: opening a missing
+ * one fails with -ENOENT and creates nothing (issue 13: a trial run must not leave a
+ * /var/lib/scourd behind). */
+static void test_missing_dir_not_created(void **state)
+{
+    (void)state;
+    char missing[600];
+    snprintf(missing, sizeof(missing), "%s/absent", dir);
+    struct scd_state_params p;
+    struct scd_state *s = NULL;
+    scd_state_params_default(&p);
+    p.dir = missing;
+    assert_int_equal(scd_state_new(&p, &s), -ENOENT);
+    assert_null(s);
+    struct stat sb;
+    assert_int_equal(stat(missing, &sb), -1);
+    assert_int_equal(errno, ENOENT);
+    assert_int_equal(count_files(""), 2); /* "." and ".." only */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -313,6 +333,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_wrong_name_set_aside, setup, teardown),
         cmocka_unit_test_setup_teardown(test_history_rotation, setup, teardown),
         cmocka_unit_test_setup_teardown(test_history_torn_and_bad_lines, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_missing_dir_not_created, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

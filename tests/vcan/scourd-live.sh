@@ -4,7 +4,7 @@
 # mosquitto on 127.0.0.1 inside. It only records; the host test judges. DIR (VCAN_OUT) holds the
 # inputs the host prepared and receives the results:
 #   in:  bin (path of the build's bin/), port (for the broker started here), a.conf b.conf c.conf
-#        c2.conf d.conf (scourd configs, state under /tmp), h.log (the scenario's candump log,
+#        c2.conf d.conf (scourd configs; X runs with --state-dir /tmp/st-X), h.log (the scenario's candump log,
 #        from bridge-sim on the host), ladder.txt (lines "NAME FILE PROBE CANPLAYER-OPTIONS..."
 #        of the speed ladder), tone.bin (feeder records), outage.txt (feeder --at arguments, one
 #        "T CMD" a line), bs.args (bridge-sim run options)
@@ -63,12 +63,12 @@ wait_frames() { # FILE N SECONDS: wait until the daemon's health says input fram
 lines() { # FILE: sets c to the number of lines starting with '(' (frames of a candump log)
     c=$(grep -c '^(' "$1")
 }
-start_daemon() { # NAME: subscriber NAME.sub, scourd -c NAME.conf; sets D and SUB
+start_daemon() { # NAME: subscriber NAME.sub, scourd -c NAME.conf (state /tmp/st-NAME); sets D, SUB
     rcv_count
     local before=$n
     mosquitto_sub -h 127.0.0.1 -p $PORT -t 'scourwatch/#' -v -q 1 >"$1.sub" 2>>log &
     SUB=$!
-    "$B/scourd" -c "$1.conf" 2>"$1.scourd" &
+    "$B/scourd" -c "$1.conf" --state-dir "/tmp/st-$1" 2>"$1.scourd" &
     D=$!
     wait_rcv "$before"
     log "$1: scourd $D listening"
