@@ -812,7 +812,7 @@ int scourd_run(const struct scourd_opts *o, struct scd_config *cfg)
     int r = scd_pipeline_new(cfg, on_window, &l, &l.pl, err, sizeof(err));
     if (r < 0) {
         scourd_log(LOG_ERR, "%s", err);
-        return 1;
+        return r == -EINVAL ? EX_CONFIG : 1;
     }
     if ((r = sd_event_default(&l.e)) < 0) {
         scourd_log(LOG_ERR, "event loop: %s", strerror(-r));

@@ -67,7 +67,7 @@ static int check_config(const char *path)
     int r = scd_config_load(path, &cfg, err, sizeof(err));
     if (r < 0) {
         fprintf(stderr, "scourd: %s\n", err);
-        return 1;
+        return EX_CONFIG;
     }
     if (scd_config_print(&cfg, stdout) < 0)
         return 1;
@@ -109,7 +109,7 @@ int main(int argc, char **argv)
         case O_SPEED:
             if (parse_double(optarg, &o.speed) < 0) {
                 fprintf(stderr, "scourd: --speed: '%s' is not a number >= 0\n", optarg);
-                return 2;
+                return EX_USAGE;
             }
             break;
         case O_STATE:
@@ -121,7 +121,7 @@ int main(int argc, char **argv)
         case O_DRAIN:
             if (parse_double(optarg, &o.drain_timeout_s) < 0) {
                 fprintf(stderr, "scourd: --drain-timeout: '%s' is not a number >= 0\n", optarg);
-                return 2;
+                return EX_USAGE;
             }
             break;
         case O_CHECK:
@@ -134,31 +134,31 @@ int main(int argc, char **argv)
             return 0;
         default:
             usage(stderr);
-            return 2;
+            return EX_USAGE;
         }
     }
     if (optind < argc) {
         fprintf(stderr, "scourd: unexpected argument '%s'\n", argv[optind]);
         usage(stderr);
-        return 2;
+        return EX_USAGE;
     }
     if (o.state_dir && (!*o.state_dir || strlen(o.state_dir) >= SCD_CONFIG_PATH_MAX)) {
         fprintf(stderr, "scourd: --state-dir: the path must be 1 to %d characters\n",
                 SCD_CONFIG_PATH_MAX - 1);
-        return 2;
+        return EX_USAGE;
     }
     static struct scd_config cfg;
     char err[512];
     int r = scd_config_load(o.config_path, &cfg, err, sizeof(err));
     if (r < 0) {
         scourd_log(LOG_ERR, "%s", err);
-        return 1;
+        return EX_CONFIG;
     }
     scourd_set_log_level((int)cfg.log.level);
     if (o.interface) {
         if (strlen(o.interface) >= sizeof(cfg.can.interface) || !*o.interface) {
             scourd_log(LOG_ERR, "--interface: '%s' is not a valid interface name", o.interface);
-            return 2;
+            return EX_USAGE;
         }
         snprintf(cfg.can.interface, sizeof(cfg.can.interface), "%s", o.interface);
     }

@@ -4,7 +4,11 @@
 #  - the same check reports a deliberately broken copy (so this check can fail);
 #  - `systemd-analyze security --offline=true` exposure is at most 2.0 (measured 1.3 when
 #    written; a regression of the hardening fails here) and is printed;
-#  - the directives DESIGN.md requires are present.
+#  - the directives DESIGN.md requires are present;
+#  - no restart on scourd's usage and configuration errors (RestartPreventExitStatus=64 78,
+#    EX_USAGE and EX_CONFIG: test_scourd_outage.sh checks that scourd exits so), and a finite
+#    start limit (StartLimitIntervalSec= not 0, StartLimitBurst= set) instead of restarting a
+#    failing start for ever.
 #
 # Why a stub binary: verify checks that ExecStart='s program exists and is executable, and the
 # units name the installed path /usr/local/bin/scourd, which a build machine need not have.
@@ -124,6 +128,18 @@ for u in scourd.service scourd@.service; do
     else
         tap_fail "$u: required directives present" "$(printf 'missing: %s\n' "${missing[@]}")"
     fi
+done
+start_limit() { # UNIT: RestartPreventExitStatus=64 78 and a finite start limit in [Unit]
+    local u=$1 unit
+    grep -qxE 'RestartPreventExitStatus=(64 78|78 64)' "$u" ||
+        { echo "no RestartPreventExitStatus=64 78"; return 1; }
+    unit=$(sed -n '/^\[Unit\]/,/^\[/p' "$u")
+    grep -qxE 'StartLimitIntervalSec=[1-9][0-9]*(s|min|h)?' <<<"$unit" ||
+        { echo "no finite StartLimitIntervalSec= in [Unit]: $(grep StartLimitIntervalSec "$u")"; return 1; }
+    grep -qxE 'StartLimitBurst=[1-9][0-9]*' <<<"$unit" || { echo "no StartLimitBurst= in [Unit]"; return 1; }
+}
+for u in scourd.service scourd@.service; do
+    tap_check "$u: no restart on exit 64/78, finite start limit" start_limit "$units/$u"
 done
 tap_check "scourd@.service: per-instance state directory and interface" \
     bash -c "grep -qxF 'StateDirectory=scourd/%i' '$units/scourd@.service' &&
