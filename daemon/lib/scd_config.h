@@ -94,8 +94,8 @@ struct scd_config {
         uint32_t rcvbuf_bytes;  /* SO_RCVBUF request, bytes; 4096..268435456; default 2097152 */
         unsigned rx_batch;      /* frames per recvmmsg call; 1..1024; default 64 */
         double node_timeout_s;  /* a node silent this long is reported lost; 0.1..3600; def. 5 */
-        double stall_timeout_s; /* no sample at all this long: watchdog no longer fed; 1..86400;
-                                   default 60 */
+        double stall_timeout_s; /* no sample at all this long: the bus is reported silent;
+                                   1..86400; default 60 */
         double reopen_s;        /* retry interval after the interface goes away; 0.1..3600;
                                    default 1 */
     } can;

@@ -3,8 +3,8 @@
  *
  * Sources: the input (an io source on the CAN socket or a pipe; a defer source for a regular
  * file; a timer for a paced replay's next frame), the MQTT socket and its tick timer, SIGTERM /
- * SIGINT (clean stop), SIGHUP (reload), the health timer, the watchdog timer (WATCHDOG=1 only
- * while samples keep arriving), the CAN re-open timer after the interface went down or away,
+ * SIGINT (clean stop), SIGHUP (reload), the health timer, the loop tick (the watchdog and the
+ * silent-bus state, see on_tick), the CAN re-open timer after the interface went down or away,
  * and the drain timer at the end of a replay.
  *
  * Each finished window is, in this order: stored in the on-disk outbox for publication (window,
@@ -16,6 +16,7 @@
 #include <math.h>
 #include <netdb.h>
 #include <signal.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -35,6 +36,8 @@
 #define RX_BATCH_MAX     1024
 #define BATCHES_PER_TURN 16 /* input batches per dispatch before other sources get a turn */
 
+#define TICK_USEC 1000000u /* loop tick period, us (shorter with a short watchdog) */
+
 struct loop {
     const struct scourd_opts *o;
     struct scd_config *cfg;
@@ -49,15 +52,21 @@ struct loop {
     sd_event_source *mq_io, *mq_timer;
     uint64_t mq_gen;
     int mq_fd;
-    sd_event_source *health_timer, *wd_timer, *drain_timer;
+    sd_event_source *health_timer, *tick_timer, *drain_timer;
     struct scourd_statedir sd;
 
     struct drv_rx rx[RX_BATCH_MAX];
     const char *can_state;
     bool input_eof, ready_sent, stopping;
     uint64_t eof_usec;
-    uint64_t wd_usec, last_progress, last_progress_usec;
-    uint64_t max_dispatch_usec;
+    uint64_t wd_usec, tick_usec;
+    uint64_t max_dispatch_usec, tick_max_dispatch_usec; /* overall; since the previous tick */
+    /* the bus: samples seen, when the last new one arrived (monotonic; the start if none yet;
+     * wall clock, 0 if none), and whether it counts as silent (stall_timeout_s without one) */
+    uint64_t samples, last_sample_usec;
+    time_t last_sample_wall;
+    bool bus_silent;
+    char status[160]; /* the latest STATUS= text, sent again when the bus is back */
     uint64_t windows, alerts;
     int exit_code;
 };
@@ -74,6 +83,20 @@ static uint64_t mono_usec(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (uint64_t)ts.tv_sec * 1000000u + (uint64_t)ts.tv_nsec / 1000u;
+}
+
+/* STATUS= says what the daemon is doing; the text is kept so that it can be sent again once a
+ * silent bus is back (check_bus replaces it meanwhile). */
+static void set_status(struct loop *l, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void set_status(struct loop *l, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(l->status, sizeof(l->status), fmt,
+              ap); // NOLINT(clang-analyzer-valist.Uninitialized): false positive
+    va_end(ap);
+    if (!l->bus_silent)
+        sd_notifyf(0, "STATUS=%s", l->status);
 }
 
 /* ---- MQTT: keep the io source in step with libmosquitto's socket ------------------------- */
@@ -289,7 +312,7 @@ static void on_window(void *ctx, const struct scd_pipeline_window *w)
                    scd_decision_event_name(ev->type), text);
         l->alerts++;
     }
-    sd_notifyf(0, "STATUS=window %llu: %s, f %.4f Hz, MSR %.5f", (unsigned long long)w->seq,
+    set_status(l, "window %llu: %s, f %.4f Hz, MSR %.5f", (unsigned long long)w->seq,
                scd_decision_class_name(d->cls), d->f.mean, d->msr.mean);
     mq_sync(l);
 }
@@ -336,9 +359,30 @@ static void link_lost(struct loop *l, int err)
     sd_event_source_set_enabled(l->reopen_timer, SD_EVENT_ONESHOT);
 }
 
+static void publish_health(struct loop *l);
+
+/* After input was read: a new sample ends a silence (one notice, the STATUS= of before and a
+ * health message). */
+static void note_samples(struct loop *l)
+{
+    uint64_t n = scd_pipeline_counters(l->pl)->sample_frames;
+    if (n == l->samples)
+        return;
+    uint64_t now = mono_usec();
+    l->samples = n;
+    if (l->bus_silent) {
+        l->bus_silent = false;
+        scourd_log(LOG_NOTICE, "can: samples again after %.0f s of silence",
+                   (double)(now - l->last_sample_usec) / 1e6);
+        sd_notifyf(0, "STATUS=%s", l->status);
+        publish_health(l);
+    }
+    l->last_sample_usec = now;
+    l->last_sample_wall = time(NULL);
+}
+
 static void pump(struct loop *l)
 {
-    uint64_t t0 = mono_usec();
     unsigned max = l->cfg->can.rx_batch;
     if (max > RX_BATCH_MAX)
         max = RX_BATCH_MAX;
@@ -358,9 +402,8 @@ static void pump(struct loop *l)
         scourd_log(LOG_NOTICE, "can: interface %s is up again", l->cfg->can.interface);
         l->can_state = "up";
     }
-    uint64_t dt = mono_usec() - t0;
-    if (dt > l->max_dispatch_usec)
-        l->max_dispatch_usec = dt;
+    if (got)
+        note_samples(l);
     bool pollable = drv_input_fd(l->in) >= 0;
     if (r > 0) {
         /* more may be waiting: yield to the other sources, then continue */
@@ -443,8 +486,9 @@ static void send_ready(struct loop *l)
     if (l->ready_sent)
         return;
     l->ready_sent = true;
-    sd_notifyf(0, "READY=1\nSTATUS=reading %s, waiting for the first window",
-               l->o->replay ? "the replay" : l->cfg->can.interface);
+    snprintf(l->status, sizeof(l->status), "reading %s, waiting for the first window",
+             l->o->replay ? "the replay" : l->cfg->can.interface);
+    sd_notifyf(0, "READY=1\nSTATUS=%s", l->status);
 }
 
 static int open_input(struct loop *l)
@@ -492,6 +536,25 @@ static int on_reopen(sd_event_source *s, uint64_t usec, void *ud)
 
 /* ---- timers: health, watchdog, drain ------------------------------------------------------- */
 
+static void utc_text(time_t t, char *buf, size_t len);
+
+/* health: "bus" waiting (no sample yet), receiving, silent (check_bus) or eof (replay ended),
+ * "bus_silent_s" seconds since the last sample (or the start), "last_sample_utc" or null */
+static void bus_health(struct loop *l, json_t *h)
+{
+    const char *bus = l->input_eof    ? "eof"
+                      : l->bus_silent ? "silent"
+                      : l->samples    ? "receiving"
+                                      : "waiting";
+    char last[32];
+    utc_text(l->last_sample_wall, last, sizeof(last));
+    json_object_set_new(h, "bus", json_string(bus));
+    json_object_set_new(h, "bus_silent_s",
+                        json_real(round((double)(mono_usec() - l->last_sample_usec) / 1e5) / 10));
+    json_object_set_new(h, "last_sample_utc",
+                        l->last_sample_wall ? json_string(last) : json_null());
+}
+
 static void publish_health(struct loop *l)
 {
     struct drv_input_stats is = {0};
@@ -500,6 +563,7 @@ static void publish_health(struct loop *l)
     json_t *h = scd_report_health(l->pl, l->in ? &is : NULL, l->can_state, (double)time(NULL));
     if (h) {
         json_object_set_new(h, "loop_max_dispatch_ms", json_real(l->max_dispatch_usec / 1000.0));
+        bus_health(l, h);
         json_object_set_new(h, "windows", json_integer((json_int_t)l->windows));
         struct scd_outbox_stats os;
         scd_outbox_get_stats(l->ob, &os);
@@ -533,21 +597,65 @@ static int on_health(sd_event_source *s, uint64_t usec, void *ud)
     return 0;
 }
 
-static int on_watchdog(sd_event_source *s, uint64_t usec, void *ud)
+static void utc_text(time_t t, char *buf, size_t len)
+{
+    struct tm tm;
+    if (!t || !gmtime_r(&t, &tm) || !strftime(buf, len, "%Y-%m-%dT%H:%M:%SZ", &tm))
+        snprintf(buf, len, "%s", t ? "?" : "none yet");
+}
+
+/* The bus is silent when no sample has arrived for stall_timeout_s (a node, the bus or the
+ * interface down; or the replay pipe quiet): a state, reported by one warning when it starts,
+ * STATUS= while it lasts and the health message, and ended by the next sample (note_samples). */
+static void check_bus(struct loop *l, uint64_t now)
+{
+    static unsigned long status_s;
+    if (l->input_eof) {
+        l->bus_silent = false;
+        return;
+    }
+    double quiet = (double)(now - l->last_sample_usec) / 1e6;
+    if (quiet < l->cfg->can.stall_timeout_s)
+        return;
+    char last[32], link[64] = "";
+    utc_text(l->last_sample_wall, last, sizeof(last));
+    if (strcmp(l->can_state, "down") == 0 || strcmp(l->can_state, "absent") == 0)
+        snprintf(link, sizeof(link), "; interface %s is %s", l->cfg->can.interface, l->can_state);
+    if (!l->bus_silent) {
+        l->bus_silent = true;
+        status_s = 0;
+        scourd_log(LOG_WARNING, "can: no samples for %.0f s (last sample %s%s): the bus is silent",
+                   quiet, last, link);
+        publish_health(l);
+    }
+    if ((unsigned long)quiet != status_s) {
+        status_s = (unsigned long)quiet;
+        sd_notifyf(0, "STATUS=bus silent for %lu s (last sample %s)%s", status_s, last, link);
+    }
+}
+
+/* The loop tick. WATCHDOG=1 comes from here, so it proves that the loop dispatches: only when
+ * this timer fired less than half the watchdog period late and no callback since the previous
+ * tick held the loop that long. Whether samples arrive does not matter: a silent bus is a state
+ * (check_bus), not a hang, and restarting would not bring the samples back. */
+static int on_tick(sd_event_source *s, uint64_t usec, void *ud)
 {
     struct loop *l = ud;
-    uint64_t prog = scd_pipeline_progress(l->pl);
-    if (prog != l->last_progress) {
-        l->last_progress = prog;
-        l->last_progress_usec = usec;
+    uint64_t now = mono_usec();
+    check_bus(l, now);
+    if (l->wd_usec) {
+        uint64_t late = now > usec ? now - usec : 0;
+        uint64_t held = late > l->tick_max_dispatch_usec ? late : l->tick_max_dispatch_usec;
+        if (held < l->wd_usec / 2)
+            sd_notify(0, "WATCHDOG=1");
+        else
+            scourd_log(LOG_WARNING,
+                       "watchdog: the event loop was held up for %.1f s (limit %.1f s): no "
+                       "WATCHDOG=1 this time",
+                       (double)held / 1e6, (double)l->wd_usec / 2e6);
     }
-    /* alive = samples arrived within stall_timeout_s (the loop itself runs, so analysis is not
-     * stuck), or a finished replay is draining */
-    bool alive = (usec - l->last_progress_usec) < (uint64_t)(l->cfg->can.stall_timeout_s * 1e6) ||
-                 l->input_eof;
-    if (alive)
-        sd_notify(0, "WATCHDOG=1");
-    sd_event_source_set_time(s, usec + l->wd_usec / 3);
+    l->tick_max_dispatch_usec = 0;
+    sd_event_source_set_time(s, now + l->tick_usec);
     sd_event_source_set_enabled(s, SD_EVENT_ONESHOT);
     return 0;
 }
@@ -763,14 +871,22 @@ static int add_timers_and_signals(struct loop *l)
     if (r < 0)
         return r;
     sd_event_source_set_enabled(l->reopen_timer, SD_EVENT_OFF);
-    if (sd_watchdog_enabled(0, &l->wd_usec) > 0 && l->wd_usec > 0) {
-        l->last_progress_usec = now;
-        r = sd_event_add_time(l->e, &l->wd_timer, CLOCK_MONOTONIC, now, 0, on_watchdog, l);
-        if (r < 0)
-            return r;
-        scourd_log(LOG_INFO, "watchdog: %.1f s, fed while samples arrive (stall after %.0f s)",
-                   l->wd_usec / 1e6, l->cfg->can.stall_timeout_s);
-    }
+    l->tick_usec = TICK_USEC;
+    if (sd_watchdog_enabled(0, &l->wd_usec) <= 0)
+        l->wd_usec = 0;
+    if (l->wd_usec && l->wd_usec / 4 < l->tick_usec)
+        l->tick_usec = l->wd_usec / 4;
+    l->last_sample_usec = mono_usec();
+    /* 1 ms accuracy: the tick's lateness is what it measures */
+    r = sd_event_add_time(l->e, &l->tick_timer, CLOCK_MONOTONIC, now, 1000, on_tick, l);
+    if (r < 0)
+        return r;
+    if (l->wd_usec)
+        scourd_log(LOG_INFO,
+                   "watchdog: %.1f s, fed every %.2f s by the event loop while it dispatches; "
+                   "the bus counts as silent after %.0f s without samples",
+                   (double)l->wd_usec / 1e6, (double)l->tick_usec / 1e6,
+                   l->cfg->can.stall_timeout_s);
     return 0;
 }
 
@@ -791,7 +907,7 @@ static void teardown(struct loop *l)
     sd_event_source_disable_unref(l->mq_io);
     sd_event_source_disable_unref(l->mq_timer);
     sd_event_source_disable_unref(l->health_timer);
-    sd_event_source_disable_unref(l->wd_timer);
+    sd_event_source_disable_unref(l->tick_timer);
     sd_event_source_disable_unref(l->drain_timer);
     l->in = drv_input_close(l->in);
     l->pl = scd_pipeline_free(l->pl);
@@ -799,6 +915,33 @@ static void teardown(struct loop *l)
     l->st = scd_state_free(l->st);
     scourd_statedir_done(&l->sd);
     l->e = sd_event_unref(l->e);
+}
+
+/* sd_event_loop, with every dispatch timed: the longest since the previous tick decides
+ * whether the tick may feed the watchdog (on_tick). */
+static int run_loop(struct loop *l)
+{
+    while (sd_event_get_state(l->e) != SD_EVENT_FINISHED) {
+        int r = sd_event_prepare(l->e);
+        if (r == 0)
+            r = sd_event_wait(l->e, UINT64_MAX);
+        if (r < 0)
+            return r;
+        if (r == 0)
+            continue;
+        uint64_t t0 = mono_usec();
+        r = sd_event_dispatch(l->e);
+        uint64_t dt = mono_usec() - t0;
+        if (dt > l->max_dispatch_usec)
+            l->max_dispatch_usec = dt;
+        if (dt > l->tick_max_dispatch_usec)
+            l->tick_max_dispatch_usec = dt;
+        if (r < 0)
+            return r;
+    }
+    int code = 0;
+    int r = sd_event_get_exit_code(l->e, &code);
+    return r < 0 ? r : code;
 }
 
 int scourd_run(const struct scourd_opts *o, struct scd_config *cfg)
@@ -857,7 +1000,7 @@ int scourd_run(const struct scourd_opts *o, struct scd_config *cfg)
         }
         send_ready(&l);
     }
-    r = sd_event_loop(l.e);
+    r = run_loop(&l);
     if (r < 0)
         scourd_log(LOG_ERR, "event loop: %s", strerror(-r));
     char *state = scd_decision_state_to_json(scd_pipeline_decision(l.pl));
