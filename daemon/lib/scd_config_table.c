@@ -102,7 +102,10 @@ const struct scd_config_key scd_config_keys[] = {
             "and an open segment waits no longer for it."},
     {K_NUM("can", "stall_timeout_s", SCD_KT_DOUBLE, can.stall_timeout_s, 1, 86400), .def = "60",
      .unit = "s", .live = true,
-     .doc = "No sample from any node for this long: the systemd watchdog is no longer fed."},
+     .doc = "No sample from any node for this long: the bus counts as silent. scourd says so "
+            "once in the journal, in STATUS= and in the health message (\"bus\":\"silent\", "
+            "bus_silent_s) until the next sample, and keeps running; the systemd watchdog is fed "
+            "by the event loop whether samples arrive or not (scourd(8))."},
     {K_NUM("can", "reopen_s", SCD_KT_DOUBLE, can.reopen_s, 0.1, 3600), .def = "1", .unit = "s",
      .live = true, .doc = "Retry interval while the interface is down or gone."},
 
@@ -283,10 +286,12 @@ const struct scd_config_key scd_config_keys[] = {
 
     /* [state] */
     {K_STR("state", "directory", state.directory), .def = "/var/lib/scourd",
-     .doc = "State directory: decision state, window history, outbox. It must exist and be "
-            "writable: scourd does not create it; systemd does, from the unit's "
-            "StateDirectory=. Overridden by $STATE_DIRECTORY (systemd) and by scourd "
-            "--state-dir."},
+     .doc = "State directory: decision state, window history, outbox; used only if it exists "
+            "and is writable: scourd does not create it; systemd does, from the unit's "
+            "StateDirectory=. A replay does not use this default (or a directory below it), "
+            "which is the service's: without --state-dir it keeps its state in a temporary "
+            "directory (scourd(8), STATE DIRECTORY). Overridden by $STATE_DIRECTORY (systemd) "
+            "and by scourd --state-dir."},
     {K_NUM("state", "history_max", SCD_KT_UINT, state.history_max, 1, 10000000), .def = "100000",
      .unit = "lines", .sets = "scd_state_params.history_max",
      .doc = "Window history lines kept (100000 windows of 1000 s are about 3 years); the file is "
