@@ -100,7 +100,7 @@ wait $N 2>/dev/null
 sub_stop "$T/sub.txt" "status offline"
 
 tap_check "silent bus: one warning in the journal, naming the last sample" \
-    test "$(grep -cE '^<4>can: no samples for [0-9]+ s \(last sample [0-9-]+T[0-9:]+Z\): the bus is silent$' "$T/log.txt")" -eq 1
+    test "$(grep -cE '^scourd: warning: can: no samples for [0-9]+ s \(last sample [0-9-]+T[0-9:]+Z\): the bus is silent$' "$T/log.txt")" -eq 1
 tap_check "silent bus: STATUS=bus silent for N s (last sample UTC)" \
     grep -qE ' STATUS=bus silent for [0-9]+ s \(last sample [0-9-]+T[0-9:]+Z\)$' "$T/notify.txt"
 out=$($PY - "$T/notify.txt" "$WD_S" <<'PYEOF'
@@ -128,9 +128,9 @@ tap_check "silent bus: WATCHDOG=1 keeps coming, no gap of WATCHDOG_USEC ($WD_S s
 tap_check "loop stopped (SIGSTOP) longer than WATCHDOG_USEC: no WATCHDOG=1 at all" \
     grep -q "stopped:ok" <<<"$out"
 tap_check "after SIGCONT: the hold-up is logged" \
-    grep -qE '^<4>watchdog: the event loop was held up for [0-9.]+ s' "$T/log.txt"
+    grep -qE '^scourd: warning: watchdog: the event loop was held up for [0-9.]+ s' "$T/log.txt"
 tap_check "samples again: one notice" \
-    test "$(grep -cE '^<5>can: samples again after [0-9]+ s of silence$' "$T/log.txt")" -eq 1
+    test "$(grep -cE '^scourd: notice: can: samples again after [0-9]+ s of silence$' "$T/log.txt")" -eq 1
 tap_check "samples again: STATUS= as before the silence" \
     bash -c "sed -n '/MARK=cont/,\$p' '$T/notify.txt' | grep ' STATUS=' | tail -n 1 |
              grep -q 'STATUS=reading the replay, waiting for the first window'"

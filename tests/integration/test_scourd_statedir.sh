@@ -92,7 +92,7 @@ tap_check "4. \$STATE_DIRECTORY (first path): used, the second not created" \
 tap_check "5. live input without a state directory: exit 78 (EX_CONFIG)" \
     test "$(cat "$o/r5.rc")" = 78
 tap_check "5. ... the message says how: --state-dir or the unit" \
-    grep -qE "^<3>state: the state directory /var/lib/scourd does not exist .*scourd.service.*--state-dir DIR" "$o/r5.log"
+    grep -qE "^scourd: err: state: the state directory /var/lib/scourd does not exist .*scourd.service.*--state-dir DIR" "$o/r5.log"
 tap_check "5. ... and nothing was created below /var/lib" \
     bash -c "! grep -qx /var/lib/scourd '$o/r5.varlib'"
 tap_done
