@@ -151,7 +151,7 @@ static int rp_next(struct drv_input *in)
         if (r == 0)
             continue;
         if (r > 0 && rec.sec > UINT64_MAX / 1000000000u - 1)
-            r = -ERANGE; /* a time beyond the year 2554 does not fit in ns: a bad line */
+            r = -EINVAL; /* a time beyond the year 2554 does not fit in ns: a bad timestamp */
         if (r < 0) {
             in->st.bad_lines++;
             in->st.last_bad_line = in->st.lines;
@@ -170,10 +170,14 @@ static uint64_t rp_due(const struct drv_input *in)
     const struct rp_priv *p = in->priv;
     if (!p->have_pending || !(in->p.speed > 0.0) || !p->have_t0)
         return 0;
-    double dt = (double)(p->pending.ts_ns - p->t0_log_ns) / in->p.speed;
     if (p->pending.ts_ns < p->t0_log_ns)
-        dt = 0.0; /* a log that goes back in time is replayed at once */
-    return p->t0_clock_ns + (uint64_t)dt;
+        return p->t0_clock_ns; /* a log that goes back in time is replayed at once */
+    double dt = (double)(p->pending.ts_ns - p->t0_log_ns) / in->p.speed;
+    /* a due time past the clock's range (a slow replay of a log spanning centuries) is never */
+    if (!(dt < 18446744073709551616.0))
+        return UINT64_MAX;
+    uint64_t d = (uint64_t)dt;
+    return d > UINT64_MAX - p->t0_clock_ns ? UINT64_MAX : p->t0_clock_ns + d;
 }
 
 static int rp_read(struct drv_input *in, struct drv_rx *rx, unsigned max)

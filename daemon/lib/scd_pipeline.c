@@ -210,7 +210,8 @@ static uint64_t index_to_ns(const struct scd_pipeline *p, uint64_t idx)
         return 0;
     double dt = ((double)idx - (double)p->ts_ref_index) / p->fs * 1e9;
     double t = (double)p->ts_ref_ns + dt;
-    return t > 0 ? (uint64_t)t : 0;
+    /* beyond 2^64 ns (the year 2554) the time is not representable: unknown, as before 1970 */
+    return t > 0 && t < 18446744073709551616.0 ? (uint64_t)t : 0;
 }
 
 static double mean_of(const double *x, size_t n)

@@ -129,6 +129,41 @@ static void test_replay_paced(void **state)
     unlink(path);
 }
 
+/* Times at the end of the range: a timestamp past the year 2554 (2^64 ns) is a bad timestamp
+ * (the parser's -EINVAL, "bad timestamp"), and a slow replay of a log spanning centuries has a
+ * next due time past the clock's range: never (UINT64_MAX), computed without a float-to-integer
+ * overflow (undefined behaviour; `make check-ubsan` traps it). */
+static void test_replay_far_times(void **state)
+{
+    (void)state;
+    char path[] = "/tmp/test_drv_input_far_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *f = fdopen(fd, "w");
+    fputs("(0000000001.000000) vcan0 181#0102\n", f);
+    fputs("(18446744073.000000) vcan0 181#0102\n", f); /* 2^64 ns is 18446744073.7 s: bad */
+    fputs("(18446744072.000000) vcan0 181#0102\n", f); /* the last second that fits */
+    fclose(f);
+    struct drv_input_params p = {
+        .kind = DRV_INPUT_REPLAY, .path = path, .speed = 0.5, .now_ns = fake_clock};
+    struct drv_input *in = NULL;
+    assert_int_equal(drv_input_open(&p, &in), 0);
+    struct drv_rx rx[4];
+    fake_now = 1000;
+    assert_int_equal(drv_input_read(in, rx, 4), 1);
+    /* (18446744072 - 1) s at half speed is 3.7e19 ns: beyond 2^64 */
+    assert_int_equal(drv_input_read(in, rx, 4), -EAGAIN);
+    assert_true(drv_input_next_due_ns(in) == UINT64_MAX);
+    struct drv_input_stats st;
+    drv_input_get_stats(in, &st);
+    assert_int_equal(st.bad_lines, 1);
+    assert_int_equal(st.last_bad_line, 2);
+    assert_int_equal(st.last_bad_err, -EINVAL);
+    assert_string_equal(drv_candump_strerror(st.last_bad_err), "bad timestamp");
+    drv_input_close(in);
+    unlink(path);
+}
+
 static void test_replay_stdin_pipe(void **state)
 {
     (void)state;
@@ -178,9 +213,8 @@ static void test_socketcan_open_errors(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_replay_fast),
-        cmocka_unit_test(test_replay_paced),
-        cmocka_unit_test(test_replay_stdin_pipe),
+        cmocka_unit_test(test_replay_fast),           cmocka_unit_test(test_replay_paced),
+        cmocka_unit_test(test_replay_far_times),      cmocka_unit_test(test_replay_stdin_pipe),
         cmocka_unit_test(test_socketcan_open_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
