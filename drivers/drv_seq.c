@@ -7,11 +7,12 @@
 void drv_seq_params_default(struct drv_seq_params *ret)
 {
     ret->late_window = DRV_SEQ_LATE_WINDOW_DEFAULT;
+    ret->late_horizon = 0;
 }
 
 int drv_seq_init(struct drv_seq *s, const struct drv_seq_params *p)
 {
-    if (p->late_window < 1 || p->late_window > 32767)
+    if (p->late_window < 1 || p->late_window > 32767 || p->late_horizon > p->late_window)
         return -EINVAL;
     memset(s, 0, sizeof(*s));
     s->p = *p;
@@ -92,7 +93,13 @@ int drv_seq_sample(struct drv_seq *s, uint32_t index, unsigned bits, unsigned n,
         s->guessed = bits == 16;
     } else {
         r.cls = hist_has(s, idx) ? DRV_SEQ_DUPLICATE : DRV_SEQ_LATE;
-        r.accept = false;
+        r.accept = r.cls == DRV_SEQ_LATE && s->expected - idx <= s->p.late_horizon;
+        if (r.accept) {
+            /* a frame that overtook: its samples fill (part of) an earlier gap; remembered so
+             * that a repeat of it is a duplicate; the expectation stays */
+            s->c.late_placed++;
+            hist_push(s, idx);
+        }
     }
     s->c.cls[r.cls]++;
     *ret = r;

@@ -10,7 +10,9 @@
  *   DUPLICATE  index < expected and equal to the start of one of the last DRV_SEQ_HISTORY
  *              accepted frames: drop
  *   LATE       expected - late_window <= index < expected otherwise (a frame arriving after a
- *              later one, or overlapping accepted samples): drop
+ *              later one, or overlapping accepted samples): accepted ("placed") when index >=
+ *              expected - late_horizon, else dropped; the caller puts a placed frame's samples
+ *              where they belong (scd_align keeps the samples it already has)
  *   REBOOT     index < expected - late_window (the counter jumped backwards): accepted, the
  *              node's timeline restarts at this frame
  * Unwrapping picks the 64-bit value nearest the reference (expected, or the last status counter
@@ -52,7 +54,9 @@ enum drv_seq_class {
 };
 
 struct drv_seq_params {
-    uint32_t late_window; /* samples, 1..32767: how far back a frame is late, not a reboot */
+    uint32_t late_window;  /* samples, 1..32767: how far back a frame is late, not a reboot */
+    uint32_t late_horizon; /* samples, 0..late_window: how far back a late frame is still
+                              accepted (placed); 0 = late frames are dropped */
 };
 
 struct drv_seq_counters {
@@ -60,7 +64,9 @@ struct drv_seq_counters {
     uint64_t status;                        /* status frames seen */
     uint64_t cls[DRV_SEQ_N_CLASSES];        /* sample frames per class */
     uint64_t status_cls[DRV_SEQ_N_CLASSES]; /* status frames per class (FIRST, IN_ORDER, REBOOT) */
-    uint64_t gap_samples;                   /* sum of ret->gap over GAP frames */
+    uint64_t gap_samples;                   /* sum of ret->gap over GAP frames (a gap later
+                                               filled by late frames still counts) */
+    uint64_t late_placed;                   /* of the LATE frames, those accepted */
     uint64_t reboots;                       /* reboots seen in sample or status frames */
 };
 
@@ -68,7 +74,8 @@ struct drv_seq_result {
     enum drv_seq_class cls;
     uint64_t index; /* unwrapped 64-bit index of the frame's first sample (status: of C) */
     uint64_t gap;   /* GAP: samples missing before this frame; else 0 */
-    bool accept;    /* true for FIRST, IN_ORDER, GAP, REBOOT (sample frames); false for drops */
+    bool accept;    /* true for FIRST, IN_ORDER, GAP, REBOOT and a placed LATE frame (sample
+                       frames); false for drops */
     int64_t shift;  /* status: samples added to the node's earlier indices by a rebase, else 0 */
 };
 
@@ -87,10 +94,12 @@ struct drv_seq {
     struct drv_seq_counters c;
 };
 
-/* Default parameters (late_window = DRV_SEQ_LATE_WINDOW_DEFAULT). */
+/* Default parameters (late_window = DRV_SEQ_LATE_WINDOW_DEFAULT, late_horizon = 0: the
+ * daemon sets its own from [analysis] late_horizon_samples). */
 void drv_seq_params_default(struct drv_seq_params *ret);
 
-/* Initialise (or reset) one node's state; counters are zeroed. -EINVAL for a bad late_window. */
+/* Initialise (or reset) one node's state; counters are zeroed. -EINVAL for a bad late_window or
+ * a late_horizon beyond it. */
 int drv_seq_init(struct drv_seq *s, const struct drv_seq_params *p);
 
 /* Classify a sample frame: index is the wire value (seq16 of a classic frame: bits = 16; u32 of

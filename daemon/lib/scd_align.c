@@ -9,6 +9,7 @@
 struct slot {
     double *x;       /* [seg_len x nch] */
     uint8_t *filled; /* [seg_len x nch]: 1 once a sample (valid or not) was stored */
+    size_t nfilled;  /* of those, how many are 1 */
 };
 
 struct scd_align {
@@ -27,6 +28,7 @@ static void slot_clear(struct scd_align *a, struct slot *sl)
     for (size_t i = 0; i < n; i++)
         sl->x[i] = NAN;
     memset(sl->filled, 0, n);
+    sl->nfilled = 0;
 }
 
 int scd_align_new(const struct scd_align_params *p, struct scd_align **ret)
@@ -147,9 +149,12 @@ static void close_ready(struct scd_align *a)
 {
     for (;;) {
         uint64_t end = (a->oldest + 1) * a->p.seg_len;
+        /* a segment with holes waits hold samples more for late ones; a full one closes now */
+        bool full = slot_of(a, a->oldest)->nfilled == (size_t)a->p.seg_len * a->p.nch;
+        uint64_t need = full ? end : end + a->p.hold;
         bool complete = true;
         for (unsigned ch = 0; ch < a->p.nch; ch++)
-            if (a->hw[ch] < end)
+            if (a->hw[ch] < need)
                 complete = false;
         if (complete)
             close_oldest(a, false);
@@ -199,6 +204,7 @@ int scd_align_put(struct scd_align *a, unsigned ch, uint64_t idx, const double *
             continue;
         }
         sl->filled[k] = 1;
+        sl->nfilled++;
         sl->x[k] = v[i];
         stored++;
         if (j + 1 > a->hw[ch])

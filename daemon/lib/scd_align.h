@@ -5,10 +5,12 @@
  * part, so a replayed log and the live bus give the same segments.
  *
  * A segment is closed, and handed to the on_segment callback, when every channel has delivered
- * samples up to its end, or when any channel has run max_lag samples past its end (a node that
- * stopped sending, or is far behind). Missing samples are NaN; gaps of at most max_interp samples
- * between two valid samples are filled by linear interpolation (0 = never); a segment is valid
- * when, after that, every channel has at least min_valid_fraction of its samples.
+ * samples up to its end and none is missing, or, with samples missing, when every channel is
+ * hold samples past its end (room for frames that arrive late; 0 = at its end), or when any
+ * channel has run max_lag samples past its end (a node that stopped sending, or is far behind).
+ * Missing samples are NaN; gaps of at most max_interp samples between two valid samples are filled
+ * by linear interpolation (0 = never); a segment is valid when, after that, every channel has at
+ * least min_valid_fraction of its samples.
  *
  * At most SCD_ALIGN_SLOTS segments are open at once. A sample older than the oldest open segment
  * is late: dropped and counted. A sample more than SCD_ALIGN_SLOTS segments ahead of the oldest
@@ -48,6 +50,10 @@ struct scd_align_params {
     uint32_t seg_len;          /* samples per segment, >= 2 */
     unsigned seg_per_window;   /* >= 1 */
     uint32_t max_lag;          /* samples a channel may run past a segment end before it closes */
+    uint32_t hold;             /* samples every channel must be past the end of a segment with
+                                  missing samples before it closes as complete (late samples
+                                  still find it open); 0 = at once; at or beyond max_lag it
+                                  closes by max_lag */
     uint32_t max_interp;       /* longest gap filled by interpolation, samples; 0 = never */
     double min_valid_fraction; /* 0..1 */
     scd_align_segment_fn on_segment;

@@ -122,6 +122,9 @@ struct scd_config {
                                             0..1000; default 0 */
         double min_valid_fraction;       /* a segment with fewer valid (received or interpolated)
                                             samples is not analysed; 0 < x <= 1; default 1 */
+        unsigned late_horizon_samples;   /* a frame overtaken by later ones is still placed
+                                            when at most this far behind, samples; 0..1000;
+                                            default 200 */
     } analysis;
     struct {
         unsigned baseline_windows;    /* B: windows pooled into the commissioning baseline;

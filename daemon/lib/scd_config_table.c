@@ -166,6 +166,12 @@ const struct scd_config_key scd_config_keys[] = {
      .flags = SCD_KF_MIN_EXCL, .def = "1", .unit = "fraction", .sets = "scd_align min_valid",
      .doc = "Fraction of a segment's samples that must be valid (received, or interpolated) for "
             "the segment to be analysed."},
+    {K_NUM("analysis", "late_horizon_samples", SCD_KT_UINT, analysis.late_horizon_samples, 0, 1000),
+     .def = "200", .unit = "samples", .sets = "drv_seq_params.late_horizon, scd_align hold",
+     .doc = "A sample frame that arrives after later frames of its node (reordered on the way) is "
+            "still used when it is at most this many samples behind; each segment is closed this "
+            "many samples after its end, so that such a frame finds it open (0 = late frames are "
+            "dropped)."},
 
     /* [decision] */
     {K_NUM("decision", "baseline_windows", SCD_KT_UINT, decision.baseline_windows, 1, 1000),

@@ -140,6 +140,7 @@ int scd_pipeline_new(const struct scd_config *cfg, scd_pipeline_window_fn on_win
     }
     struct drv_seq_params sp;
     drv_seq_params_default(&sp);
+    sp.late_horizon = cfg->analysis.late_horizon_samples;
     for (unsigned i = 0; i < NCH; i++) {
         drv_seq_init(&p->seq[i], &sp);
         p->node[i].node = p->ids.nodes[i];
@@ -158,6 +159,8 @@ int scd_pipeline_new(const struct scd_config *cfg, scd_pipeline_window_fn on_win
         .seg_per_window = p->nseg,
         /* a node may lag the others by the node timeout before its segment is closed */
         .max_lag = (uint32_t)(cfg->can.node_timeout_s * p->fs),
+        /* a frame placed late (drv_seq late_horizon) still finds its segment open */
+        .hold = cfg->analysis.late_horizon_samples,
         .max_interp = cfg->analysis.max_gap_interp_samples,
         .min_valid_fraction = cfg->analysis.min_valid_fraction,
         .on_segment = on_segment,
@@ -352,10 +355,11 @@ static void on_samples(struct scd_pipeline *p, const struct drv_proto_samples *s
     double v[DRV_PROTO_FD_MAX_N];
     unsigned valid = drv_proto_to_ms2(s, p->scale[ch], v);
     nd->invalid_samples += s->n - valid;
-    nd->last_index = sr.index + s->n;
+    if (sr.index + s->n > nd->last_index || sr.cls != DRV_SEQ_LATE)
+        nd->last_index = sr.index + s->n; /* a placed late frame does not move it back */
     if (nd->last_index > p->progress)
         p->progress = nd->last_index;
-    if (ts) {
+    if (ts && sr.cls != DRV_SEQ_LATE) { /* a late frame arrived after its time */
         p->ts_ref_index = sr.index;
         p->ts_ref_ns = ts;
     }
@@ -434,7 +438,8 @@ int scd_pipeline_reconfigure(struct scd_pipeline *p, const struct scd_config *cf
         cfg->can.sample_base_id != p->cfg.can.sample_base_id ||
         cfg->can.status_base_id != p->cfg.can.status_base_id ||
         cfg->analysis.max_gap_interp_samples != p->cfg.analysis.max_gap_interp_samples ||
-        cfg->analysis.min_valid_fraction != p->cfg.analysis.min_valid_fraction) {
+        cfg->analysis.min_valid_fraction != p->cfg.analysis.min_valid_fraction ||
+        cfg->analysis.late_horizon_samples != p->cfg.analysis.late_horizon_samples) {
         snprintf(err, errlen, "segment, window, node or gap settings changed: restart needed");
         return -EBUSY;
     }

@@ -129,6 +129,40 @@ static void test_duplicate_and_late(void **state)
     assert_int_equal(s.c.frames, 7);
 }
 
+/* With a late horizon a frame overtaken by later ones is placed (accepted) when at most that far
+ * behind the expectation, dropped beyond it; a repeat of a placed frame is a duplicate; the
+ * expectation does not move. Horizon 40 samples: 20 frames of 2. */
+static void test_late_placed(void **state)
+{
+    (void)state;
+    struct drv_seq s;
+    struct drv_seq_params p;
+    drv_seq_params_default(&p);
+    p.late_horizon = 40;
+    assert_int_equal(drv_seq_init(&s, &p), 0);
+    classic(&s, 0, DRV_SEQ_FIRST, 0);
+    struct drv_seq_result r = classic(&s, 4, DRV_SEQ_GAP, 4); /* 2, 3 missing */
+    assert_int_equal(r.gap, 2);
+    for (uint64_t j = 6; j < 40; j += 2)
+        classic(&s, j, DRV_SEQ_IN_ORDER, j);
+    r = classic(&s, 2, DRV_SEQ_LATE, 2); /* expected 40: 38 behind, within 40 */
+    assert_true(r.accept);
+    r = classic(&s, 2, DRV_SEQ_DUPLICATE, 2); /* the same frame again */
+    assert_false(r.accept);
+    classic(&s, 40, DRV_SEQ_IN_ORDER, 40); /* expectation unchanged */
+    r = classic(&s, 44, DRV_SEQ_GAP, 44);  /* 42, 43 missing */
+    for (uint64_t j = 46; j < 90; j += 2)
+        classic(&s, j, DRV_SEQ_IN_ORDER, j);
+    r = classic(&s, 42, DRV_SEQ_LATE, 42); /* expected 90: 48 behind, beyond 40 */
+    assert_false(r.accept);
+    assert_int_equal(s.c.cls[DRV_SEQ_LATE], 2);
+    assert_int_equal(s.c.late_placed, 1);
+    assert_int_equal(s.c.gap_samples, 4);
+    /* the horizon may not exceed the late window */
+    p.late_horizon = p.late_window + 1;
+    assert_int_equal(drv_seq_init(&s, &p), -EINVAL);
+}
+
 /* An FD index that jumps back by more than the late window is a reboot. */
 static void test_reboot_fd(void **state)
 {
@@ -289,17 +323,12 @@ static void test_errors(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_wrap16),
-        cmocka_unit_test(test_wrap32),
-        cmocka_unit_test(test_gap),
-        cmocka_unit_test(test_duplicate_and_late),
-        cmocka_unit_test(test_reboot_fd),
-        cmocka_unit_test(test_reboot_status),
-        cmocka_unit_test(test_reboot_classic),
-        cmocka_unit_test(test_status_resync),
-        cmocka_unit_test(test_rebase),
-        cmocka_unit_test(test_counters_sum),
-        cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_wrap16),        cmocka_unit_test(test_wrap32),
+        cmocka_unit_test(test_gap),           cmocka_unit_test(test_duplicate_and_late),
+        cmocka_unit_test(test_late_placed),   cmocka_unit_test(test_reboot_fd),
+        cmocka_unit_test(test_reboot_status), cmocka_unit_test(test_reboot_classic),
+        cmocka_unit_test(test_status_resync), cmocka_unit_test(test_rebase),
+        cmocka_unit_test(test_counters_sum),  cmocka_unit_test(test_errors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -211,6 +211,48 @@ static void test_forward_jump(void **state)
     scd_align_free(a);
 }
 
+/* hold: a segment complete on every channel stays open until every channel is hold samples past
+ * its end, so that samples arriving late (a frame overtaken by 26 later ones) are placed, bit
+ * exact; without hold the same late samples find the segment closed and are dropped. */
+static void test_hold_places_late(void **state)
+{
+    (void)state;
+    for (int with_hold = 0; with_hold < 2; with_hold++) {
+        static struct got g;
+        memset(&g, 0, sizeof(g));
+        struct scd_align_params p = {
+            .nch = NCH,
+            .seg_len = LEN,
+            .seg_per_window = 4,
+            .max_lag = 50,
+            .hold = with_hold ? 30 : 0,
+            .min_valid_fraction = 1.0,
+            .on_segment = collect,
+            .ctx = &g,
+        };
+        struct scd_align *a = NULL;
+        assert_int_equal(scd_align_new(&p, &a), 0);
+        /* channel 1's samples 98, 99 (the last frame of segment 0) come after 100..125 */
+        feed_all(a, 5, 0, 130);
+        feed(a, 1, 0, 98);
+        feed(a, 1, 100, 126);
+        assert_int_equal(g.n, with_hold ? 0 : 1); /* complete on every channel at 126 */
+        feed(a, 1, 98, 100);
+        feed(a, 1, 126, 130);
+        assert_int_equal(g.n, 1); /* with hold: closes at 130 = end + 30 */
+        struct scd_align_stats st;
+        scd_align_get_stats(a, &st);
+        assert_int_equal(st.late, with_hold ? 0 : 2);
+        assert_false(g.seg[0].forced);
+        assert_int_equal(g.seg[0].valid, with_hold);
+        assert_int_equal(g.seg[0].n_missing[1], with_hold ? 0 : 2);
+        if (with_hold)
+            for (unsigned i = 0; i < LEN; i++)
+                assert_true(g.x[0][i * NCH + 1] == sig(1, i));
+        scd_align_free(a);
+    }
+}
+
 static void test_bad_params(void **state)
 {
     (void)state;
@@ -237,9 +279,10 @@ static void test_bad_params(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_in_order_exact), cmocka_unit_test(test_window_numbering),
-        cmocka_unit_test(test_interpolation),  cmocka_unit_test(test_node_stops),
-        cmocka_unit_test(test_forward_jump),   cmocka_unit_test(test_bad_params),
+        cmocka_unit_test(test_in_order_exact),   cmocka_unit_test(test_window_numbering),
+        cmocka_unit_test(test_interpolation),    cmocka_unit_test(test_node_stops),
+        cmocka_unit_test(test_forward_jump),     cmocka_unit_test(test_bad_params),
+        cmocka_unit_test(test_hold_places_late),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
