@@ -121,6 +121,9 @@ static int validate(const struct dsp_segment_params *p)
         return -EINVAL;
     if (!(p->min_valid_blocks >= 0.0 && p->min_valid_blocks <= 1.0) || !(p->clip_level >= 0.0))
         return -EINVAL;
+    for (size_t c = 0; c < p->nch; c++)
+        if (!(p->clip_level_ch[c] >= 0.0))
+            return -EINVAL;
     if (p->estimator != DSP_MSR_SVD && p->estimator != DSP_MSR_CROSS &&
         p->estimator != DSP_MSR_CROSSREF)
         return -EINVAL;
@@ -254,7 +257,9 @@ static int load_input(struct dsp_segment *s, const double *x, const uint8_t *val
         vmax[c] = -INFINITY;
     }
     size_t nvalid = 0, nclip = 0;
-    const double clip = s->p.clip_level;
+    double clip[DSP_MAX_CH];
+    for (size_t c = 0; c < nch; c++)
+        clip[c] = s->p.clip_level_ch[c] > 0.0 ? s->p.clip_level_ch[c] : s->p.clip_level;
     for (size_t r = 0; r < n; r++) {
         const double *src = x + r * nch;
         double *dst = s->xin + r * nch;
@@ -267,7 +272,7 @@ static int load_input(struct dsp_segment *s, const double *x, const uint8_t *val
             }
             dst[c] = v;
             nvalid++;
-            if (clip > 0.0 && fabs(v) >= clip)
+            if (clip[c] > 0.0 && fabs(v) >= clip[c])
                 nclip++;
             if (v < vmin[c])
                 vmin[c] = v;

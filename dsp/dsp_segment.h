@@ -57,7 +57,9 @@ struct dsp_segment_params {
     double min_valid_blocks; /* fraction of Welch blocks that must be usable, e.g. 0.5 */
     size_t cross_halfwidth;  /* lines each side of the peak for CROSS/CROSSREF, e.g. 8 */
     double clip_level;       /* |x| >= clip_level counts as clipped (units of x); 0 = off */
-    int efdd;                /* 1: estimate damping by EFDD (dsp_efdd.h) */
+    double clip_level_ch[DSP_MAX_CH]; /* per channel, where > 0: overrides clip_level (sensors
+                                         of different full scales); 0 = clip_level */
+    int efdd;                         /* 1: estimate damping by EFDD (dsp_efdd.h) */
     enum dsp_fdd_solver solver;
 };
 
@@ -84,7 +86,8 @@ struct dsp_segment_result {
     double mac;            /* MAC of the shape against ref_shape; NaN without one */
     double valid_fraction; /* fraction of input samples valid (finite and not masked) */
     double block_fraction; /* fraction of Welch blocks used */
-    double clip_fraction;  /* fraction of samples at or beyond clip_level (0 when off) */
+    double clip_fraction;  /* fraction of valid samples at or beyond their channel's clip level
+                              (0 when off) */
     double zeta;           /* EFDD damping ratio; NaN when off or not found */
     double f_efdd_hz;      /* EFDD frequency; NaN when off or not found */
     size_t peak_line;      /* peak line index in the (decimated) spectrum */

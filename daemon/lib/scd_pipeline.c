@@ -70,6 +70,9 @@ void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_pa
     ret->ch_s2 = 1;
     ret->ch_s3 = 2;
     ret->ch_ref = -1;
+    /* a node's full scale: +-(2^23 - 1) LSB times its scale; a sample there has clipped */
+    for (unsigned i = 0; i < NCH; i++)
+        ret->clip_level_ch[i] = DRV_PROTO_RAW_MAX * cfg->sensors[i].scale;
 }
 
 void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decision_params *ret)
@@ -244,7 +247,7 @@ static void finish_window(struct scd_pipeline *p, bool complete)
     size_t nq[5] = {0};
     for (unsigned i = 0; i < p->nseg; i++) {
         const struct dsp_segment_result *r = &p->seg[i].r;
-        if (!p->seg[i].analysed || !r->valid)
+        if (!p->seg[i].analysed || !r->valid || p->seg[i].clipped)
             continue;
         p->f_valid[nv] = r->f_hz;
         p->msr_valid[nv] = r->msr;
@@ -318,7 +321,8 @@ static void on_segment(void *ctx, const struct scd_segment *s)
     if (s->valid) {
         ps->analysed = true;
         dsp_segment_execute(p->dsp, s->x, NULL, &ps->r);
-        if (ps->r.valid)
+        ps->clipped = ps->r.clip_fraction > 0;
+        if (ps->r.valid && !ps->clipped)
             p->c.segments_valid++;
     }
     if (s->pos == p->nseg - 1) {

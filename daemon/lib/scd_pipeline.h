@@ -36,8 +36,10 @@ struct scd_pipeline_seg {
     bool present;                /* the segment was closed by the aligner (else: no data at all) */
     bool analysed;               /* enough valid samples to run the FDD */
     struct dsp_segment_result r; /* when analysed; r.valid says whether it gave an estimate */
-    double valid_fraction;       /* minimum over channels, after interpolation */
-    uint32_t n_interp;           /* samples interpolated, all channels */
+    bool clipped; /* analysed, with samples at a node's full scale (r.clip_fraction > 0): the
+                     estimate is not used (a saturated sensor is not a linear one) */
+    double valid_fraction; /* minimum over channels, after interpolation */
+    uint32_t n_interp;     /* samples interpolated, all channels */
 };
 
 struct scd_pipeline_node {

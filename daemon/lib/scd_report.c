@@ -61,15 +61,17 @@ static json_t *segments(const struct scd_pipeline_window *w)
         const struct scd_pipeline_seg *s = &w->seg[i];
         const char *reason = !s->present    ? "no_data"
                              : !s->analysed ? "missing_samples"
+                             : s->clipped   ? "clipped"
                              : !s->r.valid  ? dsp_reason_name(s->r.reason)
                                             : "ok";
-        bool ok = s->analysed && s->r.valid;
+        bool ok = s->analysed && s->r.valid && !s->clipped;
         json_array_append_new(
-            a, json_pack("{s:i, s:b, s:s, s:o, s:o, s:o, s:o, s:o}", "pos", (int)i, "valid", ok,
-                         "reason", reason, "f_hz", num(ok ? s->r.f_hz : NAN), "msr",
+            a, json_pack("{s:i, s:b, s:s, s:o, s:o, s:o, s:o, s:o, s:o}", "pos", (int)i, "valid",
+                         ok, "reason", reason, "f_hz", num(ok ? s->r.f_hz : NAN), "msr",
                          num(ok ? s->r.msr : NAN), "msr_s3", num(ok ? s->r.msr_s3 : NAN),
                          "sv_ratio", num(ok ? s->r.sv_ratio : NAN), "valid_fraction",
-                         num(s->present ? s->valid_fraction : 0.0)));
+                         num(s->present ? s->valid_fraction : 0.0), "clip_fraction",
+                         num(s->analysed ? s->r.clip_fraction : 0.0)));
     }
     return a;
 }

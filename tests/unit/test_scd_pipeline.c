@@ -241,6 +241,7 @@ struct mangle {
     double rate;
     unsigned burst;
     unsigned late_every, late_by;
+    const double *scale; /* [3] m/s^2 per LSB of each node; NULL = 1e-5 */
     uint64_t rng;
     unsigned in_burst;
     uint64_t sent, lost, late;
@@ -301,7 +302,7 @@ static void send_mangled(struct scd_pipeline *p, uint64_t from, uint64_t to, dou
             for (unsigned k = 0; k < 2; k++) {
                 double t = (double)(j + k) / FS;
                 double v = amp[ch] * sin(2 * M_PI * f * t) + 2e-4 * gauss();
-                assert_true(drv_proto_quantize(v, 1e-5, &s.raw[k]) >= 0);
+                assert_true(drv_proto_quantize(v, m->scale ? m->scale[ch] : 1e-5, &s.raw[k]) >= 0);
             }
             struct drv_rx rx = {.ts_ns = 1700000000000000000ull + j * 10000000ull};
             assert_int_equal(drv_proto_encode_samples(&ids, &s, &rx.frame), 0);
@@ -365,6 +366,53 @@ static void test_loss_ladder(void **state)
     }
 }
 
+/* Clipping: a segment in which a node's samples reach its full scale, +-(2^23 - 1) LSB times its
+ * scale, is flagged "clipped" in the window JSON and its estimate is not used. Per node: S1 at
+ * 2e-5 m/s^2 per LSB (full scale 167.8 m/s^2) carries 120 m/s^2 unclipped, while S2 at 1e-5
+ * (83.9 m/s^2) clips at 100 m/s^2. */
+static void test_clipping_flagged(void **state)
+{
+    (void)state;
+    static struct collect c;
+    memset(&c, 0, sizeof(c));
+    char conf[1024];
+    snprintf(conf, sizeof(conf), "%s[sensors]\ns1_scale = 2e-05\n", CONF);
+    struct scd_config cfg;
+    char err[256];
+    if (scd_config_parse_string(conf, "test.conf", &cfg, err, sizeof(err)) < 0)
+        fail_msg("config: %s", err);
+    struct scd_pipeline *p = NULL;
+    if (scd_pipeline_new(&cfg, on_window, &c, &p, err, sizeof(err)) < 0)
+        fail_msg("pipeline: %s", err);
+    const double scale[3] = {2e-5, 1e-5, 1e-5};
+    const double big_s1[3] = {120, 10, -9.5}, big_s2[3] = {12, 100, -9.5};
+    struct mangle m = {.scale = scale, .rng = 1};
+    send_mangled(p, 0, 30000, 1.40, big_s1, &m);
+    send_mangled(p, 30000, 60000, 1.40, big_s2, &m);
+    assert_int_equal(c.n, 2);
+    assert_string_equal(c.cls[0], "baseline");
+    assert_string_equal(c.cls[1], "invalid");
+    for (unsigned w = 0; w < 2; w++) {
+        json_t *j = scd_report_window(&c.w[w], 1);
+        json_t *segs = json_object_get(j, "segments");
+        assert_int_equal(json_array_size(segs), 3);
+        for (unsigned g = 0; g < 3; g++) {
+            json_t *sg = json_array_get(segs, g);
+            double cf = json_real_value(json_object_get(sg, "clip_fraction"));
+            assert_string_equal(json_string_value(json_object_get(sg, "reason")),
+                                w == 0 ? "ok" : "clipped");
+            assert_int_equal(json_is_true(json_object_get(sg, "valid")), w == 0);
+            /* S2 above 83.9 of 100 m/s^2: |sin| > 0.839 for 36.6 % of a cycle, 1/3 of samples */
+            if (w == 0)
+                assert_true(cf == 0.0);
+            else
+                assert_true(fabs(cf - 0.366 / 3) < 0.01);
+        }
+        json_decref(j);
+    }
+    scd_pipeline_free(p);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -372,6 +420,7 @@ int main(void)
         cmocka_unit_test(test_gap_and_bad_frames),
         cmocka_unit_test(test_node_silent_window_invalid),
         cmocka_unit_test(test_loss_ladder),
+        cmocka_unit_test(test_clipping_flagged),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
