@@ -119,9 +119,9 @@ struct scd_config {
         enum scd_cfg_msr msr_estimator;  /* default cross (noise-robust; the detection study,
                                             tests/bench/DETECTION.md) */
         unsigned max_gap_interp_samples; /* longest gap interpolated, samples; 0 = never;
-                                            0..1000; default 0 */
+                                            0..1000; default 4 (the loss study) */
         double min_valid_fraction;       /* a segment with fewer valid (received or interpolated)
-                                            samples is not analysed; 0 < x <= 1; default 1 */
+                                            samples is not analysed; 0 < x <= 1; default 0.5 */
         unsigned late_horizon_samples;   /* a frame overtaken by later ones is still placed
                                             when at most this far behind, samples; 0..1000;
                                             default 200 */

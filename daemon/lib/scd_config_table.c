@@ -159,13 +159,17 @@ const struct scd_config_key scd_config_keys[] = {
             "bias at low noise, more scatter as noise grows)."},
     {K_NUM("analysis", "max_gap_interp_samples", SCD_KT_UINT, analysis.max_gap_interp_samples, 0,
            1000),
-     .def = "0", .unit = "samples", .sets = "scd_align max_interp",
-     .doc = "Gaps of at most this many samples are interpolated (0 = never); longer gaps and "
-            "invalid samples count against min_valid_fraction."},
+     .def = "4", .unit = "samples", .sets = "scd_align max_interp",
+     .doc = "Gaps of at most this many samples (two lost classic frames) are interpolated "
+            "linearly (0 = never); the analysis leaves out the Welch blocks that touch a longer "
+            "gap or an invalid sample. Chosen by the loss study (tests/bench/DETECTION.md): up to "
+            "1 lost frame in 100 the windows keep their verdicts; interpolating longer gaps biases "
+            "the MSR more than leaving their blocks out."},
     {K_NUM("analysis", "min_valid_fraction", SCD_KT_DOUBLE, analysis.min_valid_fraction, 0, 1),
-     .flags = SCD_KF_MIN_EXCL, .def = "1", .unit = "fraction", .sets = "scd_align min_valid",
+     .flags = SCD_KF_MIN_EXCL, .def = "0.5", .unit = "fraction", .sets = "scd_align min_valid",
      .doc = "Fraction of a segment's samples that must be valid (received, or interpolated) for "
-            "the segment to be analysed."},
+            "the segment to be analysed; the analysis then needs half of its Welch blocks free of "
+            "gaps to give an estimate."},
     {K_NUM("analysis", "late_horizon_samples", SCD_KT_UINT, analysis.late_horizon_samples, 0, 1000),
      .def = "200", .unit = "samples", .sets = "drv_seq_params.late_horizon, scd_align hold",
      .doc = "A sample frame that arrives after later frames of its node (reordered on the way) is "

@@ -196,9 +196,9 @@ static struct dsp_segment *new_dsp(void)
     return dsp_segment_new(&dp, &err);
 }
 
-/* Analyse clean[SEG_N x 3] at noise level lev: noise (own stream), quantise, FDD. */
-static void analyse(struct dsp_segment *dsp, struct sim_noise *noise, const double *clean,
-                    double *work, struct est *ret)
+/* What a node sends of clean[SEG_N x 3]: sensor noise (own stream, none if NULL), then the
+ * CAN quantiser; into work[SEG_N x 3], m/s^2. */
+static void sensor_output(struct sim_noise *noise, const double *clean, double *work)
 {
     for (size_t i = 0; i < SEG_N; i++) {
         double x[3] = {clean[3 * i], clean[3 * i + 1], clean[3 * i + 2]};
@@ -207,6 +207,11 @@ static void analyse(struct dsp_segment *dsp, struct sim_noise *noise, const doub
         int32_t raw[3];
         sim_quantize(x, 3, DRV_PROTO_SCALE_DEFAULT, raw, work + 3 * i);
     }
+}
+
+/* The FDD of work[SEG_N x 3] (NaN = missing) into an estimate. */
+static void estimate(struct dsp_segment *dsp, const double *work, struct est *ret)
+{
     struct dsp_segment_result r;
     dsp_segment_execute(dsp, work, NULL, &r);
     ret->ok = r.valid && isfinite(r.f_hz) && r.f_hz > 0 && isfinite(r.msr_svd) &&
@@ -217,10 +222,36 @@ static void analyse(struct dsp_segment *dsp, struct sim_noise *noise, const doub
     ret->msr[2] = (float)r.msr_crossref;
 }
 
-/* One record: state st, seed, warm-up, nseg segments analysed at every noise level. */
+/* Analyse clean[SEG_N x 3] at noise level lev: noise (own stream), quantise, FDD. */
+static void analyse(struct dsp_segment *dsp, struct sim_noise *noise, const double *clean,
+                    double *work, struct est *ret)
+{
+    sensor_output(noise, clean, work);
+    estimate(dsp, work, ret);
+}
+
+/* What is done with each simulated 100 s segment of a record: clean[SEG_N x 3] is the response,
+ * noise[NLEV] the record's sensor noise streams by level (noise[0] = NULL: off). */
+typedef void (*segment_fn)(void *ctx, const struct study *s, int state, int seg,
+                           const double *clean, struct sim_noise *const *noise);
+
+struct levels_ctx {
+    struct dsp_segment *dsp;
+    double *work;
+};
+
+/* The detection study's use of a segment: analysed at every noise level. */
+static void analyse_levels(void *ctx, const struct study *s, int state, int seg,
+                           const double *clean, struct sim_noise *const *noise)
+{
+    const struct levels_ctx *c = ctx;
+    for (int l = 0; l < NLEV; l++)
+        analyse(c->dsp, noise[l], clean, c->work, est_at(s, state, seg, l));
+}
+
+/* One record: state st, seed, warm-up, nseg segments, each given to fn. */
 static int simulate_record(struct sim_model *model, const struct study *s, int state, int seg0,
-                           int nseg, uint64_t seed, struct dsp_segment *dsp, double *clean,
-                           double *work)
+                           int nseg, uint64_t seed, double *clean, segment_fn fn, void *ctx)
 {
     const struct state *st = &s->st[state];
     struct sim_state ss;
@@ -250,8 +281,8 @@ static int simulate_record(struct sim_model *model, const struct study *s, int s
         rc = sim_dyn_advance(d, (long)(WARMUP_S * FS), clean);
     for (int g = 0; g < nseg && rc == 0; g++) {
         rc = sim_dyn_advance(d, SEG_N, clean);
-        for (int l = 0; l < NLEV && rc == 0; l++)
-            analyse(dsp, noise[l], clean, work, est_at(s, state, seg0 + g, l));
+        if (rc == 0)
+            fn(ctx, s, state, seg0 + g, clean, noise);
         __atomic_add_fetch(&s->sh->segs_done, 1, __ATOMIC_RELAXED);
     }
     for (int l = 0; l < NLEV; l++)
@@ -415,6 +446,7 @@ static int worker(struct study *s, const struct job *jobs, int wid)
     struct dsp_segment *dsp = new_dsp();
     double *clean = malloc(sizeof(double) * 3 * SEG_N), *work = malloc(sizeof(double) * 3 * SEG_N);
     int status = (!dsp || !clean || !work) ? 1 : 0;
+    struct levels_ctx lc = {dsp, work};
     struct timespec c0, c1;
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
     while (!status) {
@@ -423,7 +455,8 @@ static int worker(struct study *s, const struct job *jobs, int wid)
             break;
         const struct job *jb = &jobs[j];
         uint64_t seed = mix(s->seed, (uint64_t)jb->state * 100003u + (uint64_t)jb->seg0);
-        if (simulate_record(m, s, jb->state, jb->seg0, jb->nseg, seed, dsp, clean, work) < 0)
+        if (simulate_record(m, s, jb->state, jb->seg0, jb->nseg, seed, clean, analyse_levels, &lc) <
+            0)
             status = 1;
     }
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
@@ -436,7 +469,11 @@ static int worker(struct study *s, const struct job *jobs, int wid)
     return status;
 }
 
-static int build_pools(struct study *s)
+/* A pool worker: takes jobs from s->sh until none is left; its exit status. */
+typedef int (*worker_fn)(struct study *s, const struct job *jobs, int wid);
+
+/* Runs s->jobs worker processes over the jobs of s's states. */
+static int build_pools_with(struct study *s, worker_fn work)
 {
     struct job *jobs = NULL;
     int nj = make_jobs(s, &jobs);
@@ -451,7 +488,7 @@ static int build_pools(struct study *s)
     for (int w = 0; w < nw; w++) {
         pid[w] = fork();
         if (pid[w] == 0)
-            _exit(worker(s, jobs, w));
+            _exit(work(s, jobs, w));
         if (pid[w] < 0)
             fail = 1;
     }
@@ -478,6 +515,11 @@ static int build_pools(struct study *s)
     bar_end(!fail);
     free(jobs);
     return fail ? -EIO : nj;
+}
+
+static int build_pools(struct study *s)
+{
+    return build_pools_with(s, worker);
 }
 
 /* ---- pool statistics and the independence check --------------------------------------- */

@@ -99,7 +99,9 @@ static void test_defaults_match_design(void **state)
     assert_int_equal(c.analysis.welch_nfft, 8192);
     assert_int_equal(c.analysis.window, SCD_CFG_WINDOW_HANN);
     assert_int_equal(c.analysis.decimation, 1);
-    assert_int_equal(c.analysis.max_gap_interp_samples, 0);
+    assert_int_equal(c.analysis.max_gap_interp_samples, 4); /* the loss study, DETECTION.md */
+    assert_true(c.analysis.min_valid_fraction == 0.5);
+    assert_int_equal(c.analysis.late_horizon_samples, 200);
     assert_int_equal(c.decision.baseline_windows, 5); /* DESIGN: baseline pooled over 5 */
     assert_int_equal(c.decision.current_windows, 2);  /* DESIGN: latest 2 tested together */
     assert_int_equal(c.decision.test, SCD_CFG_TEST_TTEST);
@@ -557,7 +559,7 @@ static const char NON_DEFAULT[] = "[can]\n"
                                   "welch_detrend = false\n"
                                   "decimation = 2\n"
                                   "msr_estimator = svd\n"
-                                  "max_gap_interp_samples = 4\n"
+                                  "max_gap_interp_samples = 8\n"
                                   "min_valid_fraction = 0.9\n"
                                   "late_horizon_samples = 50\n"
                                   "[decision]\n"

@@ -170,13 +170,19 @@ static void test_gap_and_bad_frames(void **state)
     memset(&c, 0, sizeof(c));
     struct scd_pipeline *p = mk(&c);
     const double amp[3] = {1e-3, 1e-2, -1e-3};
-    /* node S2 silent for 2 s inside segment 2 (min_valid_fraction = 1: that segment is out) */
+    /* node S2 silent for 2 s inside segment 2 (samples 5000..5199 of it): too long to
+     * interpolate; the Welch blocks of 2048 starting at 3072, 4096 and 5120 touch the gap and
+     * are left out, 5 of 8 remain (>= half): the segment still gives an estimate */
     send(p, 0, 30000, 1.4, amp, 1, 15000, 15200);
     assert_int_equal(c.n, 1);
-    assert_true(c.seg[0][0].analysed);
-    assert_false(c.seg[0][1].analysed);
-    assert_true(c.seg[0][2].analysed);
-    assert_int_equal(c.w[0].dec.f.n, 2);
+    for (unsigned g = 0; g < 3; g++) {
+        assert_true(c.seg[0][g].analysed);
+        assert_true(c.seg[0][g].r.valid);
+        assert_true(c.seg[0][g].r.block_fraction == (g == 1 ? 5.0 / 8.0 : 1.0));
+    }
+    assert_true(c.seg[0][1].valid_fraction == 0.98);
+    assert_int_equal(c.seg[0][1].n_interp, 0);
+    assert_int_equal(c.w[0].dec.f.n, 3);
     unsigned nn;
     const struct scd_pipeline_node *nd = scd_pipeline_nodes(p, &nn);
     assert_int_equal(nd[1].seq.cls[DRV_SEQ_GAP], 1);
@@ -269,8 +275,8 @@ static void deliver(struct scd_pipeline *p, struct mangle *m, const struct drv_r
             i--;
         }
     if (m->burst) {
-        /* a burst starts with probability q per frame: its share of frames is q b / (1 + q b) */
-        if (!m->in_burst && uniform(m) < m->rate / (m->burst * (1 - m->rate)))
+        /* a burst (3 b frames) starts with probability q per frame: it takes q 3b / (1 + q 3b) */
+        if (!m->in_burst && uniform(m) < m->rate / (3 * m->burst * (1 - m->rate)))
             m->in_burst = 3 * m->burst; /* all three nodes' frames */
         if (m->in_burst) {
             m->in_burst--;
@@ -323,7 +329,7 @@ static void test_loss_ladder(void **state)
         double rate;
         unsigned burst, late_every, late_by;
     } rung[] = {
-        {0, 0, 77, 40},
+        {0, 0, 77, 40}, {1e-4, 0, 0, 0}, {1e-3, 0, 0, 0}, {1e-2, 0, 0, 0}, {1e-3, 10, 0, 0},
     };
     const double amp[3] = {1e-3, 1e-2, -0.95e-3};
     for (size_t i = 0; i < sizeof(rung) / sizeof(rung[0]); i++) {
