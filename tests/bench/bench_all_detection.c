@@ -436,17 +436,17 @@ static int make_jobs(const struct study *s, struct job **ret)
     return n;
 }
 
-static int worker(struct study *s, const struct job *jobs, int wid)
+/* A worker's loop: simulates the records of the jobs it takes from s->sh (a model of its own),
+ * each segment given to fn; its CPU time goes to s->sh->cpu_s[wid]. 0, or 1 on a failure. */
+static int run_jobs(struct study *s, const struct job *jobs, int wid, segment_fn fn, void *ctx)
 {
     struct sim_model_params mp;
     sim_model_params_default(&mp);
     struct sim_model *m = NULL;
     if (sim_model_new(&mp, &m) < 0)
         return 1;
-    struct dsp_segment *dsp = new_dsp();
-    double *clean = malloc(sizeof(double) * 3 * SEG_N), *work = malloc(sizeof(double) * 3 * SEG_N);
-    int status = (!dsp || !clean || !work) ? 1 : 0;
-    struct levels_ctx lc = {dsp, work};
+    double *clean = malloc(sizeof(double) * 3 * SEG_N);
+    int status = clean ? 0 : 1;
     struct timespec c0, c1;
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
     while (!status) {
@@ -455,17 +455,25 @@ static int worker(struct study *s, const struct job *jobs, int wid)
             break;
         const struct job *jb = &jobs[j];
         uint64_t seed = mix(s->seed, (uint64_t)jb->state * 100003u + (uint64_t)jb->seg0);
-        if (simulate_record(m, s, jb->state, jb->seg0, jb->nseg, seed, clean, analyse_levels, &lc) <
-            0)
+        if (simulate_record(m, s, jb->state, jb->seg0, jb->nseg, seed, clean, fn, ctx) < 0)
             status = 1;
     }
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
     s->sh->cpu_s[wid & 7] =
         (double)(c1.tv_sec - c0.tv_sec) + 1e-9 * (double)(c1.tv_nsec - c0.tv_nsec);
     free(clean);
+    sim_model_free(m);
+    return status;
+}
+
+static int worker(struct study *s, const struct job *jobs, int wid)
+{
+    struct dsp_segment *dsp = new_dsp();
+    double *work = malloc(sizeof(double) * 3 * SEG_N);
+    struct levels_ctx lc = {dsp, work};
+    int status = (!dsp || !work) ? 1 : run_jobs(s, jobs, wid, analyse_levels, &lc);
     free(work);
     dsp_segment_free(dsp);
-    sim_model_free(m);
     return status;
 }
 
@@ -520,6 +528,15 @@ static int build_pools_with(struct study *s, worker_fn work)
 static int build_pools(struct study *s)
 {
     return build_pools_with(s, worker);
+}
+
+/* CPU seconds the workers of the last build_pools spent. */
+static double pools_cpu_s(const struct study *s)
+{
+    double cpu = 0;
+    for (int w = 0; w < 8; w++)
+        cpu += s->sh->cpu_s[w];
+    return cpu;
 }
 
 /* ---- pool statistics and the independence check --------------------------------------- */
@@ -1199,9 +1216,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_all_detection: pool generation failed\n");
         return 1;
     }
-    double cpu = 0;
-    for (int w = 0; w < 8; w++)
-        cpu += s.sh->cpu_s[w];
+    double cpu = pools_cpu_s(&s);
     printf("pools: %d states, %zu segments (%.0f s of response each analysed at 3 noise levels) "
            "in %d records, %.1f s wall, %.1f s cpu over %d processes\n",
            s.nstates, s.nseg_total, 100.0 * (double)s.nseg_total, nj, now_s() - t1, cpu, s.jobs);

@@ -140,18 +140,12 @@ static struct shared_loss {
 
 static int loss_worker(struct study *s, const struct job *jobs, int wid)
 {
-    struct sim_model_params mp;
-    sim_model_params_default(&mp);
-    struct sim_model *m = NULL;
-    if (sim_model_new(&mp, &m) < 0)
-        return 1;
     static struct loss_ctx c;
     memset(&c, 0, sizeof(c));
     c.dsp = new_dsp();
-    double *clean = malloc(sizeof(double) * 3 * SEG_N);
     c.work = malloc(sizeof(double) * 3 * SEG_N);
     c.lost = malloc(NFRAME * 3);
-    int status = (!c.dsp || !clean || !c.work || !c.lost) ? 1 : 0;
+    int status = (!c.dsp || !c.work || !c.lost) ? 1 : 0;
     for (int k = 0; k < NMETH && !status; k++) {
         struct scd_align_params ap = {
             .nch = 3,
@@ -165,30 +159,16 @@ static int loss_worker(struct study *s, const struct job *jobs, int wid)
         };
         status = scd_align_new(&ap, &c.align[k]) < 0;
     }
-    struct timespec c0, c1;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
-    while (!status) {
-        int j = __atomic_fetch_add(&s->sh->next_job, 1, __ATOMIC_SEQ_CST);
-        if (j >= s->sh->njobs)
-            break;
-        const struct job *jb = &jobs[j];
-        uint64_t seed = mix(s->seed, (uint64_t)jb->state * 100003u + (uint64_t)jb->seg0);
-        if (simulate_record(m, s, jb->state, jb->seg0, jb->nseg, seed, clean, loss_segment, &c) < 0)
-            status = 1;
-    }
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
-    s->sh->cpu_s[wid & 7] =
-        (double)(c1.tv_sec - c0.tv_sec) + 1e-9 * (double)(c1.tv_nsec - c0.tv_nsec);
+    if (!status)
+        status = run_jobs(s, jobs, wid, loss_segment, &c);
     for (int p = 0; p < NPAT; p++)
         for (int r = 0; r < NRATE; r++)
             __atomic_add_fetch(&lsh->lost_frames[p][r], c.lost_frames[p][r], __ATOMIC_RELAXED);
     for (int k = 0; k < NMETH; k++)
         scd_align_free(c.align[k]);
-    free(clean);
     free(c.work);
     free(c.lost);
     dsp_segment_free(c.dsp);
-    sim_model_free(m);
     return status;
 }
 
@@ -315,9 +295,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_all_loss: pool generation failed\n");
         return 1;
     }
-    double cpu = 0;
-    for (int w = 0; w < 8; w++)
-        cpu += s.sh->cpu_s[w];
+    double cpu = pools_cpu_s(&s);
     printf("# loss study: %d healthy + %d segments at 1.0 m (SNR 20, CROSS), each under %d loss "
            "conditions; %.1f s wall, %.1f s cpu over %d processes\n",
            n_h, n_s, NCOND - 1, now_s() - t0, cpu, s.jobs);
