@@ -70,6 +70,9 @@ void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_pa
     ret->ch_s2 = 1;
     ret->ch_s3 = 2;
     ret->ch_ref = -1;
+    /* a node's full scale: +-(2^23 - 1) LSB times its scale; a sample there has clipped */
+    for (unsigned i = 0; i < NCH; i++)
+        ret->clip_level_ch[i] = DRV_PROTO_RAW_MAX * cfg->sensors[i].scale;
 }
 
 void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decision_params *ret)
@@ -140,6 +143,7 @@ int scd_pipeline_new(const struct scd_config *cfg, scd_pipeline_window_fn on_win
     }
     struct drv_seq_params sp;
     drv_seq_params_default(&sp);
+    sp.late_horizon = cfg->analysis.late_horizon_samples;
     for (unsigned i = 0; i < NCH; i++) {
         drv_seq_init(&p->seq[i], &sp);
         p->node[i].node = p->ids.nodes[i];
@@ -158,6 +162,8 @@ int scd_pipeline_new(const struct scd_config *cfg, scd_pipeline_window_fn on_win
         .seg_per_window = p->nseg,
         /* a node may lag the others by the node timeout before its segment is closed */
         .max_lag = (uint32_t)(cfg->can.node_timeout_s * p->fs),
+        /* a frame placed late (drv_seq late_horizon) still finds its segment open */
+        .hold = cfg->analysis.late_horizon_samples,
         .max_interp = cfg->analysis.max_gap_interp_samples,
         .min_valid_fraction = cfg->analysis.min_valid_fraction,
         .on_segment = on_segment,
@@ -210,7 +216,8 @@ static uint64_t index_to_ns(const struct scd_pipeline *p, uint64_t idx)
         return 0;
     double dt = ((double)idx - (double)p->ts_ref_index) / p->fs * 1e9;
     double t = (double)p->ts_ref_ns + dt;
-    return t > 0 ? (uint64_t)t : 0;
+    /* beyond 2^64 ns (the year 2554) the time is not representable: unknown, as before 1970 */
+    return t > 0 && t < 18446744073709551616.0 ? (uint64_t)t : 0;
 }
 
 static double mean_of(const double *x, size_t n)
@@ -240,7 +247,7 @@ static void finish_window(struct scd_pipeline *p, bool complete)
     size_t nq[5] = {0};
     for (unsigned i = 0; i < p->nseg; i++) {
         const struct dsp_segment_result *r = &p->seg[i].r;
-        if (!p->seg[i].analysed || !r->valid)
+        if (!p->seg[i].analysed || !r->valid || p->seg[i].clipped)
             continue;
         p->f_valid[nv] = r->f_hz;
         p->msr_valid[nv] = r->msr;
@@ -314,7 +321,8 @@ static void on_segment(void *ctx, const struct scd_segment *s)
     if (s->valid) {
         ps->analysed = true;
         dsp_segment_execute(p->dsp, s->x, NULL, &ps->r);
-        if (ps->r.valid)
+        ps->clipped = ps->r.clip_fraction > 0;
+        if (ps->r.valid && !ps->clipped)
             p->c.segments_valid++;
     }
     if (s->pos == p->nseg - 1) {
@@ -351,10 +359,11 @@ static void on_samples(struct scd_pipeline *p, const struct drv_proto_samples *s
     double v[DRV_PROTO_FD_MAX_N];
     unsigned valid = drv_proto_to_ms2(s, p->scale[ch], v);
     nd->invalid_samples += s->n - valid;
-    nd->last_index = sr.index + s->n;
+    if (sr.index + s->n > nd->last_index || sr.cls != DRV_SEQ_LATE)
+        nd->last_index = sr.index + s->n; /* a placed late frame does not move it back */
     if (nd->last_index > p->progress)
         p->progress = nd->last_index;
-    if (ts) {
+    if (ts && sr.cls != DRV_SEQ_LATE) { /* a late frame arrived after its time */
         p->ts_ref_index = sr.index;
         p->ts_ref_ns = ts;
     }
@@ -433,7 +442,8 @@ int scd_pipeline_reconfigure(struct scd_pipeline *p, const struct scd_config *cf
         cfg->can.sample_base_id != p->cfg.can.sample_base_id ||
         cfg->can.status_base_id != p->cfg.can.status_base_id ||
         cfg->analysis.max_gap_interp_samples != p->cfg.analysis.max_gap_interp_samples ||
-        cfg->analysis.min_valid_fraction != p->cfg.analysis.min_valid_fraction) {
+        cfg->analysis.min_valid_fraction != p->cfg.analysis.min_valid_fraction ||
+        cfg->analysis.late_horizon_samples != p->cfg.analysis.late_horizon_samples) {
         snprintf(err, errlen, "segment, window, node or gap settings changed: restart needed");
         return -EBUSY;
     }

@@ -170,13 +170,19 @@ static void test_gap_and_bad_frames(void **state)
     memset(&c, 0, sizeof(c));
     struct scd_pipeline *p = mk(&c);
     const double amp[3] = {1e-3, 1e-2, -1e-3};
-    /* node S2 silent for 2 s inside segment 2 (min_valid_fraction = 1: that segment is out) */
+    /* node S2 silent for 2 s inside segment 2 (samples 5000..5199 of it): too long to
+     * interpolate; the Welch blocks of 2048 starting at 3072, 4096 and 5120 touch the gap and
+     * are left out, 5 of 8 remain (>= half): the segment still gives an estimate */
     send(p, 0, 30000, 1.4, amp, 1, 15000, 15200);
     assert_int_equal(c.n, 1);
-    assert_true(c.seg[0][0].analysed);
-    assert_false(c.seg[0][1].analysed);
-    assert_true(c.seg[0][2].analysed);
-    assert_int_equal(c.w[0].dec.f.n, 2);
+    for (unsigned g = 0; g < 3; g++) {
+        assert_true(c.seg[0][g].analysed);
+        assert_true(c.seg[0][g].r.valid);
+        assert_true(c.seg[0][g].r.block_fraction == (g == 1 ? 5.0 / 8.0 : 1.0));
+    }
+    assert_true(c.seg[0][1].valid_fraction == 0.98);
+    assert_int_equal(c.seg[0][1].n_interp, 0);
+    assert_int_equal(c.w[0].dec.f.n, 3);
     unsigned nn;
     const struct scd_pipeline_node *nd = scd_pipeline_nodes(p, &nn);
     assert_int_equal(nd[1].seq.cls[DRV_SEQ_GAP], 1);
@@ -233,12 +239,194 @@ static void test_node_silent_window_invalid(void **state)
     scd_pipeline_free(p);
 }
 
+/* How frames are lost or reordered on the way (the audit of issue 14): each sample frame is
+ * lost with probability rate (i.i.d.), or the bus loses every frame of all nodes for burst
+ * frames at a time (bursts start at random so that the frame loss rate is rate), or every
+ * late_every-th frame arrives late_by frames later than sent. */
+struct mangle {
+    double rate;
+    unsigned burst;
+    unsigned late_every, late_by;
+    const double *scale; /* [3] m/s^2 per LSB of each node; NULL = 1e-5 */
+    uint64_t rng;
+    unsigned in_burst;
+    uint64_t sent, lost, late;
+    struct drv_rx held[4];
+    uint64_t held_until[4];
+    unsigned n_held;
+};
+
+static double uniform(struct mangle *m)
+{
+    m->rng ^= m->rng << 13;
+    m->rng ^= m->rng >> 7;
+    m->rng ^= m->rng << 17;
+    return ((double)(m->rng >> 11) + 0.5) / 9007199254740992.0;
+}
+
+static void deliver(struct scd_pipeline *p, struct mangle *m, const struct drv_rx *rx)
+{
+    m->sent++;
+    for (unsigned i = 0; i < m->n_held; i++)
+        if (m->held_until[i] == m->sent) {
+            assert_int_equal(scd_pipeline_frame(p, &m->held[i]), 0);
+            m->held[i] = m->held[--m->n_held];
+            m->held_until[i] = m->held_until[m->n_held];
+            i--;
+        }
+    if (m->burst) {
+        /* a burst (3 b frames) starts with probability q per frame: it takes q 3b / (1 + q 3b) */
+        if (!m->in_burst && uniform(m) < m->rate / (3 * m->burst * (1 - m->rate)))
+            m->in_burst = 3 * m->burst; /* all three nodes' frames */
+        if (m->in_burst) {
+            m->in_burst--;
+            m->lost++;
+            return;
+        }
+    } else if (m->rate > 0 && uniform(m) < m->rate) {
+        m->lost++;
+        return;
+    }
+    if (m->late_every && m->sent % m->late_every == 0 && m->n_held < 4) {
+        m->held[m->n_held] = *rx;
+        m->held_until[m->n_held++] = m->sent + m->late_by;
+        m->late++;
+        return;
+    }
+    assert_int_equal(scd_pipeline_frame(p, rx), 0);
+}
+
+/* send() through a mangle */
+static void send_mangled(struct scd_pipeline *p, uint64_t from, uint64_t to, double f,
+                         const double amp[3], struct mangle *m)
+{
+    struct drv_proto_ids ids;
+    drv_proto_ids_default(&ids);
+    for (uint64_t j = from; j < to; j += 2)
+        for (unsigned ch = 0; ch < 3; ch++) {
+            struct drv_proto_samples s = {.node = ids.nodes[ch], .index = (uint32_t)j, .n = 2};
+            for (unsigned k = 0; k < 2; k++) {
+                double t = (double)(j + k) / FS;
+                double v = amp[ch] * sin(2 * M_PI * f * t) + 2e-4 * gauss();
+                assert_true(drv_proto_quantize(v, m->scale ? m->scale[ch] : 1e-5, &s.raw[k]) >= 0);
+            }
+            struct drv_rx rx = {.ts_ns = 1700000000000000000ull + j * 10000000ull};
+            assert_int_equal(drv_proto_encode_samples(&ids, &s, &rx.frame), 0);
+            deliver(p, m, &rx);
+        }
+}
+
+/* Loss-rate ladder: with the shipped defaults every window keeps a verdict and the put-in tone
+ * (f 1.40 Hz, MSR 0.1) within the tolerances of test_tone_and_classes, from 1 lost frame in
+ * 10 000 to 1 in 100, lost one by one or in bus-wide bursts of 10 frames per node, and with every
+ * 77th frame 40 frames late. (The defaults before issue 14, min_valid_fraction 1 and no gap
+ * interpolation, left most windows invalid from 1e-4 on: a segment of 15 000 frames then loses
+ * 1.5 on average.) */
+static void test_loss_ladder(void **state)
+{
+    (void)state;
+    static const struct {
+        double rate;
+        unsigned burst, late_every, late_by;
+    } rung[] = {
+        {0, 0, 77, 40}, {1e-4, 0, 0, 0}, {1e-3, 0, 0, 0}, {1e-2, 0, 0, 0}, {1e-3, 10, 0, 0},
+    };
+    const double amp[3] = {1e-3, 1e-2, -0.95e-3};
+    for (size_t i = 0; i < sizeof(rung) / sizeof(rung[0]); i++) {
+        static struct collect c;
+        memset(&c, 0, sizeof(c));
+        struct scd_pipeline *p = mk(&c); /* the shipped gap and late-frame settings */
+        struct mangle m = {.rate = rung[i].rate,
+                           .burst = rung[i].burst,
+                           .late_every = rung[i].late_every,
+                           .late_by = rung[i].late_by,
+                           .rng = 0x9E3779B97F4A7C15ull + i};
+        send_mangled(p, 0, 3 * 30000, 1.40, amp, &m);
+        for (unsigned k = 0; k < m.n_held; k++) /* the frames still on their way */
+            assert_int_equal(scd_pipeline_frame(p, &m.held[k]), 0);
+        scd_pipeline_flush(p); /* the end of input closes the last segment */
+        print_message("rate %g burst %u late %u/%u: %llu of %llu frames lost, %llu late\n",
+                      rung[i].rate, rung[i].burst, rung[i].late_every, rung[i].late_by,
+                      (unsigned long long)m.lost, (unsigned long long)m.sent,
+                      (unsigned long long)m.late);
+        assert_int_equal(c.n, 3);
+        for (unsigned w = 0; w < 3; w++) {
+            assert_string_equal(c.cls[w], w < 2 ? "baseline" : "normal");
+            assert_int_equal(c.w[w].dec.f.n, 3); /* every segment gave an estimate */
+            assert_true(fabs(c.w[w].dec.f.mean / 1.40 - 1) < 2e-3);
+            assert_true(fabs(c.w[w].dec.msr.mean / 0.1 - 1) < 1e-2);
+        }
+        unsigned nn;
+        const struct scd_pipeline_node *nd = scd_pipeline_nodes(p, &nn);
+        uint64_t late = 0;
+        for (unsigned k = 0; k < nn; k++)
+            late += nd[k].seq.cls[DRV_SEQ_LATE];
+        if (rung[i].late_every) {
+            /* every late frame was placed: no sample is missing */
+            assert_int_equal(late, m.late);
+            for (unsigned w = 0; w < 3; w++)
+                for (unsigned g = 0; g < 3; g++)
+                    assert_true(c.seg[w][g].valid_fraction == 1.0 && c.seg[w][g].n_interp == 0);
+        }
+        scd_pipeline_free(p);
+    }
+}
+
+/* Clipping: a segment in which a node's samples reach its full scale, +-(2^23 - 1) LSB times its
+ * scale, is flagged "clipped" in the window JSON and its estimate is not used. Per node: S1 at
+ * 2e-5 m/s^2 per LSB (full scale 167.8 m/s^2) carries 120 m/s^2 unclipped, while S2 at 1e-5
+ * (83.9 m/s^2) clips at 100 m/s^2. */
+static void test_clipping_flagged(void **state)
+{
+    (void)state;
+    static struct collect c;
+    memset(&c, 0, sizeof(c));
+    char conf[1024];
+    snprintf(conf, sizeof(conf), "%s[sensors]\ns1_scale = 2e-05\n", CONF);
+    struct scd_config cfg;
+    char err[256];
+    if (scd_config_parse_string(conf, "test.conf", &cfg, err, sizeof(err)) < 0)
+        fail_msg("config: %s", err);
+    struct scd_pipeline *p = NULL;
+    if (scd_pipeline_new(&cfg, on_window, &c, &p, err, sizeof(err)) < 0)
+        fail_msg("pipeline: %s", err);
+    const double scale[3] = {2e-5, 1e-5, 1e-5};
+    const double big_s1[3] = {120, 10, -9.5}, big_s2[3] = {12, 100, -9.5};
+    struct mangle m = {.scale = scale, .rng = 1};
+    send_mangled(p, 0, 30000, 1.40, big_s1, &m);
+    send_mangled(p, 30000, 60000, 1.40, big_s2, &m);
+    assert_int_equal(c.n, 2);
+    assert_string_equal(c.cls[0], "baseline");
+    assert_string_equal(c.cls[1], "invalid");
+    for (unsigned w = 0; w < 2; w++) {
+        json_t *j = scd_report_window(&c.w[w], 1);
+        json_t *segs = json_object_get(j, "segments");
+        assert_int_equal(json_array_size(segs), 3);
+        for (unsigned g = 0; g < 3; g++) {
+            json_t *sg = json_array_get(segs, g);
+            double cf = json_real_value(json_object_get(sg, "clip_fraction"));
+            assert_string_equal(json_string_value(json_object_get(sg, "reason")),
+                                w == 0 ? "ok" : "clipped");
+            assert_int_equal(json_is_true(json_object_get(sg, "valid")), w == 0);
+            /* S2 above 83.9 of 100 m/s^2: |sin| > 0.839 for 36.6 % of a cycle, 1/3 of samples */
+            if (w == 0)
+                assert_true(cf == 0.0);
+            else
+                assert_true(fabs(cf - 0.366 / 3) < 0.01);
+        }
+        json_decref(j);
+    }
+    scd_pipeline_free(p);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_tone_and_classes),
         cmocka_unit_test(test_gap_and_bad_frames),
         cmocka_unit_test(test_node_silent_window_invalid),
+        cmocka_unit_test(test_loss_ladder),
+        cmocka_unit_test(test_clipping_flagged),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
