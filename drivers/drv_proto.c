@@ -5,6 +5,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "drivers/drv_le.h"
+
 /* FD sample-frame payload lengths and the sample counts that fill them: n = (len - 4) / 3. */
 static const uint8_t fd_lens[] = {12, 16, 20, 24, 32, 48, 64};
 static const uint8_t fd_ns[] = {2, 4, 5, 6, 9, 14, 20};
@@ -70,40 +72,6 @@ unsigned drv_proto_fd_fit(unsigned n)
     return best;
 }
 
-static void put_u16(uint8_t *p, uint32_t v)
-{
-    p[0] = (uint8_t)(v & 0xFF);
-    p[1] = (uint8_t)((v >> 8) & 0xFF);
-}
-
-static void put_u32(uint8_t *p, uint32_t v)
-{
-    put_u16(p, v & 0xFFFF);
-    put_u16(p + 2, v >> 16);
-}
-
-static void put_s24(uint8_t *p, uint32_t wire)
-{
-    p[0] = (uint8_t)(wire & 0xFF);
-    p[1] = (uint8_t)((wire >> 8) & 0xFF);
-    p[2] = (uint8_t)((wire >> 16) & 0xFF);
-}
-
-static uint32_t get_u16(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8;
-}
-
-static uint32_t get_u32(const uint8_t *p)
-{
-    return get_u16(p) | get_u16(p + 2) << 16;
-}
-
-static uint32_t get_u24(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16;
-}
-
 int drv_proto_encode_samples(const struct drv_proto_ids *ids, const struct drv_proto_samples *s,
                              struct canfd_frame *ret)
 {
@@ -133,15 +101,15 @@ int drv_proto_encode_samples(const struct drv_proto_ids *ids, const struct drv_p
     f.len = (uint8_t)len;
     if (s->fd) {
         f.flags = CANFD_FDF;
-        put_u32(f.data, s->index);
+        drv_le_put32(f.data, s->index);
     } else {
-        put_u16(f.data, s->index & 0xFFFF);
+        drv_le_put16(f.data, (uint16_t)(s->index & 0xFFFF));
     }
     for (unsigned i = 0; i < s->n; i++) {
         /* two's complement 24-bit: the low 24 bits of the int32 */
         uint32_t w =
             (s->invalid & (1u << i)) ? DRV_PROTO_INVALID_WIRE : ((uint32_t)s->raw[i] & 0xFFFFFFu);
-        put_s24(f.data + off + (size_t)3 * i, w);
+        drv_le_put24(f.data + off + (size_t)3 * i, w);
     }
     *ret = f;
     return 0;
@@ -156,8 +124,8 @@ int drv_proto_encode_status(const struct drv_proto_ids *ids, const struct drv_pr
     memset(&f, 0, sizeof(f));
     f.can_id = (canid_t)(ids->status_base + st->node);
     f.len = DRV_PROTO_STATUS_LEN;
-    put_u32(f.data, st->counter);
-    put_u16(f.data + 4, (uint16_t)st->temp_centi);
+    drv_le_put32(f.data, st->counter);
+    drv_le_put16(f.data + 4, (uint16_t)st->temp_centi);
     f.data[6] = st->flags;
     f.data[7] = st->rate_code;
     *ret = f;
@@ -173,17 +141,17 @@ static void decode_samples(const struct canfd_frame *f, unsigned node, int ch,
     s->channel = (uint8_t)ch;
     if (f->len == DRV_PROTO_CLASSIC_LEN) {
         s->fd = false;
-        s->index = get_u16(f->data);
+        s->index = drv_le_get16(f->data);
         s->n = DRV_PROTO_CLASSIC_N;
         off = 2;
     } else {
         s->fd = true;
-        s->index = get_u32(f->data);
+        s->index = drv_le_get32(f->data);
         s->n = (f->len - 4u) / 3u;
         off = 4;
     }
     for (unsigned i = 0; i < s->n; i++) {
-        uint32_t w = get_u24(f->data + off + (size_t)3 * i);
+        uint32_t w = drv_le_get24(f->data + off + (size_t)3 * i);
         if (w == DRV_PROTO_INVALID_WIRE) {
             s->invalid |= 1u << i;
             s->raw[i] = 0;
@@ -220,8 +188,8 @@ int drv_proto_decode(const struct drv_proto_ids *ids, const struct canfd_frame *
             memset(st, 0, sizeof(*st));
             st->node = (uint8_t)node;
             st->channel = (uint8_t)i;
-            st->counter = get_u32(f->data);
-            uint32_t t = get_u16(f->data + 4);
+            st->counter = drv_le_get32(f->data);
+            uint32_t t = drv_le_get16(f->data + 4);
             st->temp_centi = (t & 0x8000u) ? (int16_t)((int32_t)t - 0x10000) : (int16_t)t;
             st->flags = f->data[6];
             st->rate_code = f->data[7];

@@ -16,6 +16,7 @@
 
 #include <cmocka.h>
 
+#include "drivers/drv_le.h"
 #include "drivers/drv_proto.h"
 
 static struct drv_proto_ids ids3(void)
@@ -461,6 +462,26 @@ static void test_rate_table(void **state)
     assert_int_equal(drv_proto_rate_code(123.0), -EINVAL);
 }
 
+/* drv_le: bytes written by hand, least significant first. */
+static void test_le_helpers(void **state)
+{
+    (void)state;
+    uint8_t b[8];
+    drv_le_put16(b, 0xA1B2);
+    assert_memory_equal(b, "\xB2\xA1", 2);
+    drv_le_put24(b, 0x00123456);
+    assert_memory_equal(b, "\x56\x34\x12", 3);
+    drv_le_put32(b, 0xA1B2C3D4u);
+    assert_memory_equal(b, "\xD4\xC3\xB2\xA1", 4);
+    drv_le_put64(b, 0x0102030405060708ull);
+    assert_memory_equal(b, "\x08\x07\x06\x05\x04\x03\x02\x01", 8);
+    static const uint8_t w[8] = {0xF4, 0xFF, 0x80, 0x00, 0x01, 0x02, 0x03, 0xFE};
+    assert_int_equal(drv_le_get16(w), 0xFFF4);
+    assert_int_equal(drv_le_get24(w), 0x80FFF4);
+    assert_int_equal(drv_le_get32(w), 0x0080FFF4);
+    assert_true(drv_le_get64(w) == 0xFE0302010080FFF4ull);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -471,7 +492,7 @@ int main(void)
         cmocka_unit_test(test_custom_ids),         cmocka_unit_test(test_ids_check),
         cmocka_unit_test(test_decode_errors),      cmocka_unit_test(test_encode_errors),
         cmocka_unit_test(test_quantize),           cmocka_unit_test(test_quantize_round_trip),
-        cmocka_unit_test(test_rate_table),
+        cmocka_unit_test(test_rate_table),         cmocka_unit_test(test_le_helpers),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
