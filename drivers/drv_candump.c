@@ -2,6 +2,7 @@
 #include "drivers/drv_candump.h"
 
 #include <errno.h>
+#include <math.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <string.h>
@@ -293,4 +294,25 @@ const char *drv_candump_strerror(int err)
     default:
         return err < 0 ? "unknown error" : "ok";
     }
+}
+
+int drv_candump_write(FILE *f, double time_s, const char *iface, const struct canfd_frame *fr)
+{
+    if (!f || !iface || !fr || !(time_s >= 0) || !(time_s < 1e12))
+        return -EINVAL;
+    struct drv_candump_rec r;
+    memset(&r, 0, sizeof(r));
+    uint64_t us = (uint64_t)llround(time_s * 1e6);
+    r.sec = us / 1000000u;
+    r.usec = (uint32_t)(us % 1000000u);
+    size_t il = strlen(iface);
+    if (il == 0 || il >= sizeof(r.iface))
+        return -EINVAL;
+    memcpy(r.iface, iface, il + 1);
+    r.frame = *fr;
+    char buf[DRV_CANDUMP_BUF_SIZE];
+    int n = drv_candump_format(&r, buf, sizeof(buf));
+    if (n < 0)
+        return n;
+    return fwrite(buf, 1, (size_t)n, f) == (size_t)n ? 0 : -EIO;
 }

@@ -1,4 +1,5 @@
-/* candump log lines: reader and writer (pure functions over strings, no I/O).
+/* candump log lines: reader and writer (pure functions over strings; drv_candump_write puts a
+ * line on a stdio stream).
  *
  * Format (can-utils `candump -l` / `candump -L`, read by canplayer, log2asc, log2long):
  *   (SSSSSSSSSS.uuuuuu) IFACE ID#DATA        classic data frame, 0..8 bytes
@@ -29,6 +30,7 @@
 #include <linux/can.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #define DRV_CANDUMP_LINE_MAX  256 /* longest accepted line, bytes, excluding the newline */
 #define DRV_CANDUMP_IFACE_MAX 16  /* IFNAMSIZ: interface name buffer including its NUL */
@@ -54,6 +56,11 @@ int drv_candump_parse(const char *line, size_t len, struct drv_candump_rec *ret)
  * (usec > 999999, empty/long/space-containing iface, len > 8 classic or RTR, FD len not valid).
  * An FD frame is written with "##" and the flags nibble (frame.flags & 0x0F, without FDF). */
 int drv_candump_format(const struct drv_candump_rec *r, char *buf, size_t size);
+
+/* The log writer: one frame as one line on f, at time_s (s since the Unix epoch, 0 <= time_s < 1e12,
+ * rounded to the microsecond) on interface iface. 0, -EINVAL (time, iface or frame that cannot be
+ * written, as drv_candump_format), -EIO (write error). The one stdio function of this module. */
+int drv_candump_write(FILE *f, double time_s, const char *iface, const struct canfd_frame *fr);
 
 /* A short English description of a reader/writer error code ("bad timestamp", ...). */
 const char *drv_candump_strerror(int err);

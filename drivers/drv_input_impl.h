@@ -29,4 +29,8 @@ struct drv_input {
 extern const struct drv_input_ops drv_socketcan_ops;
 extern const struct drv_input_ops drv_replay_ops;
 
+/* Binds CAN_RAW socket s to interface iface by name (receive and transmit sides, drv_cantx.c):
+ * 0, -ENODEV (no such interface) or bind's -errno. */
+int drv_socketcan_bind(int s, const char *iface);
+
 #endif

@@ -27,6 +27,15 @@ struct sc_priv {
     uint64_t drops_base; /* drops counted by sockets closed before this one */
 };
 
+int drv_socketcan_bind(int s, const char *iface)
+{
+    unsigned idx = if_nametoindex(iface);
+    if (idx == 0)
+        return -ENODEV;
+    struct sockaddr_can addr = {.can_family = AF_CAN, .can_ifindex = (int)idx};
+    return bind(s, (struct sockaddr *)&addr, sizeof(addr)) < 0 ? -errno : 0;
+}
+
 static int sc_socket(struct drv_input *in)
 {
     int s = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
@@ -59,16 +68,9 @@ static int sc_socket(struct drv_input *in)
         if (setsockopt(s, SOL_SOCKET, SO_RCVBUFFORCE, &in->p.rcvbuf, sizeof(int)) < 0)
             (void)setsockopt(s, SOL_SOCKET, SO_RCVBUF, &in->p.rcvbuf, sizeof(int));
     }
-    unsigned idx = if_nametoindex(in->iface);
-    if (idx == 0) {
-        r = -ENODEV;
+    r = drv_socketcan_bind(s, in->iface);
+    if (r < 0)
         goto fail;
-    }
-    struct sockaddr_can addr = {.can_family = AF_CAN, .can_ifindex = (int)idx};
-    if (bind(s, (struct sockaddr *)&addr, sizeof(addr)) < 0) {
-        r = -errno;
-        goto fail;
-    }
     return s;
 fail:
     close(s);

@@ -18,6 +18,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "drivers/drv_candump.h"
+#include "drivers/drv_cantx.h"
 #include "sim/sim_dyn.h"
 #include "sim/sim_noise.h"
 #include "sim/sim_output.h"
@@ -562,6 +564,24 @@ static int set_state_line(struct sim_dyn *d, const struct sim_state *s, int line
     return 0;
 }
 
+/* Frame consumers of the framer: the drivers' candump writer and CAN transmitter. */
+struct candump_out {
+    FILE *f;
+    const char *iface;
+    double epoch_s;
+};
+
+static int candump_emit(void *ctx, const struct canfd_frame *fr, double t_s)
+{
+    const struct candump_out *c = ctx;
+    return drv_candump_write(c->f, c->epoch_s + t_s, c->iface, fr);
+}
+
+static int can_emit(void *ctx, const struct canfd_frame *fr, double t_s)
+{
+    return drv_cantx_send(ctx, fr, t_s);
+}
+
 static void json_summary(FILE *f, const struct run_opts *o, struct runner *r, double f1,
                          long changes, int nseg, double wall, double cpu, const char *can_state)
 {
@@ -623,8 +643,8 @@ int bridge_sim_run(int argc, char **argv)
     struct sim_noise *noise = NULL;
     struct sim_framer *framer = NULL;
     FILE *csv = NULL, *cdf = NULL;
-    struct sim_can_sink can = {.fd = -1};
-    struct sim_candump_sink cds = {0};
+    struct drv_cantx *can = NULL;
+    struct candump_out cds = {0};
     double *cal = NULL;
     struct pipe pipe;
     memset(&pipe, 0, sizeof(pipe));
@@ -699,9 +719,11 @@ int bridge_sim_run(int argc, char **argv)
         cds.f = cdf;
         cds.iface = o.iface_name;
         cds.epoch_s = o.epoch_s;
-        rc = sim_framer_new(&fp, sim_candump_emit, &cds, &framer);
+        rc = sim_framer_new(&fp, candump_emit, &cds, &framer);
     } else if (o.can) {
-        rc = sim_can_open(&can, o.can, o.per_frame != DRV_PROTO_CLASSIC_N, o.speed);
+        struct drv_cantx_params tp = {
+            .iface = o.can, .fd = o.per_frame != DRV_PROTO_CLASSIC_N, .speed = o.speed};
+        rc = drv_cantx_new(&tp, &can);
         if (rc == -EAFNOSUPPORT) {
             fprintf(stderr,
                     "bridge-sim run: --can %s: this kernel has no CAN support "
@@ -716,7 +738,7 @@ int bridge_sim_run(int argc, char **argv)
             status = rc == -ENODEV ? EXIT_USAGE : EXIT_FAIL;
             goto out;
         }
-        rc = sim_framer_new(&fp, sim_can_emit, &can, &framer);
+        rc = sim_framer_new(&fp, can_emit, can, &framer);
     }
     if (rc < 0) {
         fprintf(stderr, "bridge-sim run: framer: %s\n", strerror(-rc));
@@ -851,7 +873,7 @@ out:
         fprintf(stderr, "bridge-sim run: --candump %s: %s\n", o.candump, strerror(errno));
         status = EXIT_FAIL;
     }
-    sim_can_close(&can);
+    can = drv_cantx_free(can);
     if (status == 0 && stopped) { /* every output complete and closed */
         int sig = stop_signo;
         double t = pipe.index / fs;

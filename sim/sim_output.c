@@ -1,18 +1,10 @@
-/* sim_output: CSV rows, protocol v1 framing, candump and SocketCAN sinks. */
+/* sim_output: CSV rows and protocol v1 framing. */
 #include "sim/sim_output.h"
 
 #include <errno.h>
 #include <math.h>
-#include <net/if.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/socket.h>
-#include <time.h>
-#include <unistd.h>
-
-#include <linux/can/raw.h>
-
-#include "drivers/drv_candump.h"
 
 int sim_csv_header(FILE *f)
 {
@@ -191,109 +183,4 @@ void sim_framer_counts(const struct sim_framer *fr, long *ret_samples, long *ret
         *ret_status_frames = fr->stframes;
     if (ret_clipped)
         *ret_clipped = fr->clipped;
-}
-
-int sim_candump_emit(void *ctx, const struct canfd_frame *fr, double t_s)
-{
-    struct sim_candump_sink *s = ctx;
-    struct drv_candump_rec r;
-    memset(&r, 0, sizeof(r));
-    double t = s->epoch_s + t_s;
-    if (!(t >= 0) || !isfinite(t))
-        return -EINVAL;
-    uint64_t us = (uint64_t)llround(t * 1e6);
-    r.sec = us / 1000000u;
-    r.usec = (uint32_t)(us % 1000000u);
-    size_t il = strlen(s->iface);
-    if (il == 0 || il >= sizeof(r.iface))
-        return -EINVAL;
-    memcpy(r.iface, s->iface, il + 1);
-    r.frame = *fr;
-    char buf[DRV_CANDUMP_BUF_SIZE];
-    int n = drv_candump_format(&r, buf, sizeof(buf));
-    if (n < 0)
-        return n;
-    return fwrite(buf, 1, (size_t)n, s->f) == (size_t)n ? 0 : -EIO;
-}
-
-static double mono_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-int sim_can_open(struct sim_can_sink *s, const char *iface, int fd_frames, double speed)
-{
-    if (!s || !iface || !*iface || strlen(iface) >= IFNAMSIZ || !(speed >= 0) || !isfinite(speed))
-        return -EINVAL;
-    memset(s, 0, sizeof(*s));
-    s->fd = -1;
-    int fd = socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
-    if (fd < 0)
-        return -errno;
-    unsigned idx = if_nametoindex(iface);
-    if (idx == 0) {
-        int e = errno;
-        close(fd);
-        return e == ENXIO || e == ENODEV ? -ENODEV : -e;
-    }
-    if (fd_frames) {
-        int on = 1;
-        if (setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &on, sizeof(on)) < 0) {
-            int e = errno;
-            close(fd);
-            return -e;
-        }
-    }
-    struct sockaddr_can addr;
-    memset(&addr, 0, sizeof(addr));
-    addr.can_family = AF_CAN;
-    addr.can_ifindex = (int)idx;
-    if (bind(fd, (struct sockaddr *)&addr, sizeof(addr)) < 0) {
-        int e = errno;
-        close(fd);
-        return -e;
-    }
-    s->fd = fd;
-    s->speed = speed;
-    s->start_mono_s = mono_s();
-    return 0;
-}
-
-void sim_can_close(struct sim_can_sink *s)
-{
-    if (s && s->fd >= 0) {
-        close(s->fd);
-        s->fd = -1;
-    }
-}
-
-int sim_can_emit(void *ctx, const struct canfd_frame *fr, double t_s)
-{
-    struct sim_can_sink *s = ctx;
-    if (s->speed > 0) {
-        double due = s->start_mono_s + t_s / s->speed;
-        struct timespec ts = {.tv_sec = (time_t)due, .tv_nsec = (long)((due - floor(due)) * 1e9)};
-        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR)
-            ;
-    }
-    size_t len = (fr->flags & CANFD_FDF) ? CANFD_MTU : CAN_MTU;
-    for (;;) {
-        ssize_t w = write(s->fd, fr, len);
-        if (w == (ssize_t)len) {
-            s->sent++;
-            return 0;
-        }
-        if (w < 0 && errno == EINTR)
-            continue;
-        if (w < 0 && (errno == ENOBUFS || errno == EAGAIN)) {
-            /* the interface queue is full: POLLOUT on CAN_RAW is not a reliable signal of
-             * room, so wait a little and retry */
-            struct timespec pause = {.tv_sec = 0, .tv_nsec = 500000};
-            nanosleep(&pause, NULL);
-            continue;
-        }
-        return w < 0 ? -errno : -EIO;
-    }
 }

@@ -1,6 +1,6 @@
-/* sim_output: where the simulated sensor samples go: CSV, CAN frames (protocol v1 through the
- * drivers' codec, drivers/drv_proto.h) written as a candump log (drivers/drv_candump.h) or sent
- * to a SocketCAN interface with pacing.
+/* sim_output: where the simulated sensor samples go: CSV, or CAN frames (protocol v1 through the
+ * drivers' codec, drivers/drv_proto.h) handed to a frame consumer; the consumers that write a
+ * candump log (drv_candump_write) or send to a SocketCAN interface (drv_cantx) are in drivers/.
  *
  * CSV: a header line "t_s,s1_ms2,s2_ms2,s3_ms2", then one line per sample: time (s, 6 decimals)
  * and the three accelerations (m/s^2, %.9e), C locale (the caller keeps LC_NUMERIC "C").
@@ -53,29 +53,5 @@ int sim_framer_flush(struct sim_framer *fr);
 /* Totals so far. */
 void sim_framer_counts(const struct sim_framer *fr, long *ret_samples, long *ret_sample_frames,
                        long *ret_status_frames, long *ret_clipped);
-
-/* candump sink: writes "(SSSSSSSSSS.uuuuuu) IFACE ID#DATA" lines with the time epoch_s + t_s. */
-struct sim_candump_sink {
-    FILE *f;
-    const char *iface; /* e.g. "vcan0" */
-    double epoch_s;    /* wall-clock time of t = 0 (default 1767225600 = 2026-01-01 UTC) */
-};
-int sim_candump_emit(void *ctx, const struct canfd_frame *fr, double t_s);
-
-/* SocketCAN sink: a CAN_RAW socket bound to an interface; CAN FD enabled when per_frame > 2.
- * Pacing: each frame is sent no earlier than start + t_s / speed on CLOCK_MONOTONIC (speed 1:
- * real time; 10: ten times faster; 0: as fast as possible). A full transmit queue (ENOBUFS) is
- * waited out (0.5 ms pauses). */
-struct sim_can_sink {
-    int fd;
-    double speed;
-    double start_mono_s;
-    long sent;
-};
-/* Opens the socket: 0, or -errno; -EAFNOSUPPORT when the kernel has no CAN (this project's CI
- * kernel), -ENODEV for an unknown interface. */
-int sim_can_open(struct sim_can_sink *s, const char *iface, int fd_frames, double speed);
-void sim_can_close(struct sim_can_sink *s);
-int sim_can_emit(void *ctx, const struct canfd_frame *fr, double t_s);
 
 #endif

@@ -555,6 +555,28 @@ static int read_log(const char *path, int decode)
     return status;
 }
 
+/* The stdio writer: the time epoch + t rounded to the microsecond, a line the reader parses back
+ * to the same frame; bad time and interface refused, nothing written. */
+static void test_write_stream(void **state)
+{
+    (void)state;
+    char buf[512] = {0};
+    FILE *f = fmemopen(buf, sizeof(buf), "w");
+    assert_non_null(f);
+    struct canfd_frame fr = {.can_id = 0x181, .len = 8, .data = {1, 2, 3, 4, 5, 6, 7, 8}};
+    assert_int_equal(drv_candump_write(f, 1767225600.0 + 12.3456784, "vcan0", &fr), 0);
+    assert_int_equal(drv_candump_write(f, -1.0, "vcan0", &fr), -EINVAL);
+    assert_int_equal(drv_candump_write(f, 1e12, "vcan0", &fr), -EINVAL);
+    assert_int_equal(drv_candump_write(f, 1.0, "", &fr), -EINVAL);
+    assert_int_equal(drv_candump_write(f, 1.0, "a_name_of_16_chr", &fr), -EINVAL);
+    fclose(f);
+    assert_string_equal(buf, "(1767225612.345678) vcan0 181#0102030405060708\n");
+    struct drv_candump_rec r;
+    assert_int_equal(parse_str(buf, &r), 1);
+    assert_int_equal(r.frame.can_id, 0x181);
+    assert_memory_equal(r.frame.data, fr.data, 8);
+}
+
 int main(int argc, char **argv)
 {
     if (argc == 3 && strcmp(argv[1], "--write-log") == 0)
@@ -572,6 +594,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_parse_remote_error_eff), cmocka_unit_test(test_blank_and_comment),
         cmocka_unit_test(test_parse_errors),           cmocka_unit_test(test_format_exact),
         cmocka_unit_test(test_format_errors),          cmocka_unit_test(test_round_trip),
+        cmocka_unit_test(test_write_stream),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

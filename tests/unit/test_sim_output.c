@@ -1,6 +1,6 @@
 /* Protocol v1 framing of the simulator's samples: frames decoded with the drivers' own decoder
  * (drv_proto_decode) give back the quantised samples, indices, invalid padding, status
- * counters, rate code and clip flags; the candump sink writes lines the drivers' reader parses. */
+ * counters, rate code and clip flags. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -13,7 +13,6 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "drivers/drv_candump.h"
 #include "drivers/drv_proto.h"
 #include "sim/sim_output.h"
 
@@ -121,24 +120,6 @@ static void test_fd_status_clip(void **state)
     sim_framer_free(fr);
 }
 
-/* The candump sink: a line the drivers' reader parses back to the same frame and time. */
-static void test_candump_line(void **state)
-{
-    (void)state;
-    char buf[512] = {0};
-    FILE *f = fmemopen(buf, sizeof(buf), "w");
-    assert_non_null(f);
-    struct sim_candump_sink s = {.f = f, .iface = "vcan0", .epoch_s = 1767225600};
-    struct canfd_frame fr = {.can_id = 0x181, .len = 8, .data = {1, 2, 3, 4, 5, 6, 7, 8}};
-    assert_int_equal(sim_candump_emit(&s, &fr, 12.345678), 0);
-    fclose(f);
-    assert_string_equal(buf, "(1767225612.345678) vcan0 181#0102030405060708\n");
-    struct drv_candump_rec r;
-    assert_int_equal(drv_candump_parse(buf, strlen(buf), &r), 1);
-    assert_int_equal(r.frame.can_id, 0x181);
-    assert_memory_equal(r.frame.data, fr.data, 8);
-}
-
 /* Bad parameters. */
 static void test_bad_params(void **state)
 {
@@ -155,8 +136,6 @@ static void test_bad_params(void **state)
     sim_framer_params_default(&p);
     p.scale = 0;
     assert_int_equal(sim_framer_new(&p, capture, &c, &fr), -EINVAL);
-    struct sim_can_sink cs;
-    assert_int_equal(sim_can_open(&cs, "", 0, 1.0), -EINVAL);
 }
 
 int main(void)
@@ -164,7 +143,6 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_classic_odd),
         cmocka_unit_test(test_fd_status_clip),
-        cmocka_unit_test(test_candump_line),
         cmocka_unit_test(test_bad_params),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
