@@ -573,6 +573,11 @@ double sim_dyn_time(const struct sim_dyn *d)
     return d->time;
 }
 
+double sim_dyn_fs(const struct sim_dyn *d)
+{
+    return d->p.fs;
+}
+
 double sim_dyn_disp(const struct sim_dyn *d, int i)
 {
     if (i < 0 || i >= d->n)

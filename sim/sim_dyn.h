@@ -82,6 +82,7 @@ int sim_dyn_reseed(struct sim_dyn *d, uint64_t seed);
 int sim_dyn_advance(struct sim_dyn *d, long nsamples, double *ret);
 
 double sim_dyn_time(const struct sim_dyn *d); /* s since start */
+double sim_dyn_fs(const struct sim_dyn *d);   /* output rate, Hz (the parameter fs) */
 /* Displacement (m or rad) of banded DOF i now. */
 double sim_dyn_disp(const struct sim_dyn *d, int i);
 /* Truck: 0 no crossing, 1 approaching, 2 an axle on the deck, 3 gone (free vibration). */

@@ -56,6 +56,24 @@ double sim_noise_sigma(const struct sim_noise *n, int ch)
     return (n && ch >= 0 && ch < n->nch) ? n->sigma[ch] : 0.0;
 }
 
+int sim_noise_measure(const double *x, long nrows, int nch, double *ret_rms)
+{
+    if ((!x && nrows > 0) || nrows < 0 || nch < 1 || nch > SIM_NOISE_MAX_CH || !ret_rms)
+        return -EINVAL;
+    for (int c = 0; c < nch; c++)
+        ret_rms[c] = sim_rms(x, nrows, nch, c);
+    return 0;
+}
+
+int sim_noise_calibrate(struct sim_noise *n, const double *x, long nrows)
+{
+    double rms[SIM_NOISE_MAX_CH];
+    if (!n)
+        return -EINVAL;
+    int rc = sim_noise_measure(x, nrows, n->nch, rms);
+    return rc < 0 ? rc : sim_noise_set_rms(n, rms);
+}
+
 void sim_noise_apply(struct sim_noise *n, double *x)
 {
     if (!n || n->snr <= 0)

@@ -3,8 +3,9 @@
  *
  * SNR is the amplitude ratio RMS(clean) / RMS(noise) per channel: "SNR = 20, equating to 5 %
  * noise interference" means white Gaussian noise whose RMS is 5 % of the clean signal's RMS.
- * The clean RMS of each channel is given by the caller (the run command measures it over a
- * calibration window at the start of the record, see sim/README.md); each channel has its own
+ * The clean RMS of each channel comes from a calibration window of clean samples: the record's
+ * own first window (bridge-sim run, sim_noise_calibrate) or a reference record of the healthy
+ * bridge (the detection study, sim_noise_measure then sim_noise_set_rms); see sim/README.md; each channel has its own
  * seeded stream (sim_load.h), keyed by (seed, channel), independent of the load streams, which
  * use the DOF indices with another seed derivation.
  *
@@ -29,6 +30,13 @@ struct sim_noise *sim_noise_free(struct sim_noise *n); /* accepts NULL; returns 
  * Returns 0 or -EINVAL. */
 int sim_noise_set_rms(struct sim_noise *n, const double *rms);
 double sim_noise_sigma(const struct sim_noise *n, int ch); /* noise std of channel ch, m/s^2 */
+
+/* Noise calibration: the clean RMS of each channel over a calibration window x [nrows x nch]
+ * (m/s^2, row-major; nrows >= 0, 0 gives 0) into ret_rms[nch]. Returns 0 or -EINVAL. */
+int sim_noise_measure(const double *x, long nrows, int nch, double *ret_rms);
+
+/* sim_noise_measure over x [nrows x nch of n], then sim_noise_set_rms. Returns 0 or -EINVAL. */
+int sim_noise_calibrate(struct sim_noise *n, const double *x, long nrows);
 
 /* Adds noise to one sample of every channel, x[nch] in place. */
 void sim_noise_apply(struct sim_noise *n, double *x);

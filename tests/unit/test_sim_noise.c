@@ -77,11 +77,34 @@ static void test_quantize(void **state)
     assert_int_equal(sim_quantize(nan1, 1, 1e-5, raw, NULL), -EDOM);
 }
 
+/* Calibration over a window [4 x 2] written by hand: channel 0 = 3, -3, 3, -3 (RMS 3), channel
+ * 1 = 0, 0, 4, 0 (RMS sqrt(16/4) = 2); at SNR 10 the noise std is 0.3 and 0.2. */
+static void test_calibrate(void **state)
+{
+    (void)state;
+    const double x[8] = {3, 0, -3, 0, 3, 4, -3, 0};
+    double rms[2] = {-1, -1};
+    assert_int_equal(sim_noise_measure(x, 4, 2, rms), 0);
+    assert_true(rms[0] == 3.0 && rms[1] == 2.0);
+    struct sim_noise *n = NULL;
+    assert_int_equal(sim_noise_new(2, 10.0, 1, &n), 0);
+    assert_int_equal(sim_noise_calibrate(n, x, 4), 0);
+    assert_true(fabs(sim_noise_sigma(n, 0) - 0.3) < 1e-15);
+    assert_true(fabs(sim_noise_sigma(n, 1) - 0.2) < 1e-15);
+    assert_int_equal(sim_noise_calibrate(n, x, 0), 0); /* an empty window: no noise */
+    assert_true(sim_noise_sigma(n, 0) == 0.0);
+    assert_int_equal(sim_noise_measure(NULL, 4, 2, rms), -EINVAL);
+    assert_int_equal(sim_noise_measure(x, 4, 0, rms), -EINVAL);
+    assert_int_equal(sim_noise_calibrate(NULL, x, 4), -EINVAL);
+    sim_noise_free(n);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_snr),
         cmocka_unit_test(test_quantize),
+        cmocka_unit_test(test_calibrate),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
