@@ -12,6 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "drivers/drv_text.h"
+#include "drivers/drv_version.h"
 #include "sim/bridge-sim-run.h"
 #include "sim/sim_eigen.h"
 #include "sim/sim_model.h"
@@ -43,23 +45,13 @@ static const char usage_text[] =
     "                        deck and pier 26.5, abutment columns 19.25, piles 10), or\n"
     "                        member=degC,... with members deck, pier, abutment, piles, all\n"
     "  --json                machine-readable output (fields in bridge-sim(1))\n"
-    "  -h, --help            this text\n";
+    "  -h, --help            this text\n"
+    "\n"
+    "bridge-sim --version prints the scourwatch version.\n";
 
 static void usage(FILE *f)
 {
     fputs(usage_text, f);
-}
-
-/* Strict number: the whole string, finite. */
-static int parse_double(const char *s, double *ret)
-{
-    char *end = NULL;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno != 0 || end == s || *end != '\0' || !isfinite(v))
-        return -EINVAL;
-    *ret = v;
-    return 0;
 }
 
 struct opts {
@@ -90,7 +82,7 @@ static int parse_range(const char *s, double h, struct opts *o)
         return -EINVAL;
     *c1 = *c2 = '\0';
     double a, b, st;
-    if (parse_double(buf, &a) < 0 || parse_double(c1 + 1, &b) < 0 || parse_double(c2 + 1, &st) < 0)
+    if (drv_text_double(buf, &a) < 0 || drv_text_double(c1 + 1, &b) < 0 || drv_text_double(c2 + 1, &st) < 0)
         return -EINVAL;
     if (a < 0.0 || b < a || !(st > 0.0) || !on_mesh(a, h) || !on_mesh(b, h) || !on_mesh(st, h))
         return -EINVAL;
@@ -129,7 +121,7 @@ static int parse_opts(int argc, char **argv, struct opts *o)
     while ((c = getopt_long(argc, argv, ":h", longopts, NULL)) != -1) {
         switch (c) {
         case 's':
-            if (parse_double(optarg, &o->span_m) < 0 || !(o->span_m > 0.0) || o->span_m > 1000.0 ||
+            if (drv_text_double(optarg, &o->span_m) < 0 || !(o->span_m > 0.0) || o->span_m > 1000.0 ||
                 !on_mesh(o->span_m, 2.0 * p.elem_len_m)) {
                 fprintf(stderr,
                         "bridge-sim %s: --span '%s': expected a length in m, a multiple of "
@@ -174,7 +166,7 @@ static int parse_opts(int argc, char **argv, struct opts *o)
         o->have_scour = 1;
         if (!range) {
             double d;
-            if (parse_double(scour_arg, &d) < 0 || d < 0.0 || !on_mesh(d, p.elem_len_m)) {
+            if (drv_text_double(scour_arg, &d) < 0 || d < 0.0 || !on_mesh(d, p.elem_len_m)) {
                 fprintf(stderr,
                         "bridge-sim %s: --scour '%s': expected a depth in m >= 0 on the %g m "
                         "mesh\n",
@@ -418,6 +410,10 @@ int main(int argc, char **argv)
     const char *cmd = argv[1];
     if (!strcmp(cmd, "-h") || !strcmp(cmd, "--help") || !strcmp(cmd, "help")) {
         usage(stdout);
+        return 0;
+    }
+    if (!strcmp(cmd, "--version")) {
+        printf("bridge-sim %s (scourwatch; CAN protocol v1)\n", SCOURWATCH_VERSION);
         return 0;
     }
     if (!strcmp(cmd, "run"))

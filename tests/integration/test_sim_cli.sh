@@ -144,6 +144,8 @@ bad "off-mesh step" sweep --scour 0:5:0.25
 bad "range not a multiple of step" sweep --scour 0:5:1.5
 bad "calibration not from 0" calibrate --scour 1:5:0.5
 bad "stray argument" modes 3
+bad "blank before a number (one number rule: drivers/drv_text.h)" modes --span " 25"
+bad "hex number" modes --span 0x19
 
 # run dispatches to bridge_sim_run (sim/bridge-sim-run.c): its own usage, its own bad-option exit
 if "$SIM" run --help 2>/dev/null | grep -q 'usage: bridge-sim run'; then tap_ok "run --help dispatches"
@@ -151,5 +153,19 @@ else tap_fail "run --help dispatches"; fi
 bad "run: unknown option" run --bogus
 
 if "$SIM" --help | grep -q 'usage: bridge-sim'; then tap_ok "--help prints usage, exit 0"; else tap_fail "--help"; fi
+
+# --version: the scourwatch version, the same as scourd's and the man page's title line
+v=$("$SIM" --version 2>&1); rc=$?
+page_ver=$(sed -n 's/^\.TH .* "scourwatch \([^"]*\)".*/\1/p' "$SCOURWATCH_TOP/sim/bridge-sim.1")
+if [ $rc -eq 0 ] && [ "$(echo "$v" | awk '{print $1, $2}')" = "bridge-sim $page_ver" ]; then
+    tap_ok "--version: bridge-sim $page_ver (bridge-sim(1))"
+else
+    tap_fail "--version: bridge-sim $page_ver (bridge-sim(1))" "rc=$rc: $v"
+fi
+if [ -x "$BIN/scourd" ]; then
+    sv=$("$BIN/scourd" --version | awk '{print $2}')
+    [ "$(echo "$v" | awk '{print $2}')" = "$sv" ] && tap_ok "--version: the same as scourd's ($sv)" ||
+        tap_fail "--version: the same as scourd's ($sv)" "$v"
+fi
 
 tap_done

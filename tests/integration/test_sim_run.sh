@@ -74,6 +74,27 @@ assert all(3e-4 < r < 1e-2 for r in j['rms_ms2']), j['rms_ms2']
 assert j['max_rss_kib'] < 64 * 1024, j['max_rss_kib']
 " "$tmp/a.json"
 
+# --json is JSON whatever the paths hold (a quote, a backslash): jansson writes it
+q="$tmp/x\"y\\z.csv"
+if "$SIM" run --duration 1 --csv "$q" --json >"$tmp/q1.json" 2>"$tmp/err"; then
+    tap_check "--json: a path with a quote and a backslash is valid JSON and echoed exactly" \
+        "$PY" -c "import json, sys; j = json.load(open(sys.argv[1])); assert j['csv'] == sys.argv[2], j['csv']" \
+        "$tmp/q1.json" "$q"
+else
+    tap_fail "--json: a path with a quote and a backslash is valid JSON" "$(cat "$tmp/err")"
+fi
+
+# durations with units, as scenario files accept them (drivers/drv_text.h): 0.005h = 18 s,
+# "0.25 min" = 15 s, a warm-up of "2s" simulated and not output
+"$SIM" run --duration 0.005h --warmup 2s --csv "$tmp/u.csv" 2>"$tmp/err"
+n=$(wc -l <"$tmp/u.csv" 2>/dev/null)
+[ "$n" = 1801 ] && tap_ok "--duration 0.005h: 1800 rows" || tap_fail "--duration 0.005h: 1800 rows" "got $n lines: $(cat "$tmp/err")"
+"$SIM" run --duration "0.25 min" --csv "$tmp/u2.csv" 2>"$tmp/err"
+n=$(wc -l <"$tmp/u2.csv" 2>/dev/null)
+[ "$n" = 1501 ] && tap_ok "--duration '0.25 min': 1500 rows" || tap_fail "--duration '0.25 min': 1500 rows" "got $n lines: $(cat "$tmp/err")"
+expect_fail "unknown duration unit" "unit s, min, h or d" --duration 3hours --csv -
+expect_fail "integer option given a fraction" "an integer 1 .. 100" --substeps 2.5 --csv -
+
 # reproducibility through the CLI
 "$SIM" run --duration 10 --seed 3 --csv "$tmp/b.csv" 2>/dev/null
 "$SIM" run --duration 10 --seed 4 --csv "$tmp/c.csv" 2>/dev/null
