@@ -8,8 +8,9 @@
 #include <syslog.h>
 
 #include "daemon/lib/scd_config.h"
+#include "drivers/drv_version.h"
 
-#define SCOURD_VERSION "0.1.0"
+#define SCOURD_VERSION SCOURWATCH_VERSION /* drivers/drv_version.h: one version for all programs */
 
 struct scourd_opts {
     const char *config_path;           /* -c FILE */
