@@ -2,14 +2,13 @@
  * model of sim/bridge-model.md (see sim_model.h for the conventions). */
 #include "sim/sim_model.h"
 
-#include <ctype.h>
 #include <errno.h>
-#include <locale.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 
+#include "drivers/drv_text.h"
 #include "sim/sim_eigen.h"
 #include "sim/sim_elem.h"
 
@@ -111,30 +110,6 @@ static int temp_ok(double t)
     return isfinite(t) && t >= TEMP_MIN_C && t <= TEMP_MAX_C;
 }
 
-/* Strict C-locale number: the whole token must be a finite number. */
-static int parse_number(const char *s, size_t len, double *ret)
-{
-    char buf[64];
-    if (len == 0 || len >= sizeof(buf))
-        return -EINVAL;
-    memcpy(buf, s, len);
-    buf[len] = '\0';
-    locale_t c = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
-    if (c == (locale_t)0)
-        return -ENOMEM;
-    locale_t old = uselocale(c);
-    char *end = NULL;
-    errno = 0;
-    double v = strtod(buf, &end);
-    int bad = errno != 0 || end == buf || *end != '\0' || isspace((unsigned char)buf[0]);
-    uselocale(old);
-    freelocale(c);
-    if (bad || !isfinite(v))
-        return -EINVAL;
-    *ret = v;
-    return 0;
-}
-
 int sim_temps_parse(const char *spec, const struct sim_temps *base, struct sim_temps *ret)
 {
     if (!spec || !*spec)
@@ -161,9 +136,8 @@ int sim_temps_parse(const char *spec, const struct sim_temps *base, struct sim_t
             return -EINVAL;
         size_t klen = (size_t)(eq - p);
         double v;
-        int r = parse_number(eq + 1, len - klen - 1, &v);
-        if (r < 0)
-            return r;
+        if (drv_text_double_n(eq + 1, len - klen - 1, &v) < 0)
+            return -EINVAL;
         if (!temp_ok(v))
             return -EINVAL;
 #define KEY(s) (klen == strlen(s) && !strncasecmp(p, s, klen))

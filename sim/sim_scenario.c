@@ -2,13 +2,13 @@
 #include "sim/sim_scenario.h"
 
 #include <errno.h>
-#include <locale.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "drivers/drv_text.h"
 #include "sim/sim_dyn.h"
 
 #define MAX_WORDS 32
@@ -21,57 +21,19 @@ void sim_scenario_limits_default(struct sim_scenario_limits *ret)
     ret->max_total_s = 1e8;
 }
 
-/* strtod in the C locale, whole word. */
-static int parse_num(const char *s, double *ret)
-{
-    locale_t c = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
-    if (c == (locale_t)0)
-        return -ENOMEM;
-    locale_t old = uselocale(c);
-    char *end = NULL;
-    errno = 0;
-    double v = strtod(s, &end);
-    int bad = errno != 0 || end == s || !isfinite(v);
-    const char *rest = end;
-    uselocale(old);
-    freelocale(c);
-    if (bad)
-        return -EINVAL;
-    *ret = v;
-    return (int)(rest - s);
-}
-
-static int unit_factor(const char *u, double *ret)
-{
-    if (!strcmp(u, "s") || !strcmp(u, "sec"))
-        *ret = 1;
-    else if (!strcmp(u, "min"))
-        *ret = 60;
-    else if (!strcmp(u, "h"))
-        *ret = 3600;
-    else
-        return -EINVAL;
-    return 0;
-}
-
 int sim_scenario_duration(const char *a, const char *b, double *ret_s)
 {
-    if (!a || !ret_s)
-        return -EINVAL;
-    double v = 0, f = 1;
-    int used = parse_num(a, &v);
-    if (used < 0)
+    double v, f, plain;
+    if (!a || !ret_s || drv_text_duration(a, &v) < 0)
         return -EINVAL;
     int words = 1;
-    if (a[used] != '\0') {
-        if (unit_factor(a + used, &f) < 0)
-            return -EINVAL;
-    } else if (b && unit_factor(b, &f) == 0) {
+    if (b && drv_text_double(a, &plain) == 0 && drv_text_duration_unit(b, &f) == 0) {
+        v *= f; /* "1.5" "h" */
         words = 2;
     }
-    if (!(v > 0))
+    if (!(v > 0) || !isfinite(v))
         return -EINVAL;
-    *ret_s = v * f;
+    *ret_s = v;
     return words;
 }
 
@@ -122,8 +84,7 @@ static struct sim_scn_event *push(struct parser *p, enum sim_scn_kind k)
 static int check_depth(struct parser *p, const char *word, double *ret)
 {
     double d = 0;
-    int used = parse_num(word, &d);
-    if (used < 0 || word[used] != '\0')
+    if (drv_text_double(word, &d) < 0)
         return fail(p, "scour depth '%s' is not a number", word);
     if (d < 0)
         return fail(p, "scour depth %g m is negative", d);
@@ -175,144 +136,169 @@ static int need_duration(struct parser *p, char **w, int n, int at, double *ret,
         return fail(p, "missing duration");
     int used = sim_scenario_duration(w[at], at + 1 < n ? w[at + 1] : NULL, ret);
     if (used < 0)
-        return fail(p, "bad duration '%s' (a positive number of s, min or h)", w[at]);
+        return fail(p, "bad duration '%s' (a positive number of s, min, h or d)", w[at]);
     *ret_used = used;
     return 0;
 }
 
+static int line_seed(struct parser *p, char **w, int n)
+{
+    uint64_t v;
+    if (n != 2)
+        return fail(p, "seed takes one integer");
+    if (drv_text_u64(w[1], UINT64_MAX, &v) < 0)
+        return fail(p, "seed '%s' is not a non-negative integer", w[1]);
+    struct sim_scn_event *e = push(p, SIM_SCN_SEED);
+    if (!e)
+        return -ENOMEM;
+    e->seed = v;
+    return 0;
+}
+
+static int line_load(struct parser *p, char **w, int n)
+{
+    static const struct {
+        const char *name;
+        unsigned flags;
+    } loads[] = {{"ambient", SIM_LOAD_AMBIENT},
+                 {"truck", SIM_LOAD_TRUCK},
+                 {"both", SIM_LOAD_AMBIENT | SIM_LOAD_TRUCK},
+                 {"none", 0}};
+    if (n != 2)
+        return fail(p, "load takes one of ambient, truck, both, none");
+    size_t i = 0;
+    while (i < 4 && strcmp(w[1], loads[i].name) != 0)
+        i++;
+    if (i == 4)
+        return fail(p, "unknown load '%s' (ambient, truck, both, none)", w[1]);
+    struct sim_scn_event *e = push(p, SIM_SCN_LOAD);
+    if (!e)
+        return -ENOMEM;
+    e->loads = loads[i].flags;
+    return 0;
+}
+
+/* A state change now (no ramp). */
+static int state_now(struct parser *p, const struct sim_state *target)
+{
+    p->cur = *target;
+    struct sim_scn_event *e = push(p, SIM_SCN_STATE);
+    if (!e)
+        return -ENOMEM;
+    e->state = *target;
+    return 0;
+}
+
+/* A run (steps 0) or ramp segment of dur seconds to target. */
+static int segment(struct parser *p, const struct sim_state *target, double dur, int steps)
+{
+    int rc = add_duration(p, dur);
+    if (rc < 0)
+        return rc;
+    struct sim_scn_event *e = push(p, steps ? SIM_SCN_RAMP : SIM_SCN_RUN);
+    if (!e)
+        return -ENOMEM;
+    e->state = *target;
+    e->duration_s = dur;
+    e->nsteps = steps;
+    p->cur = *target;
+    return 0;
+}
+
+static int line_run(struct parser *p, char **w, int n)
+{
+    double dur = 0;
+    int used = 0, rc = need_duration(p, w, n, 1, &dur, &used);
+    if (rc < 0)
+        return rc;
+    if (1 + used != n)
+        return fail(p, "unexpected '%s' after the duration", w[1 + used]);
+    if (!strcmp(w[0], "healthy")) {
+        struct sim_state h;
+        sim_state_default(&h);
+        if ((rc = state_now(p, &h)) < 0)
+            return rc;
+    }
+    struct sim_state cur = p->cur;
+    return segment(p, &cur, dur, 0);
+}
+
+static int line_scour(struct parser *p, char **w, int n)
+{
+    if (n < 2)
+        return fail(p, "scour needs a depth in m");
+    double d = 0, dur = 0;
+    int used = 0, rc = check_depth(p, w[1], &d);
+    if (rc < 0)
+        return rc;
+    struct sim_state target = p->cur;
+    target.scour_m = d;
+    if (n == 2)
+        return state_now(p, &target);
+    if (strcmp(w[2], "ramp") != 0)
+        return fail(p, "unexpected '%s' after the depth (expected 'ramp DURATION')", w[2]);
+    if ((rc = need_duration(p, w, n, 3, &dur, &used)) < 0)
+        return rc;
+    if (3 + used != n)
+        return fail(p, "unexpected '%s' after the duration", w[3 + used]);
+    return segment(p, &target, dur, (int)lround(fabs(d - p->cur.scour_m) / p->lim->mesh_m));
+}
+
+/* "every DURATION" at w[at] (if any): the ramp's update interval (60 s). */
+static int ramp_every(struct parser *p, char **w, int n, int at, double *ret)
+{
+    *ret = 60.0;
+    if (at >= n)
+        return 0;
+    if (strcmp(w[at], "every") != 0)
+        return fail(p, "unexpected '%s' after the duration (expected 'every DURATION')", w[at]);
+    int used = 0, rc = need_duration(p, w, n, at + 1, ret, &used);
+    if (rc < 0)
+        return rc;
+    if (at + 1 + used != n)
+        return fail(p, "unexpected '%s' after the interval", w[at + 1 + used]);
+    return 0;
+}
+
+static int line_temperature(struct parser *p, char **w, int n)
+{
+    int r = 1;
+    while (r < n && strcmp(w[r], "ramp") != 0)
+        r++;
+    struct sim_state target = p->cur;
+    int used = 0, rc = parse_temps(p, w + 1, r - 1, &target.temp);
+    if (rc < 0)
+        return rc;
+    if (r == n)
+        return state_now(p, &target);
+    double dur = 0, every;
+    if ((rc = need_duration(p, w, n, r + 1, &dur, &used)) < 0)
+        return rc;
+    if ((rc = ramp_every(p, w, n, r + 1 + used, &every)) < 0)
+        return rc;
+    int steps = (int)ceil(dur / every - 1e-9);
+    if (steps < 1)
+        steps = 1;
+    if (steps > 1000000)
+        return fail(p, "ramp interval too short (more than 1e6 steps)");
+    return segment(p, &target, dur, steps);
+}
+
 static int parse_line(struct parser *p, char **w, int n)
 {
-    struct sim_scn_event *e;
-    const char *k = w[0];
-    int used = 0, rc;
-    double dur = 0;
-    if (!strcmp(k, "seed")) {
-        if (n != 2)
-            return fail(p, "seed takes one integer");
-        char *end = NULL;
-        errno = 0;
-        unsigned long long v = strtoull(w[1], &end, 10);
-        if (errno || *end || w[1][0] == '-' || end == w[1])
-            return fail(p, "seed '%s' is not a non-negative integer", w[1]);
-        if (!(e = push(p, SIM_SCN_SEED)))
-            return -ENOMEM;
-        e->seed = v;
-        return 0;
-    }
-    if (!strcmp(k, "load")) {
-        if (n != 2)
-            return fail(p, "load takes one of ambient, truck, both, none");
-        unsigned f;
-        if (!strcmp(w[1], "ambient"))
-            f = SIM_LOAD_AMBIENT;
-        else if (!strcmp(w[1], "truck"))
-            f = SIM_LOAD_TRUCK;
-        else if (!strcmp(w[1], "both"))
-            f = SIM_LOAD_AMBIENT | SIM_LOAD_TRUCK;
-        else if (!strcmp(w[1], "none"))
-            f = 0;
-        else
-            return fail(p, "unknown load '%s' (ambient, truck, both, none)", w[1]);
-        if (!(e = push(p, SIM_SCN_LOAD)))
-            return -ENOMEM;
-        e->loads = f;
-        return 0;
-    }
-    if (!strcmp(k, "run") || !strcmp(k, "hold") || !strcmp(k, "healthy")) {
-        if ((rc = need_duration(p, w, n, 1, &dur, &used)) < 0)
-            return rc;
-        if (1 + used != n)
-            return fail(p, "unexpected '%s' after the duration", w[1 + used]);
-        if (!strcmp(k, "healthy")) {
-            sim_state_default(&p->cur);
-            if (!(e = push(p, SIM_SCN_STATE)))
-                return -ENOMEM;
-            e->state = p->cur;
-        }
-        if ((rc = add_duration(p, dur)) < 0)
-            return rc;
-        if (!(e = push(p, SIM_SCN_RUN)))
-            return -ENOMEM;
-        e->duration_s = dur;
-        e->state = p->cur;
-        return 0;
-    }
-    if (!strcmp(k, "scour")) {
-        if (n < 2)
-            return fail(p, "scour needs a depth in m");
-        double d = 0;
-        if ((rc = check_depth(p, w[1], &d)) < 0)
-            return rc;
-        struct sim_state target = p->cur;
-        target.scour_m = d;
-        if (n == 2) {
-            p->cur = target;
-            if (!(e = push(p, SIM_SCN_STATE)))
-                return -ENOMEM;
-            e->state = target;
-            return 0;
-        }
-        if (strcmp(w[2], "ramp") != 0)
-            return fail(p, "unexpected '%s' after the depth (expected 'ramp DURATION')", w[2]);
-        if ((rc = need_duration(p, w, n, 3, &dur, &used)) < 0)
-            return rc;
-        if (3 + used != n)
-            return fail(p, "unexpected '%s' after the duration", w[3 + used]);
-        int steps = (int)lround(fabs(d - p->cur.scour_m) / p->lim->mesh_m);
-        if ((rc = add_duration(p, dur)) < 0)
-            return rc;
-        if (!(e = push(p, steps ? SIM_SCN_RAMP : SIM_SCN_RUN)))
-            return -ENOMEM;
-        e->state = target;
-        e->duration_s = dur;
-        e->nsteps = steps;
-        p->cur = target;
-        return 0;
-    }
-    if (!strcmp(k, "temperature")) {
-        int r = 1;
-        while (r < n && strcmp(w[r], "ramp") != 0)
-            r++;
-        struct sim_state target = p->cur;
-        if ((rc = parse_temps(p, w + 1, r - 1, &target.temp)) < 0)
-            return rc;
-        if (r == n) {
-            p->cur = target;
-            if (!(e = push(p, SIM_SCN_STATE)))
-                return -ENOMEM;
-            e->state = target;
-            return 0;
-        }
-        if ((rc = need_duration(p, w, n, r + 1, &dur, &used)) < 0)
-            return rc;
-        double every = 60.0;
-        int at = r + 1 + used;
-        if (at < n) {
-            if (strcmp(w[at], "every") != 0)
-                return fail(p, "unexpected '%s' after the duration (expected 'every DURATION')",
-                            w[at]);
-            int u2 = 0;
-            if ((rc = need_duration(p, w, n, at + 1, &every, &u2)) < 0)
-                return rc;
-            if (at + 1 + u2 != n)
-                return fail(p, "unexpected '%s' after the interval", w[at + 1 + u2]);
-        }
-        int steps = (int)ceil(dur / every - 1e-9);
-        if (steps < 1)
-            steps = 1;
-        if (steps > 1000000)
-            return fail(p, "ramp interval too short (more than 1e6 steps)");
-        if ((rc = add_duration(p, dur)) < 0)
-            return rc;
-        if (!(e = push(p, SIM_SCN_RAMP)))
-            return -ENOMEM;
-        e->state = target;
-        e->duration_s = dur;
-        e->nsteps = steps;
-        p->cur = target;
-        return 0;
-    }
-    return fail(p, "unknown keyword '%s' (seed, load, scour, temperature, run, hold, healthy)", k);
+    static const struct {
+        const char *key;
+        int (*fn)(struct parser *p, char **w, int n);
+    } keys[] = {
+        {"seed", line_seed},   {"load", line_load},         {"run", line_run},
+        {"hold", line_run},    {"healthy", line_run},       {"scour", line_scour},
+        {"temperature", line_temperature},
+    };
+    for (size_t i = 0; i < sizeof(keys) / sizeof(keys[0]); i++)
+        if (!strcmp(w[0], keys[i].key))
+            return keys[i].fn(p, w, n);
+    return fail(p, "unknown keyword '%s' (seed, load, scour, temperature, run, hold, healthy)",
+                w[0]);
 }
 
 int sim_scenario_parse(const char *text, size_t len, const struct sim_state *start,

@@ -2,8 +2,9 @@
  * (documented with examples in sim/README.md, "Scenario files").
  *
  * One directive per line; '#' starts a comment; blank lines are ignored; words are separated by
- * spaces or tabs. DURATION is a number with an optional unit, attached or not: 3600, 3600 s,
- * 60min, 1.5 h. Numbers are read in the C locale.
+ * spaces or tabs. DURATION is a number with an optional unit (s, sec, min, h, d), attached or
+ * not: 3600, 3600 s, 60min, 1.5 h, 2d. Numbers, integers and durations follow the one set of
+ * rules of drivers/drv_text.h (C locale, decimal, finite).
  *
  *   seed N                          ambient streams and road profile of run N (from here on)
  *   load ambient|truck|both|none    loads from the next segment on; with truck, each segment

@@ -127,6 +127,25 @@ static void test_durations(void **state)
     assert_true(d == 120);
     assert_int_equal(sim_scenario_duration("0", NULL, &d), -EINVAL);
     assert_int_equal(sim_scenario_duration("5q", NULL, &d), -EINVAL);
+    /* the one duration rule (drivers/drv_text.h): days, no hex, no infinity */
+    assert_int_equal(sim_scenario_duration("1", "d", &d), 2);
+    assert_true(d == 86400);
+    assert_int_equal(sim_scenario_duration("0.5d", NULL, &d), 1);
+    assert_true(d == 43200);
+    assert_int_equal(sim_scenario_duration("0x10", NULL, &d), -EINVAL);
+    assert_int_equal(sim_scenario_duration("1e999", "s", &d), -EINVAL);
+    /* a scenario seed is the whole u64 range, nothing else */
+    static const char seeds[] = "seed 18446744073709551615\nrun 1\n";
+    struct sim_scenario *sc = NULL;
+    char err[128];
+    assert_int_equal(sim_scenario_parse(seeds, strlen(seeds), NULL, NULL, &sc, err, sizeof(err)),
+                     0);
+    assert_true(sc->ev[0].seed == UINT64_MAX);
+    sc = sim_scenario_free(sc);
+    static const char bad_seed[] = "seed +5\nrun 1\n";
+    assert_int_equal(
+        sim_scenario_parse(bad_seed, strlen(bad_seed), NULL, NULL, &sc, err, sizeof(err)), -EINVAL);
+    assert_string_equal(err, "line 1: seed '+5' is not a non-negative integer");
 }
 
 /* A missing file names the file. */
