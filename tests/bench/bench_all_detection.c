@@ -6,11 +6,12 @@
  *
  * Method (DESIGN.md "Decision": segments behave as independent, checked here):
  *  1. Segment pools. For every state (pier scour depth, member temperatures) one or more long
- *     ambient records are simulated (each its own seed, 50 s warm-up = 9 damping time constants
- *     of mode 1 discarded) and cut into 100 s segments. Every segment is analysed three times,
+ *     ambient records are simulated by libsim's executor (sim_run_exec: each its own seed, 50 s
+ *     warm-up = 9 damping time constants of mode 1 discarded, one 100 s segment per chunk). Every segment is analysed three times,
  *     with sensor noise off, at SNR 20 and at SNR 10 (white noise of std RMS_ref / SNR per
- *     channel, RMS_ref = clean RMS of the healthy bridge from the full Wilson-theta model: the
- *     noise is the sensors', it does not change with the bridge), always quantised to 1e-5
+ *     channel, RMS_ref = clean RMS of the healthy bridge from the full Wilson-theta model,
+ *     sim_noise_measure over a 300 s reference record: the noise is the sensors', it does not
+ *     change with the bridge), always quantised to 1e-5
  *     m/s^2 per LSB as the CAN nodes do. Stored per segment: f, MSR by SVD, CROSS and CROSSREF.
  *     The pools are built by 2 worker processes (fork; results in shared memory).
  *  2. Runs are assembled from the pools by seeded sampling WITHOUT replacement within a run
@@ -37,6 +38,7 @@
  *              terminal; --progress shows it on a file too, --quiet never.
  */
 #include <errno.h>
+#include <getopt.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -53,12 +55,14 @@
 #include "daemon/lib/scd_decision.h"
 #include "daemon/lib/scd_pipeline.h"
 #include "drivers/drv_proto.h"
+#include "drivers/drv_text.h"
 #include "dsp/dsp_segment.h"
 #include "sim/sim_dyn.h"
 #include "sim/sim_load.h"
 #include "sim/sim_model.h"
 #include "sim/sim_noise.h"
 #include "sim/sim_progress.h"
+#include "sim/sim_run.h"
 
 #define FS        100.0
 #define SEG_N     10000 /* 100 s at 100 Hz */
@@ -217,10 +221,45 @@ static void analyse(struct dsp_segment *dsp, struct sim_noise *noise, const doub
     ret->msr[2] = (float)r.msr_crossref;
 }
 
+/* The sink of a pool record (sim_run_exec with one segment per chunk): every segment analysed
+ * at every noise level. */
+struct record_sink {
+    const struct study *s;
+    int state, seg;
+    struct dsp_segment *dsp;
+    struct sim_noise **noise; /* [NLEV], [0] NULL */
+    double *work;
+};
+
+static int record_segment(void *ctx, const double *acc, long n, int warm)
+{
+    struct record_sink *r = ctx;
+    if (warm)
+        return 0;
+    if (n != SEG_N)
+        return -EINVAL;
+    for (int l = 0; l < NLEV; l++)
+        analyse(r->dsp, r->noise[l], acc, r->work, est_at(r->s, r->state, r->seg, l));
+    r->seg++;
+    __atomic_add_fetch(&r->s->sh->segs_done, 1, __ATOMIC_RELAXED);
+    return 0;
+}
+
+/* The record parameters of the study: ambient load, WARMUP_S discarded, nseg segments, one
+ * segment per chunk. */
+static void record_params(const struct sim_state *ss, int nseg, struct sim_run_params *ret)
+{
+    sim_run_params_default(ret);
+    ret->start = *ss;
+    ret->loads = SIM_LOAD_AMBIENT;
+    ret->warmup_s = WARMUP_S;
+    ret->duration_s = nseg * (SEG_N / FS);
+    ret->chunk = SEG_N;
+}
+
 /* One record: state st, seed, warm-up, nseg segments analysed at every noise level. */
 static int simulate_record(struct sim_model *model, const struct study *s, int state, int seg0,
-                           int nseg, uint64_t seed, struct dsp_segment *dsp, double *clean,
-                           double *work)
+                           int nseg, uint64_t seed, struct dsp_segment *dsp, double *work)
 {
     const struct state *st = &s->st[state];
     struct sim_state ss;
@@ -239,21 +278,18 @@ static int simulate_record(struct sim_model *model, const struct study *s, int s
     rc = sim_dyn_new(model, &dp, &d);
     if (rc < 0)
         return rc;
-    sim_dyn_set_load(d, SIM_LOAD_AMBIENT);
+    /* the sensors' noise, calibrated once on the reference record (rms_reference) */
     struct sim_noise *noise[NLEV] = {NULL};
     for (int l = 1; l < NLEV && rc == 0; l++) {
         rc = sim_noise_new(3, lev_snr[l], mix(seed, 77 + (uint64_t)l), &noise[l]);
         if (rc == 0)
             rc = sim_noise_set_rms(noise[l], s->rms_ref);
     }
+    struct sim_run_params rp;
+    record_params(&ss, nseg, &rp);
+    struct record_sink rs = {s, state, seg0, dsp, noise, work};
     if (rc == 0)
-        rc = sim_dyn_advance(d, (long)(WARMUP_S * FS), clean);
-    for (int g = 0; g < nseg && rc == 0; g++) {
-        rc = sim_dyn_advance(d, SEG_N, clean);
-        for (int l = 0; l < NLEV && rc == 0; l++)
-            analyse(dsp, noise[l], clean, work, est_at(s, state, seg0 + g, l));
-        __atomic_add_fetch(&s->sh->segs_done, 1, __ATOMIC_RELAXED);
-    }
+        rc = sim_run_exec(d, &rp, record_segment, &rs, NULL);
     for (int l = 0; l < NLEV; l++)
         sim_noise_free(noise[l]);
     sim_dyn_free(d);
@@ -262,7 +298,24 @@ static int simulate_record(struct sim_model *model, const struct study *s, int s
 
 /* ---- the model checks --------------------------------------------------------------------- */
 
-/* Clean RMS per channel of the healthy T0 bridge, full model (Wilson-theta, all 675 DOFs). */
+/* The sink of the reference record: its samples, in order. */
+struct keep_sink {
+    double *x; /* [n x 3] */
+    long n;
+};
+
+static int keep_samples(void *ctx, const double *acc, long n, int warm)
+{
+    struct keep_sink *k = ctx;
+    if (!warm) {
+        memcpy(k->x + 3 * k->n, acc, sizeof(double) * 3 * (size_t)n);
+        k->n += n;
+    }
+    return 0;
+}
+
+/* The noise calibration: clean RMS per channel of the healthy T0 bridge, full model
+ * (Wilson-theta, all 675 DOFs), 300 s after the warm-up (sim_noise_measure). */
 static int rms_reference(double ret[3])
 {
     struct sim_model_params mp;
@@ -277,21 +330,49 @@ static int rms_reference(double ret[3])
     struct sim_dyn *d = NULL;
     rc = sim_dyn_new(m, &dp, &d);
     long n = 30000; /* 300 s */
-    double *x = malloc(sizeof(double) * 3 * (size_t)n);
-    if (rc == 0 && !x)
+    struct keep_sink k = {malloc(sizeof(double) * 3 * (size_t)n), 0};
+    if (rc == 0 && !k.x)
         rc = -ENOMEM;
-    if (rc == 0) {
-        sim_dyn_set_load(d, SIM_LOAD_AMBIENT);
-        rc = sim_dyn_advance(d, (long)(WARMUP_S * FS), x);
-    }
+    struct sim_run_params rp;
+    sim_run_params_default(&rp);
+    rp.warmup_s = WARMUP_S;
+    rp.duration_s = n / FS;
+    rp.chunk = n;
     if (rc == 0)
-        rc = sim_dyn_advance(d, n, x);
-    for (int c = 0; c < 3 && rc == 0; c++)
-        ret[c] = sim_rms(x, n, 3, c);
-    free(x);
+        rc = sim_run_exec(d, &rp, keep_samples, &k, NULL);
+    if (rc == 0)
+        rc = sim_noise_measure(k.x, k.n, 3, ret);
+    free(k.x);
     sim_dyn_free(d);
     sim_model_free(m);
     return rc;
+}
+
+/* The sink of a model-check record: f and MSR (svd) of each noise-free segment. */
+struct check_sink {
+    struct dsp_segment *dsp;
+    double *work;
+    double *f, *msr; /* [3] */
+    int g;
+    double *sim_done; /* s simulated (the progress line) */
+};
+
+static int check_segment(void *ctx, const double *acc, long n, int warm)
+{
+    struct check_sink *c = ctx;
+    if (warm) {
+        bar_tick(*c->sim_done += (double)n / FS);
+        return 0;
+    }
+    if (n != SEG_N || c->g >= 3)
+        return -EINVAL;
+    struct est e;
+    analyse(c->dsp, NULL, acc, c->work, &e);
+    c->f[c->g] = e.f;
+    c->msr[c->g] = e.msr[0];
+    c->g++;
+    bar_tick(*c->sim_done += SEG_N / FS);
+    return 0;
 }
 
 /* f and MSR of a few noise-free segments: modal with NMODES modes against modal with 32 (the
@@ -306,8 +387,8 @@ static int check_truncation(int *ret_ok)
     if (rc < 0)
         return rc;
     struct dsp_segment *dsp = new_dsp();
-    double *clean = malloc(sizeof(double) * 3 * SEG_N), *work = malloc(sizeof(double) * 3 * SEG_N);
-    if (!dsp || !clean || !work) {
+    double *work = malloc(sizeof(double) * 3 * SEG_N);
+    if (!dsp || !work) {
         rc = -ENOMEM;
         goto out;
     }
@@ -326,7 +407,7 @@ static int check_truncation(int *ret_ok)
         struct sim_state ss;
         sim_state_default(&ss);
         ss.scour_m = depths[di];
-        sim_model_set_state(m, &ss);
+        rc = sim_model_set_state(m, &ss);
         double(*f)[3] = f2[di], (*msr)[3] = msr2[di];
         for (int meth = 0; meth < 3 && rc == 0; meth++) {
             struct sim_dyn_params dp;
@@ -338,17 +419,10 @@ static int check_truncation(int *ret_ok)
             rc = sim_dyn_new(m, &dp, &d);
             if (rc < 0)
                 break;
-            sim_dyn_set_load(d, SIM_LOAD_AMBIENT);
-            sim_dyn_advance(d, (long)(WARMUP_S * FS), clean);
-            bar_tick(sim_done += WARMUP_S);
-            for (int g = 0; g < 3; g++) {
-                sim_dyn_advance(d, SEG_N, clean);
-                struct est e;
-                analyse(dsp, NULL, clean, work, &e);
-                f[meth][g] = e.f;
-                msr[meth][g] = e.msr[0];
-                bar_tick(sim_done += SEG_N / FS);
-            }
+            struct sim_run_params rp;
+            record_params(&ss, 3, &rp);
+            struct check_sink ck = {dsp, work, f[meth], msr[meth], 0, &sim_done};
+            rc = sim_run_exec(d, &rp, check_segment, &ck, NULL);
             sim_dyn_free(d);
         }
     }
@@ -372,7 +446,6 @@ static int check_truncation(int *ret_ok)
            "-> %s; vs full Wilson: %.2e, %.2e\n",
            NMODES, worst_f, worst_m, *ret_ok ? "ok" : "FAIL", worst_fw, worst_mw);
 out:
-    free(clean);
     free(work);
     dsp_segment_free(dsp);
     sim_model_free(m);
@@ -413,8 +486,8 @@ static int worker(struct study *s, const struct job *jobs, int wid)
     if (sim_model_new(&mp, &m) < 0)
         return 1;
     struct dsp_segment *dsp = new_dsp();
-    double *clean = malloc(sizeof(double) * 3 * SEG_N), *work = malloc(sizeof(double) * 3 * SEG_N);
-    int status = (!dsp || !clean || !work) ? 1 : 0;
+    double *work = malloc(sizeof(double) * 3 * SEG_N);
+    int status = (!dsp || !work) ? 1 : 0;
     struct timespec c0, c1;
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
     while (!status) {
@@ -423,13 +496,12 @@ static int worker(struct study *s, const struct job *jobs, int wid)
             break;
         const struct job *jb = &jobs[j];
         uint64_t seed = mix(s->seed, (uint64_t)jb->state * 100003u + (uint64_t)jb->seg0);
-        if (simulate_record(m, s, jb->state, jb->seg0, jb->nseg, seed, dsp, clean, work) < 0)
+        if (simulate_record(m, s, jb->state, jb->seg0, jb->nseg, seed, dsp, work) < 0)
             status = 1;
     }
     clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
     s->sh->cpu_s[wid & 7] =
         (double)(c1.tv_sec - c0.tv_sec) + 1e-9 * (double)(c1.tv_nsec - c0.tv_nsec);
-    free(clean);
     free(work);
     dsp_segment_free(dsp);
     sim_model_free(m);
@@ -1079,48 +1151,179 @@ static int usage(void)
     return 2;
 }
 
+struct args {
+    int check_only, est_main, progress;
+};
+
+/* An integer option in [min, max] (drivers/drv_text.h), or a usage message. */
+static int int_arg(const char *opt, const char *a, long long min, long long max, int *ret)
+{
+    long long v;
+    if (drv_text_int(a, min, max, &v) < 0) {
+        fprintf(stderr, "bench_all_detection: %s '%s': an integer %lld .. %lld\n", opt, a, min,
+                max);
+        return -EINVAL;
+    }
+    *ret = (int)v;
+    return 0;
+}
+
+static int estimator_arg(const char *n)
+{
+    for (int e = 0; e < NEST; e++)
+        if (!strcmp(n, est_name[e]))
+            return e;
+    return -1;
+}
+
+/* 0, or the exit status of a usage error. */
+static int parse_args(int argc, char **argv, struct study *s, struct args *a)
+{
+    enum { A_CHECK = 1, A_QUICK, A_FULL, A_MODES, A_EST, A_GRID, A_JOBS, A_PLOT, A_SEED,
+           A_RUNS, A_CAP, A_PROGRESS, A_QUIET };
+    static const struct option lo[] = {
+        {"check", no_argument, NULL, A_CHECK},         {"quick", no_argument, NULL, A_QUICK},
+        {"full", no_argument, NULL, A_FULL},           {"modes", required_argument, NULL, A_MODES},
+        {"estimator", required_argument, NULL, A_EST}, {"grid", no_argument, NULL, A_GRID},
+        {"jobs", required_argument, NULL, A_JOBS},     {"plot", required_argument, NULL, A_PLOT},
+        {"seed", required_argument, NULL, A_SEED},     {"runs", required_argument, NULL, A_RUNS},
+        {"pool-cap", required_argument, NULL, A_CAP},  {"progress", no_argument, NULL, A_PROGRESS},
+        {"quiet", no_argument, NULL, A_QUIET},         {NULL, 0, NULL, 0},
+    };
+    *a = (struct args){.check_only = 1, .est_main = -1};
+    s->jobs = 2;
+    s->seed = 2026;
+    optind = 1;
+    opterr = 0;
+    int c, rc = 0;
+    while (rc == 0 && (c = getopt_long(argc, argv, "", lo, NULL)) != -1) {
+        switch (c) {
+        case A_CHECK:
+            a->check_only = 1;
+            break;
+        case A_QUICK:
+        case A_FULL:
+            *(c == A_QUICK ? &s->quick : &s->full) = 1;
+            a->check_only = 0;
+            break;
+        case A_MODES:
+            rc = int_arg("--modes", optarg, 1, 32, &NMODES);
+            break;
+        case A_EST:
+            a->est_main = estimator_arg(optarg);
+            rc = a->est_main < 0 ? -EINVAL : 0;
+            break;
+        case A_GRID:
+            s->grid = 1;
+            break;
+        case A_JOBS:
+            rc = int_arg("--jobs", optarg, 1, 8, &s->jobs);
+            break;
+        case A_PLOT:
+            s->plot = optarg;
+            break;
+        case A_SEED:
+            rc = drv_text_u64(optarg, UINT64_MAX, &s->seed);
+            break;
+        case A_RUNS:
+            rc = int_arg("--runs", optarg, 1, 1000000, &s->runs);
+            break;
+        case A_CAP:
+            rc = int_arg("--pool-cap", optarg, 1, 1000000, &s->pool_cap);
+            break;
+        case A_PROGRESS:
+        case A_QUIET:
+            a->progress = c == A_PROGRESS ? 1 : -1;
+            break;
+        default:
+            rc = -EINVAL;
+        }
+    }
+    return rc < 0 || optind < argc ? usage() : 0;
+}
+
+/* Segment statistics per state and the independence check. */
+static void print_pools(const struct study *s)
+{
+    /* pool statistics */
+    printf("\n## segment statistics per state (valid fraction, f mean and COV, MSR mean and COV "
+           "per estimator; change vs healthy)\n");
+    printf("%-5s %-6s %-6s %5s %8s %6s %7s | %-23s | %-23s | %-23s\n", "scour", "dT", "noise",
+           "valid", "f_hz", "cov%", "df%", "svd: msr cov% dmsr%", "cross", "crossref");
+    for (int i = 0; i < s->nstates; i++) {
+        if (s->st[i].kind == ST_TEMP && fabs(fmod(s->st[i].dt_deck, 4.0)) > 1e-9)
+            continue; /* print every 4 degC */
+        for (int l = 0; l < NLEV; l++) {
+            struct mstats f = pool_stats(s, i, l, -1), f0 = pool_stats(s, s->healthy, l, -1);
+            printf("%-5.1f %-6.1f %-6s %5.3f %8.5f %6.3f %7.3f |", s->st[i].scour_m, s->st[i].dt_deck,
+                   lev_name[l], (double)f.n / s->st[i].nseg, f.mean, 100 * f.cov,
+                   100 * (f.mean / f0.mean - 1));
+            for (int e = 0; e < NEST; e++) {
+                struct mstats m = pool_stats(s, i, l, e), m0 = pool_stats(s, s->healthy, l, e);
+                printf(" %7.5f %6.3f %7.3f |", m.mean, 100 * m.cov, 100 * (m.mean / m0.mean - 1));
+            }
+            printf("\n");
+        }
+    }
+    printf("\n## independence: lag-1 correlation of consecutive 100 s segments of one record "
+           "(healthy pool; +-%.3f is 2 standard errors)\n",
+           2 / sqrt((double)s->st[s->healthy].nseg));
+    for (int l = 0; l < NLEV; l++) {
+        int pairs = 0;
+        double rf = lag1(s, s->healthy, l, -1, &pairs);
+        printf("noise %-6s pairs %d: f %+.3f", lev_name[l], pairs, rf);
+        for (int e = 0; e < NEST; e++)
+            printf("  msr_%s %+.3f", est_name[e], lag1(s, s->healthy, l, e, &pairs));
+        printf("\n");
+    }
+}
+
+/* The shipped operating point per estimator, the plot, the goal line. */
+static void report(const struct study *s, int est_main, double t0)
+{
+    /* the operating point: the shipped defaults (decision + config's estimator) */
+    struct scd_config cfg;
+    scd_config_defaults(&cfg);
+    struct scd_decision_params p;
+    scd_pipeline_decision_params(&cfg, &p);
+    struct dsp_segment_params dp;
+    scd_pipeline_dsp_params(&cfg, &dp);
+    int est_def = dp.estimator == DSP_MSR_CROSS ? 1 : dp.estimator == DSP_MSR_CROSSREF ? 2 : 0;
+    if (est_main >= 0)
+        est_def = est_main; /* --estimator: the plot's solid curves and the goal line */
+    static double p2[NEST][8][NLEV];
+    double t2 = now_s();
+    for (int e = 0; e < NEST; e++)
+        full_report(s, &p, e, p2[e]);
+    printf("\nestimator of the plot's solid curves and the goal line: %s (%s)\n", est_name[est_def],
+           est_main >= 0 ? "--estimator" : "the shipped default");
+    if (s->grid)
+        grid(s);
+    printf("monte carlo: %.1f s\n", now_s() - t2);
+    if (s->plot) {
+        int alt = est_def == 0 ? 2 : 0;
+        plot(s, p2, est_def, alt);
+        printf("plot: %s\n", s->plot);
+    }
+    /* goal figures at SNR 20 for the shipped defaults */
+    int d1 = -1;
+    for (int i = 0; i < s->ndepth; i++)
+        if (fabs(s->st[s->depth_idx[i]].scour_m - 1.0) < 1e-9)
+            d1 = i;
+    printf("goal (SNR 20, estimator %s): P(scour verdict <= 2 windows, 1.0 m) = %.3f (goal >= "
+           "0.95)\n",
+           est_name[est_def], d1 >= 0 ? p2[est_def][d1][1] : NAN);
+    printf("total: %.1f s\n", now_s() - t0);
+}
+
 int main(int argc, char **argv)
 {
     static struct study s;
-    s.jobs = 2;
-    s.seed = 2026;
-    int check_only = 1, est_main = -1, progress = 0;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--check"))
-            check_only = 1;
-        else if (!strcmp(argv[i], "--quick"))
-            s.quick = 1, check_only = 0;
-        else if (!strcmp(argv[i], "--full"))
-            s.full = 1, check_only = 0;
-        else if (!strcmp(argv[i], "--modes") && i + 1 < argc)
-            NMODES = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--estimator") && i + 1 < argc) {
-            const char *n = argv[++i];
-            est_main = !strcmp(n, "svd")        ? 0
-                       : !strcmp(n, "cross")    ? 1
-                       : !strcmp(n, "crossref") ? 2
-                                                : -2;
-            if (est_main < 0)
-                return usage();
-        } else if (!strcmp(argv[i], "--grid"))
-            s.grid = 1;
-        else if (!strcmp(argv[i], "--jobs") && i + 1 < argc)
-            s.jobs = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--plot") && i + 1 < argc)
-            s.plot = argv[++i];
-        else if (!strcmp(argv[i], "--seed") && i + 1 < argc)
-            s.seed = strtoull(argv[++i], NULL, 10);
-        else if (!strcmp(argv[i], "--runs") && i + 1 < argc)
-            s.runs = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--pool-cap") && i + 1 < argc)
-            s.pool_cap = atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--progress"))
-            progress = 1;
-        else if (!strcmp(argv[i], "--quiet"))
-            progress = -1;
-        else
-            return usage();
-    }
+    struct args a;
+    int st = parse_args(argc, argv, &s, &a);
+    if (st)
+        return st;
+    int check_only = a.check_only, progress = a.progress;
     show_progress = progress > 0 || (progress == 0 && isatty(STDERR_FILENO));
     double t0 = now_s();
     int ok_trunc = 0;
@@ -1164,70 +1367,7 @@ int main(int argc, char **argv)
            "in %d records, %.1f s wall, %.1f s cpu over %d processes\n",
            s.nstates, s.nseg_total, 100.0 * (double)s.nseg_total, nj, now_s() - t1, cpu, s.jobs);
 
-    /* pool statistics */
-    printf("\n## segment statistics per state (valid fraction, f mean and COV, MSR mean and COV "
-           "per estimator; change vs healthy)\n");
-    printf("%-5s %-6s %-6s %5s %8s %6s %7s | %-23s | %-23s | %-23s\n", "scour", "dT", "noise",
-           "valid", "f_hz", "cov%", "df%", "svd: msr cov% dmsr%", "cross", "crossref");
-    for (int i = 0; i < s.nstates; i++) {
-        if (s.st[i].kind == ST_TEMP && fabs(fmod(s.st[i].dt_deck, 4.0)) > 1e-9)
-            continue; /* print every 4 degC */
-        for (int l = 0; l < NLEV; l++) {
-            struct mstats f = pool_stats(&s, i, l, -1), f0 = pool_stats(&s, s.healthy, l, -1);
-            printf("%-5.1f %-6.1f %-6s %5.3f %8.5f %6.3f %7.3f |", s.st[i].scour_m, s.st[i].dt_deck,
-                   lev_name[l], (double)f.n / s.st[i].nseg, f.mean, 100 * f.cov,
-                   100 * (f.mean / f0.mean - 1));
-            for (int e = 0; e < NEST; e++) {
-                struct mstats m = pool_stats(&s, i, l, e), m0 = pool_stats(&s, s.healthy, l, e);
-                printf(" %7.5f %6.3f %7.3f |", m.mean, 100 * m.cov, 100 * (m.mean / m0.mean - 1));
-            }
-            printf("\n");
-        }
-    }
-    printf("\n## independence: lag-1 correlation of consecutive 100 s segments of one record "
-           "(healthy pool; +-%.3f is 2 standard errors)\n",
-           2 / sqrt((double)s.st[s.healthy].nseg));
-    for (int l = 0; l < NLEV; l++) {
-        int pairs = 0;
-        double rf = lag1(&s, s.healthy, l, -1, &pairs);
-        printf("noise %-6s pairs %d: f %+.3f", lev_name[l], pairs, rf);
-        for (int e = 0; e < NEST; e++)
-            printf("  msr_%s %+.3f", est_name[e], lag1(&s, s.healthy, l, e, &pairs));
-        printf("\n");
-    }
-
-    /* the operating point: the shipped defaults (decision + config's estimator) */
-    struct scd_config cfg;
-    scd_config_defaults(&cfg);
-    struct scd_decision_params p;
-    scd_pipeline_decision_params(&cfg, &p);
-    struct dsp_segment_params dp;
-    scd_pipeline_dsp_params(&cfg, &dp);
-    int est_def = dp.estimator == DSP_MSR_CROSS ? 1 : dp.estimator == DSP_MSR_CROSSREF ? 2 : 0;
-    if (est_main >= 0)
-        est_def = est_main; /* --estimator: the plot's solid curves and the goal line */
-    static double p2[NEST][8][NLEV];
-    double t2 = now_s();
-    for (int e = 0; e < NEST; e++)
-        full_report(&s, &p, e, p2[e]);
-    printf("\nestimator of the plot's solid curves and the goal line: %s (%s)\n", est_name[est_def],
-           est_main >= 0 ? "--estimator" : "the shipped default");
-    if (s.grid)
-        grid(&s);
-    printf("monte carlo: %.1f s\n", now_s() - t2);
-    if (s.plot) {
-        int alt = est_def == 0 ? 2 : 0;
-        plot(&s, p2, est_def, alt);
-        printf("plot: %s\n", s.plot);
-    }
-    /* goal figures at SNR 20 for the shipped defaults */
-    int d1 = -1;
-    for (int i = 0; i < s.ndepth; i++)
-        if (fabs(s.st[s.depth_idx[i]].scour_m - 1.0) < 1e-9)
-            d1 = i;
-    printf("goal (SNR 20, estimator %s): P(scour verdict <= 2 windows, 1.0 m) = %.3f (goal >= "
-           "0.95)\n",
-           est_name[est_def], d1 >= 0 ? p2[est_def][d1][1] : NAN);
-    printf("total: %.1f s\n", now_s() - t0);
+    print_pools(&s);
+    report(&s, a.est_main, t0);
     return ok_trunc ? 0 : 1;
 }
