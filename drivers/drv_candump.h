@@ -57,9 +57,10 @@ int drv_candump_parse(const char *line, size_t len, struct drv_candump_rec *ret)
  * An FD frame is written with "##" and the flags nibble (frame.flags & 0x0F, without FDF). */
 int drv_candump_format(const struct drv_candump_rec *r, char *buf, size_t size);
 
-/* The log writer: one frame as one line on f, at time_s (s since the Unix epoch, 0 <= time_s < 1e12,
- * rounded to the microsecond) on interface iface. 0, -EINVAL (time, iface or frame that cannot be
- * written, as drv_candump_format), -EIO (write error). The one stdio function of this module. */
+/* The log writer: one frame as one line on f, at time_s (s since the Unix epoch, 0 <= time_s <
+ * 1e12, rounded to the microsecond) on interface iface. 0, -EINVAL (time, iface or frame that
+ * cannot be written, as drv_candump_format), -EIO (write error). The one stdio function of this
+ * module. */
 int drv_candump_write(FILE *f, double time_s, const char *iface, const struct canfd_frame *fr);
 
 /* A short English description of a reader/writer error code ("bad timestamp", ...). */

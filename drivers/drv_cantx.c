@@ -30,8 +30,8 @@ static double mono_s(void)
 
 int drv_cantx_new(const struct drv_cantx_params *p, struct drv_cantx **ret)
 {
-    if (!p || !ret || !p->iface || !*p->iface || strlen(p->iface) >= IFNAMSIZ ||
-        !(p->speed >= 0) || !isfinite(p->speed))
+    if (!p || !ret || !p->iface || !*p->iface || strlen(p->iface) >= IFNAMSIZ || !(p->speed >= 0) ||
+        !isfinite(p->speed))
         return -EINVAL;
     int s = socket(PF_CAN, SOCK_RAW | SOCK_CLOEXEC, CAN_RAW);
     if (s < 0)

@@ -188,8 +188,8 @@ struct num_opt {
     enum num_kind kind;
     double min, max; /* inclusive, except min when min_open */
     int min_open;
-    size_t off;              /* of a double (V_REAL, V_DUR) or an int (V_INT) in run_opts */
-    int (*extra)(double v);  /* NULL or a further rule */
+    size_t off;             /* of a double (V_REAL, V_DUR) or an int (V_INT) in run_opts */
+    int (*extra)(double v); /* NULL or a further rule */
     const char *why;
 };
 
@@ -280,7 +280,7 @@ static int parse_word(struct run_opts *o, int c, const char *a)
     switch (c) {
     case O_LOAD:
         if (!strcmp(a, "ambient") || !strcmp(a, "truck") || !strcmp(a, "both")) {
-            o->loads = a[0] == 'a' ? SIM_LOAD_AMBIENT
+            o->loads = a[0] == 'a'   ? SIM_LOAD_AMBIENT
                        : a[0] == 't' ? SIM_LOAD_TRUCK
                                      : SIM_LOAD_AMBIENT | SIM_LOAD_TRUCK;
             return 0;
@@ -853,8 +853,8 @@ static int finish(struct pipe *p, int rc, int stopped)
     else if (p->bar && p->bar->lines > 0)
         fputc('\n', stderr);
     p->bar = NULL;
-    if (rc == 0 && ((p->out->csv && fflush(p->out->csv) != 0) ||
-                    (p->out->cdf && fflush(p->out->cdf) != 0)))
+    if (rc == 0 &&
+        ((p->out->csv && fflush(p->out->csv) != 0) || (p->out->cdf && fflush(p->out->cdf) != 0)))
         rc = -errno;
     return rc;
 }

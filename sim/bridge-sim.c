@@ -82,7 +82,8 @@ static int parse_range(const char *s, double h, struct opts *o)
         return -EINVAL;
     *c1 = *c2 = '\0';
     double a, b, st;
-    if (drv_text_double(buf, &a) < 0 || drv_text_double(c1 + 1, &b) < 0 || drv_text_double(c2 + 1, &st) < 0)
+    if (drv_text_double(buf, &a) < 0 || drv_text_double(c1 + 1, &b) < 0 ||
+        drv_text_double(c2 + 1, &st) < 0)
         return -EINVAL;
     if (a < 0.0 || b < a || !(st > 0.0) || !on_mesh(a, h) || !on_mesh(b, h) || !on_mesh(st, h))
         return -EINVAL;
@@ -121,8 +122,8 @@ static int parse_opts(int argc, char **argv, struct opts *o)
     while ((c = getopt_long(argc, argv, ":h", longopts, NULL)) != -1) {
         switch (c) {
         case 's':
-            if (drv_text_double(optarg, &o->span_m) < 0 || !(o->span_m > 0.0) || o->span_m > 1000.0 ||
-                !on_mesh(o->span_m, 2.0 * p.elem_len_m)) {
+            if (drv_text_double(optarg, &o->span_m) < 0 || !(o->span_m > 0.0) ||
+                o->span_m > 1000.0 || !on_mesh(o->span_m, 2.0 * p.elem_len_m)) {
                 fprintf(stderr,
                         "bridge-sim %s: --span '%s': expected a length in m, a multiple of "
                         "%g m, at most 1000\n",

@@ -5,9 +5,9 @@
  * noise interference" means white Gaussian noise whose RMS is 5 % of the clean signal's RMS.
  * The clean RMS of each channel comes from a calibration window of clean samples: the record's
  * own first window (bridge-sim run, sim_noise_calibrate) or a reference record of the healthy
- * bridge (the detection study, sim_noise_measure then sim_noise_set_rms); see sim/README.md; each channel has its own
- * seeded stream (sim_load.h), keyed by (seed, channel), independent of the load streams, which
- * use the DOF indices with another seed derivation.
+ * bridge (the detection study, sim_noise_measure then sim_noise_set_rms); see sim/README.md; each
+ * channel has its own seeded stream (sim_load.h), keyed by (seed, channel), independent of the load
+ * streams, which use the DOF indices with another seed derivation.
  *
  * Quantisation goes through the drivers' codec quantiser (drv_proto_quantize: round to nearest,
  * saturate at +-(2^23 - 1) LSB), so the simulator and the decoder agree to the bit.

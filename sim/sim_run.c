@@ -143,8 +143,8 @@ static int timeline(struct exec *x, const struct sim_scenario *scn)
     return rc;
 }
 
-int sim_run_exec(struct sim_dyn *d, const struct sim_run_params *p, sim_run_sink_fn sink,
-                 void *ctx, struct sim_run_stats *stats)
+int sim_run_exec(struct sim_dyn *d, const struct sim_run_params *p, sim_run_sink_fn sink, void *ctx,
+                 struct sim_run_stats *stats)
 {
     struct sim_run_stats local;
     struct sim_run_stats *st = stats ? stats : &local;

@@ -18,12 +18,12 @@
 #define SIM_RUN_TRUCK_FREE_S  40.0 /* free vibration after the truck has left, s */
 
 struct sim_run_params {
-    double warmup_s;               /* simulated first, not output (0) */
-    unsigned loads;                /* SIM_LOAD_* at the start (SIM_LOAD_AMBIENT); warm-up: ambient */
-    struct sim_state start;        /* the model's state at the start: ramps start from it */
+    double warmup_s;        /* simulated first, not output (0) */
+    unsigned loads;         /* SIM_LOAD_* at the start (SIM_LOAD_AMBIENT); warm-up: ambient */
+    struct sim_state start; /* the model's state at the start: ramps start from it */
     const struct sim_scenario *scn; /* a timeline; NULL: one segment of duration_s */
-    double duration_s;             /* without a scenario (1000) */
-    long chunk;                    /* samples per advance and per sink call (256); the buffer */
+    double duration_s;              /* without a scenario (1000) */
+    long chunk;                     /* samples per advance and per sink call (256); the buffer */
 };
 
 void sim_run_params_default(struct sim_run_params *ret);
@@ -46,8 +46,8 @@ struct sim_run_stats {
 /* Runs the record on d (its model in state p->start). Returns 0, the sink's stop value (> 0),
  * -EINVAL (bad parameters; a state the model rejects: stats->line, stats->failed), -ENOMEM or
  * the engine's error. stats may be NULL. */
-int sim_run_exec(struct sim_dyn *d, const struct sim_run_params *p, sim_run_sink_fn sink,
-                 void *ctx, struct sim_run_stats *stats);
+int sim_run_exec(struct sim_dyn *d, const struct sim_run_params *p, sim_run_sink_fn sink, void *ctx,
+                 struct sim_run_stats *stats);
 
 /* Output seconds of the run: the scenario's total, else duration_s. */
 double sim_run_duration_s(const struct sim_run_params *p);

@@ -290,8 +290,12 @@ static int parse_line(struct parser *p, char **w, int n)
         const char *key;
         int (*fn)(struct parser *p, char **w, int n);
     } keys[] = {
-        {"seed", line_seed},   {"load", line_load},         {"run", line_run},
-        {"hold", line_run},    {"healthy", line_run},       {"scour", line_scour},
+        {"seed", line_seed},
+        {"load", line_load},
+        {"run", line_run},
+        {"hold", line_run},
+        {"healthy", line_run},
+        {"scour", line_scour},
         {"temperature", line_temperature},
     };
     for (size_t i = 0; i < sizeof(keys) / sizeof(keys[0]); i++)

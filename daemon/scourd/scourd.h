@@ -10,7 +10,8 @@
 #include "daemon/lib/scd_config.h"
 #include "drivers/drv_version.h"
 
-#define SCOURD_VERSION SCOURWATCH_VERSION /* drivers/drv_version.h: one version for all programs */
+/* one version for every program: drivers/drv_version.h */
+#define SCOURD_VERSION SCOURWATCH_VERSION
 
 struct scourd_opts {
     const char *config_path;           /* -c FILE */

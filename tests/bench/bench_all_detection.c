@@ -7,11 +7,11 @@
  * Method (DESIGN.md "Decision": segments behave as independent, checked here):
  *  1. Segment pools. For every state (pier scour depth, member temperatures) one or more long
  *     ambient records are simulated by libsim's executor (sim_run_exec: each its own seed, 50 s
- *     warm-up = 9 damping time constants of mode 1 discarded, one 100 s segment per chunk). Every segment is analysed three times,
- *     with sensor noise off, at SNR 20 and at SNR 10 (white noise of std RMS_ref / SNR per
- *     channel, RMS_ref = clean RMS of the healthy bridge from the full Wilson-theta model,
- *     sim_noise_measure over a 300 s reference record: the noise is the sensors', it does not
- *     change with the bridge), always quantised to 1e-5
+ *     warm-up = 9 damping time constants of mode 1 discarded, one 100 s segment per chunk).
+ *     Every segment is analysed three times, with sensor noise off, at SNR 20 and at SNR 10
+ *     (white noise of std RMS_ref / SNR per channel, RMS_ref = clean RMS of the healthy bridge
+ *     from the full Wilson-theta model, sim_noise_measure over a 300 s reference record: the
+ *     noise is the sensors', it does not change with the bridge), always quantised to 1e-5
  *     m/s^2 per LSB as the CAN nodes do. Stored per segment: f, MSR by SVD, CROSS and CROSSREF.
  *     The pools are built by 2 worker processes (fork; results in shared memory).
  *  2. Runs are assembled from the pools by seeded sampling WITHOUT replacement within a run
@@ -1179,8 +1179,21 @@ static int estimator_arg(const char *n)
 /* 0, or the exit status of a usage error. */
 static int parse_args(int argc, char **argv, struct study *s, struct args *a)
 {
-    enum { A_CHECK = 1, A_QUICK, A_FULL, A_MODES, A_EST, A_GRID, A_JOBS, A_PLOT, A_SEED,
-           A_RUNS, A_CAP, A_PROGRESS, A_QUIET };
+    enum {
+        A_CHECK = 1,
+        A_QUICK,
+        A_FULL,
+        A_MODES,
+        A_EST,
+        A_GRID,
+        A_JOBS,
+        A_PLOT,
+        A_SEED,
+        A_RUNS,
+        A_CAP,
+        A_PROGRESS,
+        A_QUIET
+    };
     static const struct option lo[] = {
         {"check", no_argument, NULL, A_CHECK},         {"quick", no_argument, NULL, A_QUICK},
         {"full", no_argument, NULL, A_FULL},           {"modes", required_argument, NULL, A_MODES},
@@ -1255,8 +1268,8 @@ static void print_pools(const struct study *s)
             continue; /* print every 4 degC */
         for (int l = 0; l < NLEV; l++) {
             struct mstats f = pool_stats(s, i, l, -1), f0 = pool_stats(s, s->healthy, l, -1);
-            printf("%-5.1f %-6.1f %-6s %5.3f %8.5f %6.3f %7.3f |", s->st[i].scour_m, s->st[i].dt_deck,
-                   lev_name[l], (double)f.n / s->st[i].nseg, f.mean, 100 * f.cov,
+            printf("%-5.1f %-6.1f %-6s %5.3f %8.5f %6.3f %7.3f |", s->st[i].scour_m,
+                   s->st[i].dt_deck, lev_name[l], (double)f.n / s->st[i].nseg, f.mean, 100 * f.cov,
                    100 * (f.mean / f0.mean - 1));
             for (int e = 0; e < NEST; e++) {
                 struct mstats m = pool_stats(s, i, l, e), m0 = pool_stats(s, s->healthy, l, e);

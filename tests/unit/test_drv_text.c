@@ -43,9 +43,9 @@ static void test_double(void **state)
     expect_double("1.5E-3", 1.5e-3);
     expect_double("0e-999", 0.0);
     expect_double("1767225600", 1767225600.0);
-    static const char *const bad[] = {"",    " 1",  "1 ",  "1,5",  "0x10", "inf", "nan",
-                                      "1e",  "1e+", "e5",  ".",    "+",    "--1", "1.2.3",
-                                      "1x",  "1\n", "Inf", "1e5s", "- 1",  "1 e5"};
+    static const char *const bad[] = {"",   " 1",  "1 ",  "1,5",  "0x10", "inf", "nan",
+                                      "1e", "1e+", "e5",  ".",    "+",    "--1", "1.2.3",
+                                      "1x", "1\n", "Inf", "1e5s", "- 1",  "1 e5"};
     for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++)
         expect_double_err(bad[i], -EINVAL);
     expect_double_err("1e999", -ERANGE);
@@ -124,16 +124,16 @@ static void test_duration(void **state)
     static const struct {
         const char *s;
         double want;
-    } ok[] = {{"3600", 3600},   {"3600 s", 3600},  {"3600s", 3600},   {"10 sec", 10},
-              {"60min", 3600},  {"1.5 h", 5400},   {"1h", 3600},      {"2d", 172800},
-              {"0.25\td", 21600}, {"0", 0},        {"1e3 s", 1000},   {"-0", 0}};
+    } ok[] = {{"3600", 3600},     {"3600 s", 3600}, {"3600s", 3600}, {"10 sec", 10},
+              {"60min", 3600},    {"1.5 h", 5400},  {"1h", 3600},    {"2d", 172800},
+              {"0.25\td", 21600}, {"0", 0},         {"1e3 s", 1000}, {"-0", 0}};
     for (size_t i = 0; i < sizeof(ok) / sizeof(ok[0]); i++) {
         double d = -1;
         assert_int_equal(drv_text_duration(ok[i].s, &d), 0);
         assert_true(d == ok[i].want);
         assert_false(signbit(d));
     }
-    static const char *const bad[] = {"",   "h",   "1 hr", "1H",     "-1 s", "1 s ", "1 ",
+    static const char *const bad[] = {"",   "h",   "1 hr",  "1H",    "-1 s", "1 s ", "1 ",
                                       " 1", "1ms", "1 h h", "inf s", "1,5h", "0x1 h"};
     for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++) {
         double d = -1;

@@ -425,8 +425,8 @@ static void test_bad_input(void **state)
     assert_true(t.deck_c == 26.5 && t.pier_c == 26.5 && t.abutment_c == 19.25 && t.pile_c == 10);
     assert_int_equal(sim_temps_parse("deck=20.5,piles=4", NULL, &t), 0);
     assert_true(t.deck_c == 20.5 && t.pile_c == 4.0 && t.pier_c == 10.0);
-    const char *bad_t[] = {"",      "T1",      "deck",     "deck=",    "deck=abc", "deck=5x",
-                           "sky=5", "deck=5,", "deck=200", "deck=nan", ",deck=5",
+    const char *bad_t[] = {"", "T1", "deck", "deck=", "deck=abc", "deck=5x", "sky=5", "deck=5,",
+                           "deck=200", "deck=nan", ",deck=5",
                            /* the one number rule (drivers/drv_text.h): no hex, no blanks */
                            "deck=0x1A", "deck= 5", "deck=5 "};
     for (size_t i = 0; i < sizeof(bad_t) / sizeof(bad_t[0]); i++)

@@ -110,8 +110,7 @@ static void test_scenario_ramp(void **state)
     static const char text[] = "seed 3\nscour 1.0 ramp 2 s\nrun 1.5 s\nscour 0.5\nrun 0.5 s\n";
     struct sim_scenario *scn = NULL;
     char err[128];
-    assert_int_equal(sim_scenario_parse(text, strlen(text), NULL, NULL, &scn, err, sizeof(err)),
-                     0);
+    assert_int_equal(sim_scenario_parse(text, strlen(text), NULL, NULL, &scn, err, sizeof(err)), 0);
     struct sim_model *m = model_new();
     struct sim_dyn *d = dyn_new(m, 1);
     struct rec r = {.d = d};
@@ -152,8 +151,7 @@ static void test_stop_and_reject(void **state)
     lim.max_scour_m = 100;
     struct sim_scenario *scn = NULL;
     char err[128];
-    assert_int_equal(sim_scenario_parse(text, strlen(text), NULL, &lim, &scn, err, sizeof(err)),
-                     0);
+    assert_int_equal(sim_scenario_parse(text, strlen(text), NULL, &lim, &scn, err, sizeof(err)), 0);
     p.warmup_s = 0;
     p.scn = scn;
     struct rec r2 = {0};
