@@ -9,8 +9,10 @@
 #include <syslog.h>
 
 #include "daemon/lib/scd_config.h"
+#include "drivers/drv_version.h"
 
-#define SCOURD_VERSION "0.1.0"
+/* one version for every program: drivers/drv_version.h */
+#define SCOURD_VERSION SCOURWATCH_VERSION
 
 struct scourd_opts {
     const char *config_path;           /* -c FILE */
