@@ -407,6 +407,43 @@ int scd_pipeline_frame(struct scd_pipeline *p, const struct drv_rx *rx)
     return 0;
 }
 
+/* Samples per scd_align_put call of scd_pipeline_samples: the channels are put one after the
+ * other, so a chunk must stay within the aligner's lag limit, or the first channel would close
+ * a segment before the others have delivered it. */
+#define SAMPLES_CHUNK 256
+
+int scd_pipeline_samples(struct scd_pipeline *p, uint64_t index, const double *x, size_t n)
+{
+    if (!p || (n && !x))
+        return -EINVAL;
+    uint64_t lag = scd_pipeline_lag_limit(p);
+    size_t chunk = lag < 1 ? 1 : lag < SAMPLES_CHUNK ? (size_t)lag : SAMPLES_CHUNK;
+    double v[SAMPLES_CHUNK];
+    for (size_t i = 0; i < n;) {
+        uint64_t j = index + i;
+        size_t m = n - i < chunk ? n - i : chunk;
+        uint64_t to_end = p->seg_len - j % p->seg_len; /* never across a segment's end */
+        if (m > to_end)
+            m = (size_t)to_end;
+        for (unsigned ch = 0; ch < NCH; ch++) {
+            unsigned bad = 0;
+            for (size_t k = 0; k < m; k++) {
+                v[k] = x[(i + k) * NCH + ch];
+                bad += !isfinite(v[k]);
+            }
+            struct scd_pipeline_node *nd = &p->node[ch];
+            nd->seen = true;
+            nd->invalid_samples += bad;
+            nd->last_index = j + m;
+            scd_align_put(p->align, ch, j, v, (unsigned)m);
+        }
+        if (j + m > p->progress)
+            p->progress = j + m;
+        i += m;
+    }
+    return 0;
+}
+
 void scd_pipeline_flush(struct scd_pipeline *p)
 {
     if (!p)
@@ -481,4 +518,29 @@ uint64_t scd_pipeline_progress(const struct scd_pipeline *p)
 uint64_t scd_pipeline_lag_limit(const struct scd_pipeline *p)
 {
     return (uint64_t)(p->cfg.can.node_timeout_s * p->fs);
+}
+
+/* The power of two nearest to x (at the midpoint 1.5 k between k and 2 k: the larger). */
+static unsigned pow2_near(double x)
+{
+    unsigned k = 1;
+    while ((double)k * 1.5 <= x && k < (1u << 30))
+        k *= 2;
+    return k;
+}
+
+void scd_pipeline_welch_at_rate(const struct scd_config *cfg, double fs_hz, unsigned *ret_nperseg,
+                                unsigned *ret_nfft)
+{
+    double ratio = fs_hz / cfg->analysis.sample_rate_hz;
+    unsigned np = pow2_near((double)cfg->analysis.welch_nperseg * ratio);
+    unsigned nf = pow2_near((double)cfg->analysis.welch_nfft * ratio);
+    if (np < 16)
+        np = 16;
+    if (np > 1u << 20) /* the config's limits */
+        np = 1u << 20;
+    if (nf < np || nf > 1u << 20)
+        nf = np;
+    *ret_nperseg = np;
+    *ret_nfft = nf;
 }

@@ -103,6 +103,13 @@ struct scd_pipeline *scd_pipeline_free(struct scd_pipeline *p);
 /* Feed one received frame. 0, or -EINVAL for NULL. Bad frames are counted, never errors. */
 int scd_pipeline_frame(struct scd_pipeline *p, const struct drv_rx *rx);
 
+/* Feed samples that are already in m/s^2, all nodes at once: x [n x 3] row-major (S1, S2, S3
+ * of one sample index per row; NaN = missing), the first row at sample index `index`. They go
+ * straight to scd_align, so a record read from a file shares everything after the frame
+ * decoding with the CAN path (segments, windows, dsp, decision, reports). No frame counter
+ * moves; the windows have no UTC times (start_ns = end_ns = 0). 0, or -EINVAL for NULL. */
+int scd_pipeline_samples(struct scd_pipeline *p, uint64_t index, const double *x, size_t n);
+
 /* End of input: closes the open segments and reports the partial window (complete = false). */
 void scd_pipeline_flush(struct scd_pipeline *p);
 
@@ -127,5 +134,14 @@ uint64_t scd_pipeline_lag_limit(const struct scd_pipeline *p);
 void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decision_params *ret);
 /* The dsp segment parameters the config gives. */
 void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_params *ret);
+
+/* The Welch lengths of cfg's analysis carried over to the sample rate fs_hz: welch_nperseg and
+ * welch_nfft keep their duration (scaled by fs_hz / sample_rate_hz), each rounded to the
+ * nearest power of two (ties up), nperseg at least 16 and nfft at least nperseg. The defaults,
+ * 2048 / 8192 at 100 Hz (20.48 s blocks, 81.92 s FFT), become 1024 / 4096 at 50 Hz and
+ * 256 / 1024 at 10 or 12 Hz. The rule for a record whose rate is not the configured one
+ * (scour-analyze); the config's own keys are never changed by it: an explicit key wins. */
+void scd_pipeline_welch_at_rate(const struct scd_config *cfg, double fs_hz, unsigned *ret_nperseg,
+                                unsigned *ret_nfft);
 
 #endif

@@ -233,12 +233,104 @@ static void test_node_silent_window_invalid(void **state)
     scd_pipeline_free(p);
 }
 
+/* The same quantised samples as classic frames into one pipeline and as m/s^2 rows
+ * (scd_pipeline_samples, fed in pieces of 777 rows that do not line up with anything) into
+ * another: every segment's f and MSR must be the same to the bit (the rows hold what the frame
+ * decoder makes of the frames: raw * 1e-5), and the classes the same. A NaN in a row is a
+ * missing sample: with min_valid_fraction = 1 its segment is not analysed. */
+static void test_samples_entry_equals_frames(void **state)
+{
+    (void)state;
+    static struct collect a, b;
+    memset(&a, 0, sizeof(a));
+    memset(&b, 0, sizeof(b));
+    struct scd_pipeline *pa = mk(&a), *pb = mk(&b);
+    const uint64_t N = 90000; /* 3 windows of 3 segments */
+    double *x = malloc(N * 3 * sizeof(double));
+    assert_non_null(x);
+    struct drv_proto_ids ids;
+    drv_proto_ids_default(&ids);
+    const double amp[3] = {1e-3, 1e-2, -1e-3};
+    for (uint64_t j = 0; j < N; j += 2) {
+        for (unsigned ch = 0; ch < 3; ch++) {
+            struct drv_proto_samples s = {.node = ids.nodes[ch], .index = (uint32_t)j, .n = 2};
+            for (unsigned k = 0; k < 2; k++) {
+                double t = (double)(j + k) / FS;
+                double v = amp[ch] * sin(2 * M_PI * 1.4 * t) + 2e-4 * gauss();
+                assert_true(drv_proto_quantize(v, 1e-5, &s.raw[k]) >= 0);
+                x[(j + k) * 3 + ch] = (double)s.raw[k] * 1e-5;
+            }
+            struct drv_rx rx = {.ts_ns = 0};
+            assert_int_equal(drv_proto_encode_samples(&ids, &s, &rx.frame), 0);
+            assert_int_equal(scd_pipeline_frame(pa, &rx), 0);
+        }
+    }
+    x[(2 * 30000 + 12345) * 3 + 1] = NAN; /* window 3, segment 1, S2 */
+    for (uint64_t j = 0; j < N; j += 777)
+        assert_int_equal(scd_pipeline_samples(pb, j, x + 3 * j, N - j < 777 ? N - j : 777), 0);
+    assert_int_equal(scd_pipeline_samples(NULL, 0, x, 1), -EINVAL);
+    free(x);
+    assert_int_equal(a.n, 3);
+    assert_int_equal(b.n, 3);
+    for (unsigned w = 0; w < 2; w++) {
+        assert_string_equal(a.cls[w], b.cls[w]);
+        for (unsigned g = 0; g < 3; g++) {
+            assert_true(a.seg[w][g].analysed && b.seg[w][g].analysed);
+            assert_memory_equal(&a.seg[w][g].r.f_hz, &b.seg[w][g].r.f_hz, sizeof(double));
+            assert_memory_equal(&a.seg[w][g].r.msr, &b.seg[w][g].r.msr, sizeof(double));
+        }
+    }
+    assert_true(b.seg[2][0].analysed && b.seg[2][2].analysed);
+    assert_false(b.seg[2][1].analysed);
+    assert_true(a.seg[2][1].analysed);
+    unsigned nn;
+    assert_int_equal(scd_pipeline_nodes(pb, &nn)[1].invalid_samples, 1);
+    assert_int_equal(scd_pipeline_counters(pb)->frames, 0);
+    assert_int_equal(scd_pipeline_progress(pb), N);
+    scd_pipeline_free(pa);
+    scd_pipeline_free(pb);
+}
+
+/* The Welch lengths at another rate: the expectations are worked by hand from the rule
+ * (durations kept, nearest power of two): 2048 * 0.1 = 204.8 -> 256, 8192 * 0.1 = 819.2 ->
+ * 1024; at 12 Hz 245.8 -> 256 and 983 -> 1024; at 50 Hz exactly 1024 and 4096; at 1 Hz 20.5
+ * -> 16 and 81.9 -> 64; 100 Hz -> unchanged; 3000 at 100 Hz -> 200 Hz: 6000 -> 4096. */
+static void test_welch_at_rate(void **state)
+{
+    (void)state;
+    struct scd_config cfg;
+    scd_config_defaults(&cfg);
+    static const struct {
+        double fs;
+        unsigned np, nf;
+    } t[] = {{10, 256, 1024},
+             {12, 256, 1024},
+             {50, 1024, 4096},
+             {100, 2048, 8192},
+             {1, 16, 64},
+             {400, 8192, 32768},
+             {100000, 1u << 20, 1u << 20}};
+    for (size_t i = 0; i < sizeof(t) / sizeof(t[0]); i++) {
+        unsigned np = 0, nf = 0;
+        scd_pipeline_welch_at_rate(&cfg, t[i].fs, &np, &nf);
+        assert_int_equal(np, t[i].np);
+        assert_int_equal(nf, t[i].nf);
+    }
+    cfg.analysis.welch_nperseg = 3000;
+    unsigned np = 0, nf = 0;
+    scd_pipeline_welch_at_rate(&cfg, 200, &np, &nf);
+    assert_int_equal(np, 4096);
+    assert_int_equal(nf, 16384);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_tone_and_classes),
         cmocka_unit_test(test_gap_and_bad_frames),
         cmocka_unit_test(test_node_silent_window_invalid),
+        cmocka_unit_test(test_samples_entry_equals_frames),
+        cmocka_unit_test(test_welch_at_rate),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
