@@ -1,15 +1,28 @@
-/* scour-analyze: the singular value diagram (PLplot, pngcairo): every singular value spectrum
- * on a log scale against frequency, the search band's edges dashed, the picked peak marked and
- * labelled, as the SVD diagram of the method's paper. PLplot gives axes, log ticks and text
- * without hand-written drawing code. */
+/* scour-analyze: the singular value diagram (PLplot; PNG, SVG or PDF by the file name): every
+ * singular value spectrum on a log scale against frequency, the search band's edges dashed, the
+ * picked peak marked and labelled, as the SVD diagram of the method's paper. PLplot gives axes, log
+ * ticks and text without hand-written drawing code. */
 #include <errno.h>
 #include <math.h>
 #include <plplot.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 
 #include "daemon/analyze/scour-analyze.h"
+
+const char *sa_plot_device(const char *path)
+{
+    static const char *const map[][2] = {
+        {".png", "pngcairo"}, {".svg", "svgcairo"}, {".pdf", "pdfcairo"}};
+    size_t n = strlen(path);
+    for (size_t i = 0; i < sizeof(map) / sizeof(map[0]); i++)
+        if (n > 4 && strcasecmp(path + n - 4, map[i][0]) == 0)
+            return map[i][1];
+    return NULL;
+}
 
 int sa_plot(const char *path, const double *sv, size_t nf, size_t nch, double df, double f_max,
             double band_lo, double band_hi, const struct dsp_peak *pk)
@@ -17,7 +30,8 @@ int sa_plot(const char *path, const double *sv, size_t nf, size_t nch, double df
     size_t kmax = (size_t)floor(f_max / df);
     if (kmax >= nf)
         kmax = nf - 1;
-    if (kmax < 2 || nch < 1)
+    const char *dev = sa_plot_device(path);
+    if (kmax < 2 || nch < 1 || !dev)
         return -EINVAL;
     size_t n = kmax; /* lines 1 .. kmax (DC left out: mean removed, log of 0) */
     PLFLT *x = malloc(n * sizeof(PLFLT)), *y = malloc(n * sizeof(PLFLT));
@@ -44,7 +58,7 @@ int sa_plot(const char *path, const double *sv, size_t nf, size_t nch, double df
     ymin = floor(ymin), ymax = ceil(ymax + 0.2);
 
     remove(path);
-    plsdev("pngcairo");
+    plsdev(dev);
     plsfnam(path);
     plsetopt("geometry", "1100x650");
     plscolbg(255, 255, 255);

@@ -1,72 +1,160 @@
-/* scour-analyze (program-internal): offline analysis of a recorded acceleration file.
- * Input readers (CSV; candump logs go through the daemon's own pipeline instead) fill a record;
- * the output functions print per-segment, per-window and mode lines as a table or JSON lines;
- * the plot function draws the singular value diagram. Kept apart so that each input can reuse
- * the same analysis and output. */
+/* scour-analyze (program-internal): scourd's analysis offline, on recorded files. There is one
+ * analysis path: a CSV record and a candump log both go through scd_pipeline (the CSV's rows
+ * at the sample level, scd_pipeline_samples; the log's frames as scourd gets them) with a
+ * configuration built from scourd's own defaults (scd_config), so the windows printed are the
+ * windows scourd would publish. The parts: the configuration with the command-line options
+ * (scour-analyze-config.c), the CSV reader (scour-analyze-record.c), the two inputs
+ * (scour-analyze-csv.c, scour-analyze-candump.c), the window report they share
+ * (scour-analyze-report.c), the per-segment and mode lines (scour-analyze-out.c), the
+ * figures (scour-analyze-plot.c, scour-analyze-windows.c). */
 #ifndef SCOUR_ANALYZE_H
 #define SCOUR_ANALYZE_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
+#include "daemon/lib/scd_config.h"
+#include "daemon/lib/scd_pipeline.h"
 #include "dsp/dsp_fdd.h"
 #include "dsp/dsp_segment.h"
-#include "dsp/dsp_stats.h"
 
-#define SA_MAX_COLS 64
+#define SA_MAX_COLS      64
+#define SA_MAX_OVERRIDES 16
+#define SA_NCH           SCD_CONFIG_NSENSORS /* S1, S2, S3: what the pipeline analyses */
 
-/* A record of samples: x [n x nch] row-major; a malformed input line becomes a NaN row so
- * that the time base stays right and the analysis drops and counts the blocks it touches. */
+/* ---- numbers (scour-analyze-record.c) ---------------------------------------------------- */
+
+/* The one number parser of scour-analyze (CSV fields and option values): a decimal number in
+ * the C locale at s, after blanks. Returns the end of the number (NULL: none). Plain numbers
+ * ([+-]digits[.digits][e[+-]digits], up to 19 significant digits, the power of ten within
+ * 1e+-22, mantissa below 2^53) are converted by one exact IEEE multiplication or division,
+ * which is correctly rounded (Clinger's fast path: the same double as strtod); anything else
+ * (longer numbers, inf, nan) goes to strtod. */
+const char *sa_parse_number(const char *s, double *ret);
+
+/* ---- CSV records (scour-analyze-record.c) ------------------------------------------------ */
+
+/* A record of samples: x [n x nch] row-major, row i = sample index i from the first row.
+ * Malformed lines and the rows a time column says are missing are NaN rows, so the time base
+ * stays right and the analysis counts them as missing samples. */
 struct sa_record {
     double *x;
     size_t n, nch, cap;
+    double fs_time;     /* Hz, from the time column; NaN without one */
+    int time_col;       /* 1-based column of the time, 0 = none */
+    int has_header;     /* the first line named the columns */
     size_t n_lines;     /* lines read, header included */
+    size_t n_good;      /* rows of numbers */
     size_t n_malformed; /* lines that were not usable data (each reported with its number) */
     size_t n_nonfinite; /* parsed values that were NaN or Inf */
-    int has_header;
+    size_t n_gap;       /* rows the time column skips (NaN rows inserted) */
 };
 
-/* Reads CSV from f: optional header line (first line only, recognised by a non-numeric field),
- * comma-separated numbers in the C locale. cols: 1-based column numbers to keep (ncols of them),
- * or NULL for all columns. Malformed lines (wrong field count, a field that is not a number, an
- * empty line) are reported on diag as "NAME:LINE: reason" (the first 20, then a count) and kept
- * as NaN rows. Returns 0, or -EINVAL (no data, a selected column beyond the file's columns; a
- * message went to diag), -ENOMEM, -EIO. */
+/* Reads CSV from f: an optional header line (the first line, recognised by a field that is
+ * not a number) naming the columns, then comma-separated numbers, one row per sample. A header
+ * column named t, t_..., or time... is the time column (seconds): the rate is taken from it
+ * and rows it skips become missing samples; a time that goes back or is off the 1/fs grid is
+ * an error. cols: 1-based column numbers to keep (ncols), or NULL for every column but the
+ * time. A kept column whose name says it is not an acceleration (the time, an index, another
+ * unit: f_hz, depth_m, ...) is an error. Malformed lines are reported on diag as
+ * "NAME:LINE: ..." (the first 20, then a count) and kept as NaN rows. 0, or -EINVAL (no row of
+ * numbers, bad header or time column, a selected column beyond the file's; a message went to
+ * diag), -ENOMEM, -EIO. */
 int sa_csv_read(FILE *f, const char *name, const int *cols, size_t ncols, struct sa_record *rec,
                 FILE *diag);
 void sa_record_free(struct sa_record *rec);
 
-struct sa_out {
-    FILE *f;
-    int json;
-    double fs; /* Hz, for times */
+/* ---- configuration (scour-analyze-config.c) ---------------------------------------------- */
+
+/* A config key set from the command line: label (the option, for messages), value as text. */
+struct sa_override {
+    const char *label, *section, *key;
+    char value[64];
+};
+struct sa_overrides {
+    struct sa_override o[SA_MAX_OVERRIDES];
+    size_t n;
 };
 
-void sa_print_header(const struct sa_out *o, const struct dsp_segment_params *p);
-/* t0: start of the segment in seconds from the start of the record */
-void sa_print_segment(const struct sa_out *o, size_t idx, double t0,
-                      const struct dsp_segment_result *r);
-void sa_print_window(const struct sa_out *o, size_t idx, size_t first_seg, size_t nseg,
-                     int complete, const struct dsp_stats *f, const struct dsp_stats *msr,
-                     const struct dsp_stats *msr_s3, const struct dsp_stats *zeta);
+/* Sets (or replaces) key. 0, -ENOSPC, -EINVAL (value too long). */
+int sa_override_set(struct sa_overrides *ov, const char *label, const char *section,
+                    const char *key, const char *value);
+const struct sa_override *sa_override_get(const struct sa_overrides *ov, const char *key);
+/* scourd's defaults (path NULL) or the file at path (message on diag). 0 or -errno. */
+int sa_config_base(const char *path, struct scd_config *ret, FILE *diag);
+/* base with the overrides, through scourd's config parser and validator; a refused value is
+ * reported on diag naming its option. 0 or -EINVAL, -ENOMEM. */
+int sa_config_apply(const struct scd_config *base, const struct sa_overrides *ov,
+                    struct scd_config *ret, FILE *diag);
+
+/* ---- window reports (scour-analyze-report.c, scour-analyze-out.c) ------------------------ */
+
+struct sa_report {
+    FILE *out;
+    int json;
+    int segments;            /* also one line per segment (the CSV analysis) */
+    const double *ref_shape; /* [SA_NCH] shape for each segment's MAC, or NULL */
+    double fs;               /* Hz */
+    uint64_t seg_len;        /* samples */
+    unsigned windows, alerts, segs, invalid_segs;
+};
+
+/* The table's header line(s); nothing in JSON. */
+void sa_report_begin(struct sa_report *r);
+/* scd_pipeline_window_fn: a window (JSON: scd_report_window, the MQTT payload's builder) and
+ * its alerts; with r->segments its segments first. ctx is a struct sa_report. */
+void sa_report_window(void *ctx, const struct scd_pipeline_window *w);
+
+/* The analysis parameters: a "#" line, or a "config" JSON object. */
+void sa_print_params(const struct sa_report *r, const struct dsp_segment_params *p,
+                     const char *rate_from);
+/* One segment's detail; idx counts segments from the start of the record. */
+void sa_print_segment(const struct sa_report *r, uint64_t idx, const struct scd_pipeline_seg *s,
+                      double mac);
+/* The segment table's column header. */
+void sa_print_segment_header(const struct sa_report *r);
 /* one of the --modes peaks; shape [nch] */
-void sa_print_mode(const struct sa_out *o, size_t rank, const struct dsp_peak *pk,
+void sa_print_mode(const struct sa_report *r, size_t rank, const struct dsp_peak *pk,
                    const double complex *shape, size_t nch);
 
-/* Singular value diagram: sv [nf x nch] (lines 0 .. nf-1, df Hz apart), log scale, up to fmax,
- * (f_max, Hz) the band [band_lo, band_hi] marked and the picked peak (pk, may be NULL) labelled.
- * PLplot, device pngcairo. Returns 0 or -EIO. */
+/* ---- figures (scour-analyze-plot.c, scour-analyze-windows.c) ----------------------------- */
+
+/* The PLplot device for a file name: .png pngcairo, .svg svgcairo, .pdf pdfcairo (any case);
+ * NULL for anything else. */
+const char *sa_plot_device(const char *path);
+
+/* Singular value diagram: sv [nf x nch] (lines 0 .. nf-1, df Hz apart), log scale, up to
+ * f_max (Hz), the band [band_lo, band_hi] marked and the picked peak (pk, may be NULL)
+ * labelled; format from the file name. 0, -EINVAL (format, no data), -EIO. */
 int sa_plot(const char *path, const double *sv, size_t nf, size_t nch, double df, double f_max,
             double band_lo, double band_hi, const struct dsp_peak *pk);
 
-/* --candump FILE: scourd's pipeline (scd_pipeline) on a candump log with the daemon's config;
- * prints window (and alert) lines, JSON lines with json = 1 (the MQTT payloads' builder).
- * 0 or -errno (a message went to diag). scour-analyze-candump.c */
-struct scd_config;
+/* --windows FILE --plot OUT: f and MSR per window with classes, baseline band and alerts, from
+ * window JSON lines or a mosquitto_sub -v capture. 0 or -errno (a message went to diag). */
+int sa_windows_plot(const char *in, const char *out, const struct scd_config *cfg, FILE *diag);
+
+/* ---- the two inputs ---------------------------------------------------------------------- */
+
+/* --candump FILE: the log's frames through scd_pipeline with cfg. 0 or -errno (a message went
+ * to diag; a file of which no line is a candump frame is -EBADMSG). */
 int sa_candump_run(const char *path, const struct scd_config *cfg, int json, FILE *out, FILE *diag);
 
-/* --windows FILE --plot PNG: f and MSR per window with classes, baseline band and alerts, from
- * window JSON lines or a mosquitto_sub -v capture. 0 or -errno. scour-analyze-windows.c */
-int sa_windows_plot(const char *in, const char *png, const struct scd_config *cfg, FILE *diag);
+struct sa_csv_opts {
+    const char *path, *config, *plot;
+    const int *cols;
+    size_t ncols;
+    const double *ref;
+    size_t nref;
+    long modes;
+    double plot_fmax; /* NaN = default */
+    double fs;        /* --fs, NaN = not given */
+    int json;
+    struct sa_overrides ov; /* the options' keys */
+};
+
+/* --csv FILE: the record through scd_pipeline; --modes and --plot on the whole record. Returns
+ * the exit status: 0, 1 (input or runtime error), 2 (an option refused by the config). */
+int sa_csv_run(const struct sa_csv_opts *o, FILE *out, FILE *diag);
 
 #endif
