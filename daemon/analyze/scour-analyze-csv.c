@@ -53,7 +53,7 @@ static int choose_rate(const struct sa_csv_opts *o, const struct sa_record *rec,
         scd_pipeline_welch_at_rate(base, fs, &np, &nf);
         const struct sa_override *user = sa_override_get(ov, "welch_nperseg");
         double unp;
-        if (user && sa_parse_number(user->value, &unp) && unp > nf)
+        if (user && sa_parse_list(user->value, &unp, 1) == 1 && unp > nf)
             for (nf = 16; nf < unp && nf < 1u << 20;)
                 nf *= 2; /* an explicit nperseg longer than the scaled FFT: the FFT follows */
         char v[2][16];
@@ -66,22 +66,6 @@ static int choose_rate(const struct sa_csv_opts *o, const struct sa_record *rec,
     }
     *ret_fs = fs;
     return 0;
-}
-
-/* S1, S2, S3 (the first three selected columns) of every row into the pipeline. */
-static void feed(struct scd_pipeline *pl, const struct sa_record *rec)
-{
-    if (rec->nch == SA_NCH) {
-        scd_pipeline_samples(pl, 0, rec->x, rec->n);
-        return;
-    }
-    double buf[4096 * SA_NCH];
-    for (size_t i = 0; i < rec->n; i += 4096) {
-        size_t m = rec->n - i < 4096 ? rec->n - i : 4096;
-        for (size_t k = 0; k < m; k++)
-            memcpy(buf + k * SA_NCH, rec->x + (i + k) * rec->nch, SA_NCH * sizeof(double));
-        scd_pipeline_samples(pl, i, buf, m);
-    }
 }
 
 static void modes(const struct sa_csv_opts *o, const struct sa_report *out, struct dsp_fdd *fdd,
@@ -117,7 +101,7 @@ static int plot(const struct sa_csv_opts *o, struct dsp_fdd *fdd,
 }
 
 /* --modes and --plot: the whole record as one, every selected column. 0 or 1. */
-static int whole_record(const struct sa_csv_opts *o, const struct scd_config *cfg,
+static int whole_record(const struct sa_csv_opts *o, const struct scd_config *cfg, const double *x,
                         const struct sa_record *rec, const struct sa_report *out)
 {
     struct dsp_segment_params p;
@@ -132,7 +116,7 @@ static int whole_record(const struct sa_csv_opts *o, const struct scd_config *cf
         return 1;
     }
     struct dsp_segment_result r;
-    dsp_segment_execute(s, rec->x, NULL, &r);
+    dsp_segment_execute(s, x, NULL, &r);
     size_t nf = dsp_segment_nf(s);
     double df = dsp_segment_df(s);
     struct dsp_fdd *fdd = r.block_fraction > 0 ? dsp_segment_decompose(s, 1, nf, &err) : NULL;
@@ -173,51 +157,121 @@ static void summary(const struct sa_csv_opts *o, const struct sa_record *rec,
             r->windows, r->alerts);
 }
 
-/* The record through the pipeline with cfg; prints everything. The exit status. */
-static int analyse(const struct sa_csv_opts *o, const struct scd_config *cfg,
-                   const struct sa_record *rec, const char *rate_from, FILE *out)
+struct run {
+    const struct sa_csv_opts *o;
+    FILE *out;
+    struct scd_config base, cfg;
+    struct sa_report rep;
+    struct scd_pipeline *pl;
+    const char *from;
+    int status;  /* the exit status when start() stops the reading */
+    size_t nch;  /* columns of the rows */
+    double *all; /* [nall x nch] the whole record, for --modes and --plot */
+    size_t nall, capall;
+    double buf[4096 * SA_NCH];
+};
+
+/* The columns and the rate are known: the configuration, the pipeline, the header lines. */
+static int start(void *ctx, const struct sa_record *rec)
 {
-    uint64_t seg = scd_config_segment_samples(cfg);
+    struct run *r = ctx;
+    const struct sa_csv_opts *o = r->o;
+    r->status = 1;
+    r->nch = rec->nch;
+    if (rec->nch < SA_NCH) {
+        fprintf(stderr, "scour-analyze: %s: %zu acceleration columns; S1, S2 and S3 are needed\n",
+                o->path, rec->nch);
+        return -1;
+    }
+    struct sa_overrides ov = o->ov;
+    double fs;
+    if (choose_rate(o, rec, &r->base, &ov, &fs, &r->from) != 0)
+        return -1;
+    r->status = 2;
+    if (sa_config_apply(&r->base, &ov, &r->cfg, stderr) < 0)
+        return -1;
+    r->rep = (struct sa_report){.out = r->out,
+                                .json = o->json,
+                                .segments = 1,
+                                .ref_shape = o->ref,
+                                .fs = r->cfg.analysis.sample_rate_hz,
+                                .seg_len = scd_config_segment_samples(&r->cfg)};
+    char err[512];
+    if (scd_pipeline_new(&r->cfg, sa_report_window, &r->rep, &r->pl, err, sizeof(err)) < 0) {
+        fprintf(stderr, "scour-analyze: %s\n", err);
+        return -1;
+    }
+    struct dsp_segment_params p;
+    scd_pipeline_dsp_params(&r->cfg, &p);
+    sa_print_params(&r->rep, &p, r->from);
+    sa_report_begin(&r->rep);
+    r->status = 0;
+    return 0;
+}
+
+/* Rows: S1, S2, S3 (the first three columns) into the pipeline; all of them kept for --modes
+ * and --plot. */
+static int rows(void *ctx, uint64_t index, const double *x, size_t n)
+{
+    struct run *r = ctx;
+    if (r->o->modes > 0 || r->o->plot) {
+        if (r->nall + n > r->capall) {
+            size_t cap = r->capall ? 2 * r->capall : 65536;
+            cap = cap < r->nall + n ? r->nall + n : cap;
+            double *a = realloc(r->all, cap * r->nch * sizeof(double));
+            if (!a) {
+                fprintf(stderr, "scour-analyze: %s\n", strerror(ENOMEM));
+                r->status = 1;
+                return -1;
+            }
+            r->all = a;
+            r->capall = cap;
+        }
+        memcpy(r->all + r->nall * r->nch, x, n * r->nch * sizeof(double));
+        r->nall += n;
+    }
+    if (r->nch == SA_NCH)
+        return scd_pipeline_samples(r->pl, index, x, n);
+    for (size_t i = 0; i < n; i += 4096) {
+        size_t m = n - i < 4096 ? n - i : 4096;
+        for (size_t k = 0; k < m; k++)
+            memcpy(r->buf + k * SA_NCH, x + (i + k) * r->nch, SA_NCH * sizeof(double));
+        scd_pipeline_samples(r->pl, index + i, r->buf, m);
+    }
+    return 0;
+}
+
+/* After the last row. The exit status. */
+static int finish(struct run *r, const struct sa_record *rec)
+{
+    const struct sa_csv_opts *o = r->o;
+    scd_pipeline_flush(r->pl);
+    uint64_t seg = r->rep.seg_len;
     if (rec->n < seg) {
         fprintf(stderr,
                 "scour-analyze: %s: %zu rows (%.6g s) is shorter than one segment of %llu "
                 "rows (%.6g s at %.6g Hz)\n",
-                o->path, rec->n, (double)rec->n / cfg->analysis.sample_rate_hz,
-                (unsigned long long)seg, cfg->analysis.segment_s, cfg->analysis.sample_rate_hz);
+                o->path, rec->n, (double)rec->n / r->rep.fs, (unsigned long long)seg,
+                r->cfg.analysis.segment_s, r->rep.fs);
         return 1;
     }
-    struct sa_report r = {.out = out,
-                          .json = o->json,
-                          .segments = 1,
-                          .ref_shape = o->ref,
-                          .fs = cfg->analysis.sample_rate_hz,
-                          .seg_len = seg};
-    struct scd_pipeline *pl = NULL;
-    char err[512];
-    if (scd_pipeline_new(cfg, sa_report_window, &r, &pl, err, sizeof(err)) < 0) {
-        fprintf(stderr, "scour-analyze: %s\n", err);
-        return 2;
-    }
-    struct dsp_segment_params p;
-    scd_pipeline_dsp_params(cfg, &p);
-    sa_print_params(&r, &p, rate_from);
-    sa_report_begin(&r);
-    feed(pl, rec);
-    scd_pipeline_flush(pl);
-    scd_pipeline_free(pl);
     size_t rest = rec->n % seg;
     if (rest)
         fprintf(stderr, "scour-analyze: the last %zu rows (%.6g s) do not fill a segment\n", rest,
-                (double)rest / r.fs);
-    int status = o->modes > 0 || o->plot ? whole_record(o, cfg, rec, &r) : 0;
-    summary(o, rec, &r);
+                (double)rest / r->rep.fs);
+    int status = o->modes > 0 || o->plot ? whole_record(o, &r->cfg, r->all, rec, &r->rep) : 0;
+    summary(o, rec, &r->rep);
     return status;
 }
 
 int sa_csv_run(const struct sa_csv_opts *o, FILE *out, FILE *diag)
 {
-    struct scd_config base, cfg;
-    if (sa_config_base(o->config, &base, diag) < 0)
+    static struct run r;
+    memset(&r, 0, sizeof(r));
+    r.o = o;
+    r.out = out;
+    r.from = "config";
+    if (sa_config_base(o->config, &r.base, diag) < 0)
         return 1;
     FILE *f = strcmp(o->path, "-") == 0 ? stdin : fopen(o->path, "r");
     if (!f) {
@@ -225,25 +279,15 @@ int sa_csv_run(const struct sa_csv_opts *o, FILE *out, FILE *diag)
         return 1;
     }
     struct sa_record rec;
-    int err = sa_csv_read(f, o->path, o->ncols ? o->cols : NULL, o->ncols, &rec, diag);
+    struct sa_csv_sink sink = {.start = start, .rows = rows, .ctx = &r};
+    int err = sa_csv_read(f, o->path, o->ncols ? o->cols : NULL, o->ncols, &rec, &sink, diag);
     if (f != stdin)
         fclose(f);
-    if (err < 0) {
-        if (err != -EINVAL)
-            fprintf(diag, "scour-analyze: %s: %s\n", o->path, strerror(-err));
-        return 1;
-    }
-    int status = 1;
-    struct sa_overrides ov = o->ov;
-    double fs;
-    const char *from = "config";
-    if (rec.nch < SA_NCH)
-        fprintf(diag, "scour-analyze: %s: %zu acceleration columns; S1, S2 and S3 are needed\n",
-                o->path, rec.nch);
-    else if (choose_rate(o, &rec, &base, &ov, &fs, &from) == 0)
-        status =
-            sa_config_apply(&base, &ov, &cfg, diag) < 0 ? 2 : analyse(o, &cfg, &rec, from, out);
-    sa_record_free(&rec);
+    int status = err == -ECANCELED ? r.status : err < 0 ? 1 : finish(&r, &rec);
+    if (err < 0 && err != -EINVAL && err != -ECANCELED)
+        fprintf(diag, "scour-analyze: %s: %s\n", o->path, strerror(-err));
+    r.pl = scd_pipeline_free(r.pl);
+    free(r.all);
     if (fflush(out) != 0)
         status = 1;
     return status;

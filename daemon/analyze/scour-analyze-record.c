@@ -13,8 +13,26 @@
 #include "daemon/analyze/scour-analyze.h"
 
 #define MAX_REPORTED 20
-#define BLOCK        (1u << 20)  /* bytes read at once */
+#define BLOCK        (1u << 16)  /* bytes read at once: small, so its pages stay in cache */
 #define MAX_GAP_ROWS 100000000ul /* a time column that skips more is not believed */
+#define BATCH        2048u       /* rows parsed before they are delivered */
+
+/* Eight ASCII digits at p as a number (Lemire's SWAR conversion), or -1 if they are not all
+ * digits. Reads p[0..7]: the callers' buffers are padded. */
+static int64_t eight_digits(const char *p)
+{
+    uint64_t x;
+    memcpy(&x, p, 8);
+    if (((x & 0xF0F0F0F0F0F0F0F0u) | (((x + 0x0606060606060606u) & 0xF0F0F0F0F0F0F0F0u) >> 4)) !=
+        0x3333333333333333u)
+        return -1;
+    x -= 0x3030303030303030u;
+    x = x * 10 + (x >> 8);
+    x = (((x & 0x000000FF000000FFu) * (100 + (1000000ull << 32))) +
+         (((x >> 16) & 0x000000FF000000FFu) * (1 + (10000ull << 32)))) >>
+        32;
+    return (int64_t)x;
+}
 
 const char *sa_parse_number(const char *s, double *ret)
 {
@@ -23,41 +41,38 @@ const char *sa_parse_number(const char *s, double *ret)
                                  1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
     while (*s == ' ' || *s == '\t')
         s++;
-    const char *p = s;
-    int neg = *p == '-';
-    p += *p == '-' || *p == '+';
+    const char *p = s + (*s == '-' || *s == '+');
     uint64_t m = 0;
-    int digits = 0, frac = 0, any = 0;
-    for (; *p >= '0' && *p <= '9'; p++, any = 1)
-        if (m || *p != '0') {
+    const char *d0 = p;
+    for (; (unsigned)(*p - '0') < 10; p++)
+        m = m * 10 + (uint64_t)(*p - '0');
+    int nd = (int)(p - d0), frac = 0;
+    if (*p == '.') {
+        const char *f0 = ++p;
+        for (int64_t v8; m < 100000000000u && (v8 = eight_digits(p)) >= 0; p += 8)
+            m = m * 100000000u + (uint64_t)v8;
+        for (; (unsigned)(*p - '0') < 10; p++)
             m = m * 10 + (uint64_t)(*p - '0');
-            digits++;
-        }
-    if (*p == '.')
-        for (p++; *p >= '0' && *p <= '9'; p++, any = 1, frac++)
-            if (m || *p != '0') {
-                m = m * 10 + (uint64_t)(*p - '0');
-                digits++;
-            }
-    int e = 0, fast = any && digits <= 19 && m <= (1ull << 53);
-    if (any && (*p == 'e' || *p == 'E')) {
+        frac = (int)(p - f0);
+        nd += frac;
+    }
+    /* nd counts leading zeros too: a number of more than 19 digits may have wrapped m */
+    int e = 0, fast = nd > 0 && nd <= 19 && m <= (1ull << 53);
+    if (nd > 0 && (*p == 'e' || *p == 'E')) {
         const char *q = p + 1;
         int eneg = *q == '-';
         q += *q == '-' || *q == '+';
-        if (*q < '0' || *q > '9')
-            fast = 0;
-        for (; *q >= '0' && *q <= '9' && e < 10000; q++)
+        const char *e0 = q;
+        for (; (unsigned)(*q - '0') < 10 && q - e0 < 4; q++)
             e = e * 10 + (*q - '0');
-        if (*q >= '0' && *q <= '9')
-            fast = 0;
+        fast &= q > e0 && (unsigned)(*q - '0') >= 10;
         e = eneg ? -e : e;
         p = q;
     }
     e -= frac;
     if (fast && e >= -22 && e <= 22) {
-        double v = (double)m;
-        v = e >= 0 ? v * p10[e] : v / p10[-e];
-        *ret = neg ? -v : v;
+        double v = e >= 0 ? (double)m * p10[e] : (double)m / p10[-e];
+        *ret = *s == '-' ? -v : v;
         return p;
     }
     char *end;
@@ -68,10 +83,24 @@ const char *sa_parse_number(const char *s, double *ret)
     return end;
 }
 
-void sa_record_free(struct sa_record *rec)
+int sa_parse_list(const char *text, double *vals, size_t max)
 {
-    free(rec->x);
-    memset(rec, 0, sizeof(*rec));
+    char buf[1024 + 16] = {0}; /* padded for eight_digits() */
+    size_t len = strlen(text), n = 0;
+    if (len >= 1024)
+        return -1;
+    memcpy(buf, text, len);
+    for (const char *p = buf;; p++) {
+        if (n == max || !(p = sa_parse_number(p, &vals[n])) || !isfinite(vals[n]))
+            return -1;
+        while (*p == ' ' || *p == '\t')
+            p++;
+        n++;
+        if (!*p)
+            return (int)n;
+        if (*p != ',')
+            return -1;
+    }
 }
 
 /* ---- the header -------------------------------------------------------------------------- */
@@ -124,9 +153,15 @@ struct reader {
     const int *cols;
     size_t ncols;
     struct sa_record *rec;
-    double *t; /* [cap] times, when there is a time column */
+    const struct sa_csv_sink *sink;
     size_t nfields;
     int sel[SA_MAX_COLS];
+    int started;  /* sink->start called */
+    double *px;   /* [BATCH x nch] rows not yet delivered */
+    double *pt;   /* [BATCH] their times (time column) */
+    size_t np;    /* rows pending */
+    double t0;    /* time of the first row */
+    int64_t last; /* sample index of the last row delivered (-1: none) */
 };
 
 /* Fields of a NUL-terminated line into vals[SA_MAX_COLS + 1]: the count, or -1 if a field is
@@ -148,24 +183,6 @@ static int parse_row(const char *line, double *vals)
         if (*p != ',')
             return -1;
     }
-}
-
-static int grow(struct reader *r)
-{
-    struct sa_record *rec = r->rec;
-    size_t cap = rec->cap ? 2 * rec->cap : 65536;
-    double *x = realloc(rec->x, cap * rec->nch * sizeof(double));
-    if (!x)
-        return -ENOMEM;
-    rec->x = x;
-    if (rec->time_col) {
-        double *t = realloc(r->t, cap * sizeof(double));
-        if (!t)
-            return -ENOMEM;
-        r->t = t;
-    }
-    rec->cap = cap;
-    return 0;
 }
 
 /* The selection, once the width of the file is known. */
@@ -234,6 +251,118 @@ static void malformed(struct reader *r, const char *why)
                 r->name, rec->n_lines, why);
 }
 
+/* ---- delivery ---------------------------------------------------------------------------- */
+
+static int emit(struct reader *r, const double *x, size_t n)
+{
+    int err = r->sink->rows(r->sink->ctx, (uint64_t)(r->last + 1), x, n);
+    r->last += (int64_t)n;
+    r->rec->n += n;
+    return err;
+}
+
+/* n NaN rows: samples the time column says are missing. */
+static int emit_gap(struct reader *r, uint64_t n)
+{
+    static const double nan_rows[4096] = {[0 ... 4095] = NAN};
+    size_t per = sizeof(nan_rows) / sizeof(nan_rows[0]) / r->rec->nch;
+    r->rec->n_gap += n;
+    int err = 0;
+    for (uint64_t k = 0; !err && k < n; k += per)
+        err = emit(r, nan_rows, n - k < per ? (size_t)(n - k) : per);
+    return err;
+}
+
+/* The rate from the times t[n] (rows in file order): a first estimate from two rows, refined
+ * over rows 10, 100, ... and the last (each step's sample count is exact while the estimate is
+ * good to half a sample), then the decimal with the fewest digits within 1e-6 (the times are
+ * printed to some digits). NaN when the times do not increase. */
+static double rate_of(const double *t, size_t n)
+{
+    if (n < 2 || !(t[1] > t[0]))
+        return NAN;
+    double fs = 1.0 / (t[1] - t[0]);
+    for (size_t c = 10;; c *= 10) {
+        size_t i = c < n - 1 ? c : n - 1;
+        double k = round((t[i] - t[0]) * fs);
+        if (k > 0 && t[i] > t[0])
+            fs = k / (t[i] - t[0]);
+        if (i == n - 1)
+            break;
+    }
+    for (int d = 0; d <= 6; d++) {
+        double sc = pow(10, d), v = round(fs * sc) / sc;
+        if (fabs(v - fs) <= 1e-6 * fs)
+            return v;
+    }
+    return fs;
+}
+
+/* The sample index of a row at time t after a row at index prev; -1 with a message when it
+ * is not on the grid. */
+static int64_t index_of(const struct reader *r, double t, int64_t prev)
+{
+    double fs = r->rec->fs_time, pos = (t - r->t0) * fs;
+    int64_t k = llround(pos);
+    const char *why = k <= prev                              ? "not after the row before"
+                      : fabs(pos - (double)k) > 0.25         ? "off the 1/fs grid of the rows"
+                      : k - prev - 1 > (int64_t)MAX_GAP_ROWS ? "too far after the row before"
+                                                             : NULL;
+    if (why) {
+        fprintf(r->diag, "%s: time %.9g s is %s (%.9g Hz from the time column)\n", r->name, t, why,
+                fs);
+        return -1;
+    }
+    return k;
+}
+
+/* The first rows fix the rate (time column) and start the sink. */
+static int start(struct reader *r)
+{
+    struct sa_record *rec = r->rec;
+    r->started = 1;
+    if (rec->time_col) {
+        rec->fs_time = rate_of(r->pt, r->np);
+        if (!isfinite(rec->fs_time) || !(rec->fs_time > 0)) {
+            fprintf(r->diag,
+                    "%s: the time column gives no sample rate (fewer than two rows, or "
+                    "times that do not increase)\n",
+                    r->name);
+            return -EINVAL;
+        }
+        r->t0 = r->pt[0];
+    }
+    return r->sink->start(r->sink->ctx, rec) ? -ECANCELED : 0;
+}
+
+/* Delivers the pending rows: in order, after the NaN rows of any gap the times show. */
+static int flush(struct reader *r)
+{
+    if (!r->started) {
+        int err = start(r);
+        if (err)
+            return err;
+    }
+    size_t nch = r->rec->nch, from = 0;
+    int err = 0;
+    for (size_t i = 0; r->rec->time_col && !err && i < r->np; i++) {
+        int64_t prev = r->last + (int64_t)(i - from); /* index of row i - 1 */
+        int64_t k = index_of(r, r->pt[i], prev);
+        if (k < 0)
+            return -EINVAL;
+        if (k == prev + 1)
+            continue;
+        err = emit(r, r->px + from * nch, i - from);
+        from = i;
+        if (!err)
+            err = emit_gap(r, (uint64_t)(k - r->last - 1));
+    }
+    if (!err)
+        err = emit(r, r->px + from * nch, r->np - from);
+    r->np = 0;
+    return err;
+}
+
 /* One line, NUL-terminated, without its newline. */
 static int line(struct reader *r, char *s, size_t len)
 {
@@ -260,24 +389,27 @@ static int line(struct reader *r, char *s, size_t len)
         if (!r->nfields || rec->time_col)
             return 0; /* no row: nothing to keep time with yet, or the times place the rows */
     }
-    if (rec->n == rec->cap && grow(r) < 0)
-        return -ENOMEM;
-    double *row = rec->x + rec->n * rec->nch;
+    if (!r->px) {
+        r->px = malloc(BATCH * rec->nch * sizeof(double));
+        r->pt = malloc(BATCH * sizeof(double));
+        if (!r->px || !r->pt)
+            return -ENOMEM;
+    }
+    double *row = r->px + r->np * rec->nch;
     for (size_t c = 0; c < rec->nch; c++) {
         row[c] = why ? NAN : vals[r->sel[c]];
         rec->n_nonfinite += !why && !isfinite(row[c]);
     }
     if (rec->time_col)
-        r->t[rec->n] = vals[rec->time_col - 1];
+        r->pt[r->np] = vals[rec->time_col - 1];
     rec->n_good += !why;
-    rec->n++;
-    return 0;
+    return ++r->np == BATCH ? flush(r) : 0;
 }
 
 /* Reads f block by block and hands each whole line to line(). */
 static int read_lines(struct reader *r, FILE *f)
 {
-    char *buf = malloc(BLOCK + 1);
+    char *buf = calloc(1, BLOCK + 16); /* padded for eight_digits() */
     if (!buf)
         return -ENOMEM;
     size_t have = 0;
@@ -310,92 +442,18 @@ static int read_lines(struct reader *r, FILE *f)
     return err;
 }
 
-/* ---- the time column --------------------------------------------------------------------- */
-
-/* The rate from the times (finite, rows in file order): a first estimate from two rows, refined
- * over rows 10, 100, ... and the last (each step's sample count is exact while the estimate is
- * good to half a sample), then the decimal with the fewest digits within 1e-6 (the times are
- * printed to some digits). NaN when the times do not increase. */
-static double rate_of(const double *t, size_t n)
-{
-    if (n < 2 || !(t[1] > t[0]))
-        return NAN;
-    double fs = 1.0 / (t[1] - t[0]);
-    for (size_t c = 10;; c *= 10) {
-        size_t i = c < n - 1 ? c : n - 1;
-        double k = round((t[i] - t[0]) * fs);
-        if (k > 0 && t[i] > t[0])
-            fs = k / (t[i] - t[0]);
-        if (i == n - 1)
-            break;
-    }
-    for (int d = 0; d <= 6; d++) {
-        double s = pow(10, d), v = round(fs * s) / s;
-        if (fabs(v - fs) <= 1e-6 * fs)
-            return v;
-    }
-    return fs;
-}
-
-/* The sample index of row i by its time; -1 with a message when it is not on the grid. */
-static int64_t index_of(const struct reader *r, size_t i, double fs, int64_t prev)
-{
-    double pos = (r->t[i] - r->t[0]) * fs;
-    int64_t k = llround(pos);
-    const char *why = k <= prev                              ? "not after the row before"
-                      : fabs(pos - (double)k) > 0.25         ? "off the 1/fs grid of the rows"
-                      : k - prev - 1 > (int64_t)MAX_GAP_ROWS ? "too far after the row before"
-                                                             : NULL;
-    if (why) {
-        fprintf(r->diag, "%s: time %.9g s (data row %zu) is %s (%.9g Hz)\n", r->name, r->t[i],
-                i + 1, why, fs);
-        return -1;
-    }
-    return k;
-}
-
-/* Places each row at its sample index by its time: rows the times skip become NaN rows. */
-static int place_by_time(struct reader *r)
-{
-    struct sa_record *rec = r->rec;
-    double fs = rate_of(r->t, rec->n);
-    if (!isfinite(fs) || !(fs > 0)) {
-        fprintf(r->diag,
-                "%s: the time column gives no sample rate (fewer than two rows, or "
-                "times that do not increase)\n",
-                r->name);
-        return -EINVAL;
-    }
-    rec->fs_time = fs;
-    int64_t k = -1;
-    for (size_t i = 0; i < rec->n; i++)
-        if ((k = index_of(r, i, fs, k)) < 0)
-            return -EINVAL;
-    size_t total = (size_t)k + 1;
-    rec->n_gap = total - rec->n;
-    if (!rec->n_gap)
-        return 0;
-    double *x = malloc(total * rec->nch * sizeof(double));
-    if (!x)
-        return -ENOMEM;
-    for (size_t i = 0; i < total * rec->nch; i++)
-        x[i] = NAN;
-    for (size_t i = 0; i < rec->n; i++) {
-        size_t at = (size_t)llround((r->t[i] - r->t[0]) * fs);
-        memcpy(x + at * rec->nch, rec->x + i * rec->nch, rec->nch * sizeof(double));
-    }
-    free(rec->x);
-    rec->x = x;
-    rec->n = rec->cap = total;
-    return 0;
-}
-
 int sa_csv_read(FILE *f, const char *name, const int *cols, size_t ncols, struct sa_record *rec,
-                FILE *diag)
+                const struct sa_csv_sink *sink, FILE *diag)
 {
     memset(rec, 0, sizeof(*rec));
     rec->fs_time = NAN;
-    struct reader r = {.name = name, .diag = diag, .cols = cols, .ncols = ncols, .rec = rec};
+    struct reader r = {.name = name,
+                       .diag = diag,
+                       .cols = cols,
+                       .ncols = ncols,
+                       .rec = rec,
+                       .sink = sink,
+                       .last = -1};
     int err = read_lines(&r, f);
     if (rec->n_malformed > MAX_REPORTED)
         fprintf(diag, "%s: %zu malformed lines in all (first %d listed)\n", name, rec->n_malformed,
@@ -404,10 +462,9 @@ int sa_csv_read(FILE *f, const char *name, const int *cols, size_t ncols, struct
         fprintf(diag, "%s: no line is a row of numbers: not a CSV record of accelerations\n", name);
         err = -EINVAL;
     }
-    if (!err && rec->time_col)
-        err = place_by_time(&r);
-    free(r.t);
-    if (err)
-        sa_record_free(rec);
+    if (!err)
+        err = flush(&r);
+    free(r.px);
+    free(r.pt);
     return err;
 }

@@ -49,41 +49,29 @@ static void usage(FILE *f)
 /* A whole option value as a number (the CSV's parser). */
 static int parse_double(const char *s, double *ret)
 {
-    const char *end = sa_parse_number(s, ret);
-    return end && !*end && isfinite(*ret) ? 0 : -1;
+    return sa_parse_list(s, ret, 1) == 1 ? 0 : -1;
 }
 
 static int parse_columns(const char *s, struct opts *o)
 {
-    o->csv.ncols = 0;
-    for (const char *p = s;; p++) {
-        double v;
-        p = sa_parse_number(p, &v);
-        if (!p || o->csv.ncols == SA_MAX_COLS || v != floor(v) || v < 1 || v > SA_MAX_COLS)
+    double v[SA_MAX_COLS];
+    int n = sa_parse_list(s, v, SA_MAX_COLS);
+    for (int i = 0; i < n; i++) {
+        if (v[i] != floor(v[i]) || v[i] < 1 || v[i] > SA_MAX_COLS)
             return -1;
-        o->cols[o->csv.ncols++] = (int)v;
-        if (!*p)
-            break;
-        if (*p != ',')
-            return -1;
+        o->cols[i] = (int)v[i];
     }
+    o->csv.ncols = n > 0 ? (size_t)n : 0;
     o->csv.cols = o->cols;
-    return o->csv.ncols >= SA_NCH ? 0 : -1;
+    return n >= SA_NCH ? 0 : -1;
 }
 
 static int parse_shape(const char *s, struct opts *o)
 {
-    o->csv.nref = 0;
-    for (const char *p = s;; p++) {
-        if (o->csv.nref == SA_MAX_COLS || !(p = sa_parse_number(p, &o->ref[o->csv.nref++])))
-            return -1;
-        if (!*p)
-            break;
-        if (*p != ',')
-            return -1;
-    }
+    int n = sa_parse_list(s, o->ref, SA_NCH);
+    o->csv.nref = n > 0 ? (size_t)n : 0;
     o->csv.ref = o->ref;
-    return o->csv.nref == SA_NCH ? 0 : -1;
+    return n == SA_NCH ? 0 : -1;
 }
 
 /* --band LO:HI as two keys. */

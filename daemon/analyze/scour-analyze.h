@@ -26,21 +26,24 @@
 /* ---- numbers (scour-analyze-record.c) ---------------------------------------------------- */
 
 /* The one number parser of scour-analyze (CSV fields and option values): a decimal number in
- * the C locale at s, after blanks. Returns the end of the number (NULL: none). Plain numbers
+ * the C locale at s, after blanks; s must stay readable for 8 bytes past the number (padded
+ * buffers). Returns the end of the number (NULL: none). Plain numbers
  * ([+-]digits[.digits][e[+-]digits], up to 19 significant digits, the power of ten within
  * 1e+-22, mantissa below 2^53) are converted by one exact IEEE multiplication or division,
  * which is correctly rounded (Clinger's fast path: the same double as strtod); anything else
  * (longer numbers, inf, nan) goes to strtod. */
 const char *sa_parse_number(const char *s, double *ret);
+/* A text of at most max comma-separated finite numbers (an option's value): the count, or -1. */
+int sa_parse_list(const char *text, double *vals, size_t max);
 
 /* ---- CSV records (scour-analyze-record.c) ------------------------------------------------ */
 
-/* A record of samples: x [n x nch] row-major, row i = sample index i from the first row.
- * Malformed lines and the rows a time column says are missing are NaN rows, so the time base
- * stays right and the analysis counts them as missing samples. */
+/* What a CSV record holds (the samples themselves go to a sink, in batches). Row i is sample
+ * index i from the first row; malformed lines without a time column, and the rows a time
+ * column says are missing, are NaN rows, so the time base stays right and the analysis counts
+ * them as missing samples. */
 struct sa_record {
-    double *x;
-    size_t n, nch, cap;
+    size_t n, nch;      /* rows delivered (NaN rows included), columns kept */
     double fs_time;     /* Hz, from the time column; NaN without one */
     int time_col;       /* 1-based column of the time, 0 = none */
     int has_header;     /* the first line named the columns */
@@ -48,22 +51,30 @@ struct sa_record {
     size_t n_good;      /* rows of numbers */
     size_t n_malformed; /* lines that were not usable data (each reported with its number) */
     size_t n_nonfinite; /* parsed values that were NaN or Inf */
-    size_t n_gap;       /* rows the time column skips (NaN rows inserted) */
+    size_t n_gap;       /* rows the time column skips (NaN rows delivered for them) */
+};
+
+/* Where the rows go. start: once, when the columns and the rate are known, before the first
+ * rows; rows: x [n x nch] row-major for sample indices index .. index + n - 1, in order and
+ * without holes. A nonzero return stops the reading (-ECANCELED). */
+struct sa_csv_sink {
+    int (*start)(void *ctx, const struct sa_record *rec);
+    int (*rows)(void *ctx, uint64_t index, const double *x, size_t n);
+    void *ctx;
 };
 
 /* Reads CSV from f: an optional header line (the first line, recognised by a field that is
  * not a number) naming the columns, then comma-separated numbers, one row per sample. A header
- * column named t, t_..., or time... is the time column (seconds): the rate is taken from it
- * and rows it skips become missing samples; a time that goes back or is off the 1/fs grid is
- * an error. cols: 1-based column numbers to keep (ncols), or NULL for every column but the
- * time. A kept column whose name says it is not an acceleration (the time, an index, another
- * unit: f_hz, depth_m, ...) is an error. Malformed lines are reported on diag as
- * "NAME:LINE: ..." (the first 20, then a count) and kept as NaN rows. 0, or -EINVAL (no row of
- * numbers, bad header or time column, a selected column beyond the file's; a message went to
- * diag), -ENOMEM, -EIO. */
+ * column named t, t_..., or time... is the time column (seconds): the rate is taken from its
+ * first rows and every row is placed at its sample index by its time, rows it skips becoming
+ * NaN rows; a time that goes back or is off the 1/fs grid is an error. cols: 1-based column
+ * numbers to keep (ncols), or NULL for every column but the time. A kept column whose name says
+ * it is not an acceleration (the time, an index, another unit: f_hz, depth_m, ...) is an error.
+ * Malformed lines are reported on diag as "NAME:LINE: ..." (the first 20, then a count). 0, or
+ * -EINVAL (no row of numbers, bad header or time column, a selected column beyond the file's;
+ * a message went to diag), -ECANCELED (the sink said stop), -ENOMEM, -EIO. */
 int sa_csv_read(FILE *f, const char *name, const int *cols, size_t ncols, struct sa_record *rec,
-                FILE *diag);
-void sa_record_free(struct sa_record *rec);
+                const struct sa_csv_sink *sink, FILE *diag);
 
 /* ---- configuration (scour-analyze-config.c) ---------------------------------------------- */
 
