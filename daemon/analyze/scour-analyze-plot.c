@@ -24,14 +24,27 @@ const char *sa_plot_device(const char *path)
     return NULL;
 }
 
+int sa_plot_open(const char *path, const char *geometry)
+{
+    const char *dev = sa_plot_device(path);
+    if (!dev)
+        return -EINVAL;
+    remove(path);
+    plsdev(dev);
+    plsfnam(path);
+    plsetopt("geometry", geometry);
+    plscolbg(255, 255, 255);
+    plscol0(1, 0, 0, 0);
+    return 0;
+}
+
 int sa_plot(const char *path, const double *sv, size_t nf, size_t nch, double df, double f_max,
             double band_lo, double band_hi, const struct dsp_peak *pk)
 {
     size_t kmax = (size_t)floor(f_max / df);
     if (kmax >= nf)
         kmax = nf - 1;
-    const char *dev = sa_plot_device(path);
-    if (kmax < 2 || nch < 1 || !dev)
+    if (kmax < 2 || nch < 1 || !sa_plot_device(path))
         return -EINVAL;
     size_t n = kmax; /* lines 1 .. kmax (DC left out: mean removed, log of 0) */
     PLFLT *x = malloc(n * sizeof(PLFLT)), *y = malloc(n * sizeof(PLFLT));
@@ -57,12 +70,7 @@ int sa_plot(const char *path, const double *sv, size_t nf, size_t nch, double df
     ymin = fmax(ymin, ymax - 12.0); /* 12 decades are plenty */
     ymin = floor(ymin), ymax = ceil(ymax + 0.2);
 
-    remove(path);
-    plsdev(dev);
-    plsfnam(path);
-    plsetopt("geometry", "1100x650");
-    plscolbg(255, 255, 255);
-    plscol0(1, 0, 0, 0);
+    sa_plot_open(path, "1100x650");
     plinit();
     plcol0(1);
     plenv(0.0, (double)kmax * df, ymin, ymax, 0, 20); /* 20: log y axis */

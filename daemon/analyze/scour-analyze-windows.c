@@ -221,8 +221,7 @@ static void legend(const struct msgs *m)
 
 int sa_windows_plot(const char *in, const char *out, const struct scd_config *cfg, FILE *diag)
 {
-    const char *dev = sa_plot_device(out);
-    if (!dev) {
+    if (!sa_plot_device(out)) {
         fprintf(diag, "scour-analyze: %s: the plot is a .png, .svg or .pdf file\n", out);
         return -EINVAL;
     }
@@ -246,12 +245,7 @@ int sa_windows_plot(const char *in, const char *out, const struct scd_config *cf
         rc = -EINVAL;
     }
     if (rc == 0) {
-        remove(out);
-        plsdev(dev);
-        plsfnam(out);
-        plsetopt("geometry", "1200x800");
-        plscolbg(255, 255, 255);
-        plscol0(1, 0, 0, 0);
+        sa_plot_open(out, "1200x800");
         plscol0(2, 170, 170, 170);
         for (int i = 0; i < SCD_DECISION_N_CLASSES; i++)
             plscol0(3 + i, class_rgb[i][0], class_rgb[i][1], class_rgb[i][2]);

@@ -134,6 +134,9 @@ void sa_print_mode(const struct sa_report *r, size_t rank, const struct dsp_peak
 /* The PLplot device for a file name: .png pngcairo, .svg svgcairo, .pdf pdfcairo (any case);
  * NULL for anything else. */
 const char *sa_plot_device(const char *path);
+/* Starts a PLplot figure into path (device by the name, size "WxH"), white background, colour
+ * 1 black; plinit() is the caller's, after its own colours. 0 or -EINVAL (format). */
+int sa_plot_open(const char *path, const char *geometry);
 
 /* Singular value diagram: sv [nf x nch] (lines 0 .. nf-1, df Hz apart), log scale, up to
  * f_max (Hz), the band [band_lo, band_hi] marked and the picked peak (pk, may be NULL)

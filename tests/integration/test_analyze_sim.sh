@@ -78,24 +78,13 @@ rc=$?
 tap_check "--candump on an empty file: exit 1" test $rc -eq 1
 
 # ---- one analysis path: --csv equals --candump ---------------------------------------------------
-# A scour scenario (3 min healthy, 3 m of scour over 1 min, 2 min scoured) in windows of 60 s
-# with a configuration that commissions on one window and raises at once, as test_docs.sh's.
-cat >"$tmp/fast.conf" <<'EOF'
-[analysis]
-segment_s = 20
-segments_per_window = 3
-welch_nperseg = 1024
-welch_nfft = 4096
-[decision]
-baseline_windows = 1
-current_windows = 1
-min_window_segments = 2
-test = ksigma
-k = 1
-raise_windows = 1
-clear_windows = 1
-EOF
-printf 'seed 3\nhealthy 180 s\nscour 3 ramp 60 s\nrun 120 s\n' >"$tmp/scour.scn"
+# A scour scenario (4 min healthy, 3 m of scour over 1 min, 3 min scoured) in windows of 4
+# segments of 15 s, with a configuration that commissions on two windows and raises at once.
+printf '%s\n' '[analysis]' 'segment_s = 15' 'segments_per_window = 4' 'welch_nperseg = 512' \
+    'welch_nfft = 4096' '[decision]' 'baseline_windows = 2' 'current_windows = 1' \
+    'min_window_segments = 3' 'test = ksigma' 'k = 1.5' 'raise_windows = 1' 'clear_windows = 2' \
+    >"$tmp/fast.conf"
+printf 'seed 5\nhealthy 240 s\nscour 3 ramp 60 s\nrun 180 s\n' >"$tmp/scour.scn"
 "$SIM" run --scenario "$tmp/scour.scn" --snr 20 --quantize --csv "$tmp/q.csv" \
     --candump "$tmp/q.log" 2>"$tmp/sim.err" &&
     "$SIM" run --scenario "$tmp/scour.scn" --snr 20 --csv "$tmp/u.csv" 2>>"$tmp/sim.err" ||
@@ -132,10 +121,12 @@ assert len(a) == len(b), (len(a), len(b))
 for x, y in zip(a, b):
     assert x == y, (x.get("seq"), [k for k in x if x[k] != y.get(k)])
 PY
-# Unquantised: the CAN path rounds every sample to 1e-5 m/s^2 (uniform error, RMS 2.9e-6
-# m/s^2, about 0.1 % of the ~2e-3 m/s^2 response); measured on these records, per segment f
-# moves by < 2e-5 and the MSR by < 2e-3 relative. Asserted: f 1e-4, MSR 1e-2, same classes.
-tap_check "--csv of the unquantised samples: per segment f within 1e-4, MSR within 1e-2, same classes" \
+# Unquantised: the CAN path rounds every sample to 1e-5 m/s^2 (a uniform error of RMS 2.9e-6
+# m/s^2 per sample, about 0.1 % of the ~2e-3 m/s^2 response, white: spread over 0-50 Hz, so
+# far less in the mode's band). With these short segments (15 s, Welch 512) it moved f by at
+# most 3.5e-4 and the MSR by 1.7e-2 relative per segment (100 s segments: 2e-5 and 2e-3).
+# Asserted: f 1e-3, MSR 5e-2 per segment, and the same class for every window.
+tap_check "--csv of the unquantised samples: per segment f within 1e-3, MSR within 5e-2, same classes" \
     $PY - "$tmp/u.csv.jsonl" "$tmp/q.log.jsonl" <<'PY'
 import json, sys
 w = lambda p: [o for o in map(json.loads, open(p)) if o["type"] == "window"]
@@ -150,7 +141,7 @@ for x, y in zip(a, b):
             worst_f = max(worst_f, abs(s["f_hz"] / t["f_hz"] - 1))
             worst_m = max(worst_m, abs(s["msr"] / t["msr"] - 1))
 print(f"worst relative difference: f {worst_f:.2e}, MSR {worst_m:.2e}")
-assert worst_f < 1e-4 and worst_m < 1e-2
+assert worst_f < 1e-3 and worst_m < 5e-2
 PY
 
 tap_done
