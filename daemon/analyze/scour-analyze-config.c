@@ -144,9 +144,9 @@ int sa_config_apply(const struct scd_config *base, const struct sa_overrides *ov
         return -ENOMEM;
     }
     for (size_t i = 0; i < ov->n; i++)
-        if (!line_of[i]) { /* a key the config does not print: our bug */
-            fprintf(diag, "scour-analyze: %s: no key [%s] %s\n", ov->o[i].label, ov->o[i].section,
-                    ov->o[i].key);
+        if (!line_of[i]) { /* a key the config does not have (--set) */
+            fprintf(diag, "scour-analyze: %s %s: scourd.conf has no key [%s] %s\n", ov->o[i].label,
+                    ov->o[i].value, ov->o[i].section, ov->o[i].key);
             free(out);
             return -EINVAL;
         }

@@ -447,13 +447,9 @@ int sa_csv_read(FILE *f, const char *name, const int *cols, size_t ncols, struct
 {
     memset(rec, 0, sizeof(*rec));
     rec->fs_time = NAN;
-    struct reader r = {.name = name,
-                       .diag = diag,
-                       .cols = cols,
-                       .ncols = ncols,
-                       .rec = rec,
-                       .sink = sink,
-                       .last = -1};
+    struct reader r = {.name = name, .diag = diag, .rec = rec, .sink = sink, .last = -1};
+    r.cols = cols; /* NULL: every column but the time */
+    r.ncols = ncols;
     int err = read_lines(&r, f);
     if (rec->n_malformed > MAX_REPORTED)
         fprintf(diag, "%s: %zu malformed lines in all (first %d listed)\n", name, rec->n_malformed,

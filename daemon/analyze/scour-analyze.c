@@ -19,6 +19,8 @@
 
 struct opts {
     const char *candump, *windows;
+    char set[SA_MAX_OVERRIDES][2][48]; /* --set: section and key of each */
+    size_t nset;
     struct sa_csv_opts csv;
     int cols[SA_MAX_COLS];
     double ref[SA_MAX_COLS];
@@ -37,6 +39,7 @@ static void usage(FILE *f)
           "  --band LO:HI (band_low_hz, band_high_hz)  --nperseg N (welch_nperseg)\n"
           "  --nfft N (welch_nfft)  --overlap F (welch_overlap)  --decim Q (decimation)\n"
           "  --estimator svd|cross (msr_estimator)  --fs HZ (sample_rate_hz)\n"
+          "  --set SECTION.KEY=VALUE (any key of scourd.conf, e.g. decision.baseline_windows=2)\n"
           "--csv and --candump run scourd's pipeline and decision with scourd's configuration\n"
           "(the built-in defaults, or -c) and print its windows and alerts; --csv also each\n"
           "segment. A CSV time column (t_s, time, ...) gives the rate (--fs must agree) and the\n"
@@ -88,6 +91,19 @@ static int set_band(const char *s, struct sa_overrides *ov)
                : 0;
 }
 
+/* --set SECTION.KEY=VALUE: any key; the config parser checks that it exists and its value. */
+static int set_key(const char *s, struct opts *o)
+{
+    const char *dot = strchr(s, '.'), *eq = strchr(s, '=');
+    if (!dot || !eq || dot > eq || o->nset == SA_MAX_OVERRIDES ||
+        (size_t)(dot - s) >= sizeof(o->set[0][0]) || (size_t)(eq - dot - 1) >= sizeof(o->set[0][1]))
+        return -1;
+    char(*sk)[48] = o->set[o->nset++];
+    snprintf(sk[0], sizeof(sk[0]), "%.*s", (int)(dot - s), s);
+    snprintf(sk[1], sizeof(sk[1]), "%.*s", (int)(eq - dot - 1), dot + 1);
+    return sa_override_set(&o->csv.ov, "--set", sk[0], sk[1], eq + 1);
+}
+
 /* The options that set a config key: option name -> [analysis] key. */
 static const struct {
     int code;
@@ -112,10 +128,12 @@ static const char *take_opt(int c, const char *arg, struct opts *o)
                        ? "a value of at most 63 characters"
                        : NULL;
         }
-    o->csv_only |= c != 'b';
+    o->csv_only |= c != 'b' && c != 'S';
     switch (c) {
     case 'b':
         return set_band(arg, &o->csv.ov) < 0 ? "--band: LO:HI in Hz" : NULL;
+    case 'S':
+        return set_key(arg, o) < 0 ? "--set: SECTION.KEY=VALUE (at most 16)" : NULL;
     case 'C':
         return parse_columns(arg, o) < 0 ? "--columns: at least three 1-based column numbers"
                                          : NULL;
@@ -146,8 +164,8 @@ static int check_modes(const struct opts *o)
         why = "give one of --csv, --candump and --windows";
     else if (o->windows && !o->csv.plot)
         why = "--windows needs --plot FILE";
-    else if (o->windows && (o->csv.ov.n || o->csv.json || o->csv_only))
-        why = "--windows takes only --plot and -c";
+    else if (o->windows && (o->csv.json || o->csv_only))
+        why = "--windows takes only --plot, -c and config keys";
     else if (o->candump && (o->csv_only || o->csv.plot))
         why = "--columns, --modes, --plot, --plot-fmax and --ref-shape are for --csv";
     else if (o->csv.plot && !sa_plot_device(o->csv.plot))
@@ -181,6 +199,7 @@ static int parse_opts(int argc, char **argv, struct opts *o)
                                        {"candump", required_argument, NULL, 'D'},
                                        {"windows", required_argument, NULL, 'W'},
                                        {"config", required_argument, NULL, 'K'},
+                                       {"set", required_argument, NULL, 'S'},
                                        {"help", no_argument, NULL, 'h'},
                                        {NULL, 0, NULL, 0}};
     memset(o, 0, sizeof(*o));

@@ -199,6 +199,36 @@ PY
 }
 tap_check "malformed CSV lines counted, reported with line numbers, their segment left out" check_bad
 
+# ---- rows the time column skips are missing samples; --set reaches any key of scourd.conf -------
+# rows 15000-15004 (lines 15002-15006) removed: segment 1 (rows 10000-19999) has 5 missing
+# samples per channel and is left out; with [analysis] max_gap_interp_samples = 5 they are
+# interpolated (scourd.conf(5)) and the segment is analysed. --set of two [decision] keys gives
+# two windows of 5 segments.
+sed '15002,15006d' "$tmp/rec.csv" >"$tmp/gap.csv"
+"$SA" --csv "$tmp/gap.csv" --columns 2,3,4 --segment 200 --band 0.4:1.2 --json >"$tmp/gap.json" 2>/dev/null
+"$SA" --csv "$tmp/gap.csv" --columns 2,3,4 --segment 200 --band 0.4:1.2 --json \
+    --set analysis.max_gap_interp_samples=5 --segments-per-window 5 \
+    --set decision.min_window_segments=5 --set decision.baseline_windows=2 >"$tmp/gapi.json" \
+    2>/dev/null
+tap_check "a 5-row gap in the times: segment 1 left out; interpolated with --set; --set decision keys" \
+    $PY - "$tmp/gap.json" "$tmp/gapi.json" <<'PY'
+import json, sys
+a, b = ([json.loads(l) for l in open(f)] for f in sys.argv[1:3])
+s = [x for x in a if x["type"] == "summary"][0]
+assert s["n_rows"] == 100000 and s["n_missing_rows"] == 5 and s["n_malformed"] == 0, s
+seg = [x for x in a if x["type"] == "segment"]
+assert [x["valid"] for x in seg] == [True, False] + [True] * 8, [x["reason"] for x in seg]
+assert seg[1]["reason"] == "missing_samples" and seg[1]["valid_fraction"] == 1 - 5 / 10000
+seg = [x for x in b if x["type"] == "segment"]
+win = [x for x in b if x["type"] == "window"]
+assert all(x["valid"] for x in seg) and len(seg) == 10, [x["reason"] for x in seg]
+assert [w["n_segments"] for w in win] == [5, 5] and all(w["class"] == "baseline" for w in win), win
+PY
+exit_of() { "$SA" "$@" >/dev/null 2>&1; echo $?; }
+tap_check "--set of a key scourd.conf does not have, or of a value it refuses: exit 2" \
+    test "$(exit_of --csv "$tmp/rec.csv" --set decision.bogus=1)$(exit_of --csv "$tmp/rec.csv" \
+        --set decision.baseline_windows=0)" = 22
+
 # ---- headers that do not name accelerations -------------------------------------------------------
 printf 'depth_m,msr,f_hz\n0,0.09,1.42\n1,0.085,1.40\n' >"$tmp/cal.csv"
 "$SA" --csv "$tmp/cal.csv" --fs 1 >/dev/null 2>"$tmp/cal.err"
