@@ -176,52 +176,65 @@ tap_check "--plot x.gif is refused: exit 2, no file" \
 
 # ---- malformed lines: counted, reported with line numbers, never used -------------------------
 # line 1 is the header; data row i is line i + 1. With a time column the rows of bad lines are
-# missing samples; with scourd's min_valid_fraction = 1 their segment (0: rows 999, 1999, 2999
-# of the 10000) is not analysed, as in scourd.
+# missing samples, as lost frames are in scourd: one-sample gaps (segment 0: rows 999, 1999, 2999
+# of the 10000) are bridged by the default interpolation (max_gap_interp_samples = 4); with
+# the strict settings (no interpolation, min_valid_fraction = 1) their segment is left out.
 awk 'NR == 1001 { print "1,2,abc,4"; next } NR == 2001 { print "1,2"; next }
      NR == 3001 { print ""; next } { print }' "$tmp/rec.csv" >"$tmp/bad.csv"
 "$SA" --csv "$tmp/bad.csv" --columns 2,3,4 --segment 200 --band 0.4:1.2 --json \
     >"$tmp/bad.json" 2>"$tmp/bad.err"
+"$SA" --csv "$tmp/bad.csv" --columns 2,3,4 --segment 200 --band 0.4:1.2 --json \
+    --set analysis.max_gap_interp_samples=0 --set analysis.min_valid_fraction=1 \
+    >"$tmp/bads.json" 2>/dev/null
 check_bad() {
     grep -q 'bad.csv:1001: malformed' "$tmp/bad.err" &&
         grep -q 'bad.csv:2001: malformed' "$tmp/bad.err" &&
         grep -q 'bad.csv:3001: malformed' "$tmp/bad.err" &&
-        $PY - "$tmp/bad.json" <<'PY'
+        $PY - "$tmp/bad.json" "$tmp/bads.json" <<'PY'
 import json, sys
 lines = [json.loads(l) for l in open(sys.argv[1])]
 s = [l for l in lines if l["type"] == "summary"][0]
 seg = [l for l in lines if l["type"] == "segment"]
 assert s["n_malformed"] == 3 and s["n_rows"] == 100000 and s["n_missing_rows"] == 3, s
+assert seg[0]["valid"] and seg[0]["block_fraction"] == 1.0, seg[0]  # bridged
+# the same f as its neighbour within 1 %: three interpolated samples of 10000 change nothing
+assert abs(seg[0]["f_hz"] / seg[1]["f_hz"] - 1) < 0.01, (seg[0]["f_hz"], seg[1]["f_hz"])
+strict = [json.loads(l) for l in open(sys.argv[2])]
+seg = [l for l in strict if l["type"] == "segment"]
 assert not seg[0]["valid"] and seg[0]["reason"] == "missing_samples", seg[0]
 assert seg[0]["valid_fraction"] == 1 - 3 / 10000, seg[0]
 assert seg[1]["valid"] and seg[1]["block_fraction"] == 1.0
 PY
 }
-tap_check "malformed CSV lines counted, reported with line numbers, their segment left out" check_bad
+tap_check "malformed CSV lines counted, reported with line numbers, bridged (strict settings: their segment left out)" check_bad
 
 # ---- rows the time column skips are missing samples; --set reaches any key of scourd.conf -------
 # rows 15000-15004 (lines 15002-15006) removed: segment 1 (rows 10000-19999) has 5 missing
-# samples per channel and is left out; with [analysis] max_gap_interp_samples = 5 they are
-# interpolated (scourd.conf(5)) and the segment is analysed. --set of two [decision] keys gives
-# two windows of 5 segments.
+# samples per channel, more than the default interpolation bridges (4): the Welch blocks that
+# hold the gap are left out of its average and the segment is still analysed (most of its
+# blocks are whole); with [analysis] max_gap_interp_samples = 5 they are interpolated
+# (scourd.conf(5)) and every block is used. --set of two [decision] keys gives two windows of
+# 5 segments.
 sed '15002,15006d' "$tmp/rec.csv" >"$tmp/gap.csv"
 "$SA" --csv "$tmp/gap.csv" --columns 2,3,4 --segment 200 --band 0.4:1.2 --json >"$tmp/gap.json" 2>/dev/null
 "$SA" --csv "$tmp/gap.csv" --columns 2,3,4 --segment 200 --band 0.4:1.2 --json \
     --set analysis.max_gap_interp_samples=5 --segments-per-window 5 \
     --set decision.min_window_segments=5 --set decision.baseline_windows=2 >"$tmp/gapi.json" \
     2>/dev/null
-tap_check "a 5-row gap in the times: segment 1 left out; interpolated with --set; --set decision keys" \
+tap_check "a 5-row gap in the times: its Welch blocks left out of segment 1; interpolated with --set; --set decision keys" \
     $PY - "$tmp/gap.json" "$tmp/gapi.json" <<'PY'
 import json, sys
 a, b = ([json.loads(l) for l in open(f)] for f in sys.argv[1:3])
 s = [x for x in a if x["type"] == "summary"][0]
 assert s["n_rows"] == 100000 and s["n_missing_rows"] == 5 and s["n_malformed"] == 0, s
 seg = [x for x in a if x["type"] == "segment"]
-assert [x["valid"] for x in seg] == [True, False] + [True] * 8, [x["reason"] for x in seg]
-assert seg[1]["reason"] == "missing_samples" and seg[1]["valid_fraction"] == 1 - 5 / 10000
+assert all(x["valid"] for x in seg), [x["reason"] for x in seg]
+assert seg[1]["valid_fraction"] == 1 - 5 / 10000 and 0.5 <= seg[1]["block_fraction"] < 1, seg[1]
+assert all(x["block_fraction"] == 1.0 for i, x in enumerate(seg) if i != 1), seg
 seg = [x for x in b if x["type"] == "segment"]
 win = [x for x in b if x["type"] == "window"]
-assert all(x["valid"] for x in seg) and len(seg) == 10, [x["reason"] for x in seg]
+assert all(x["valid"] and x["block_fraction"] == 1.0 for x in seg) and len(seg) == 10, \
+    [x["reason"] for x in seg]
 assert [w["n_segments"] for w in win] == [5, 5] and all(w["class"] == "baseline" for w in win), win
 PY
 exit_of() { "$SA" "$@" >/dev/null 2>&1; echo $?; }
