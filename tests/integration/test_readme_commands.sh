@@ -53,15 +53,21 @@ fi
 fatal() { tap_fail "$1" "${2:-}"; tap_done; exit 1; }
 ip link set lo up || fatal "loopback up in the network namespace"
 mount -t tmpfs -o mode=755 tmpfs /run || fatal "tmpfs on /run"
-# the source tree and the build may live below /tmp: they stay reachable through a bind mount
-mkdir -p /run/host-tmp && mount --bind /tmp /run/host-tmp || fatal "bind the host's /tmp"
-mount -t tmpfs -o mode=1777 tmpfs /tmp || fatal "tmpfs on /tmp"
-for p in "$top" "$BIN"; do
-    case $p in /tmp/*)
-        mkdir -p "$p" && mount --bind "/run/host-tmp/${p#/tmp/}" "$p" || fatal "bind $p back" ;;
+# /tmp and /usr/local become empty; the source tree and the build directory may live below
+# them, so they stay reachable through bind mounts of the host's directories
+mkdir -p /run/host/tmp /run/host/usr-local && mount --bind /tmp /run/host/tmp &&
+    mount --bind /usr/local /run/host/usr-local || fatal "bind the host's /tmp and /usr/local"
+mount -t tmpfs -o mode=1777 tmpfs /tmp && mount -t tmpfs -o mode=755 tmpfs /usr/local ||
+    fatal "tmpfs on /tmp and /usr/local"
+case $BUILD in /*) build_dir=$BUILD ;; *) build_dir=$top/$BUILD ;; esac
+for p in "$top" "$build_dir"; do
+    case $p in
+    /tmp/*) src=/run/host/tmp/${p#/tmp/} ;;
+    /usr/local/*) src=/run/host/usr-local/${p#/usr/local/} ;;
+    *) continue ;;
     esac
+    mkdir -p "$p" && mount --bind "$src" "$p" || fatal "bind $p back"
 done
-mount -t tmpfs -o mode=755 tmpfs /usr/local || fatal "tmpfs on /usr/local"
 for d in /etc /var/lib; do
     o=/run/overlay$d
     mkdir -p "$o/upper" "$o/work" &&
@@ -283,5 +289,5 @@ done < <(awk -F'\t' '$3 == "skip"' "$C/commands.tsv")
 kill "$MQ_PID" 2>/dev/null
 # READMECMD_KEEP=NAME keeps the test's files (the blocks as run, their output, the logs) in the
 # host's /tmp/NAME
-[ -n "${READMECMD_KEEP:-}" ] && cp -r "$T" "/run/host-tmp/${READMECMD_KEEP##*/}"
+[ -n "${READMECMD_KEEP:-}" ] && cp -r "$T" "/run/host/tmp/${READMECMD_KEEP##*/}"
 tap_done
