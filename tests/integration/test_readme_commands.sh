@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The commands of README.md and etc/mosquitto/README.md, run as written on a fresh "gateway":
 # a private mount and network namespace (unshare -m -n, root) in which /usr/local, /run and
-# /tmp are empty tmpfs mounts and /etc and /var/lib are copy-on-write overlays of the host's
+# /tmp are empty tmpfs mounts and /etc and /var are copy-on-write overlays of the host's
 # (whatever the commands write there stays in the namespace; /etc/scourd, /var/lib/scourd and
 # the broker's persistence start empty). Port 8883 of the shipped broker config is the
 # namespace's own loopback: no other test run can collide with it.
@@ -34,13 +34,13 @@ PY=/usr/bin/python3
 if [ -z "${READMECMD_IN_NS:-}" ]; then
     why=""
     if [ "$(id -u)" != 0 ]; then
-        why="not root: the commands install into /usr/local, /etc and /var/lib (private mounts)"
+        why="not root: the commands install into /usr/local, /etc and /var (private mounts)"
     elif ! command -v unshare >/dev/null || ! command -v ip >/dev/null; then
         why="no unshare(1) or ip(8)"
     elif ! unshare -m -n --propagation private true 2>/dev/null; then
         why="unshare -m -n is not permitted here"
     elif ! grep -qw overlay /proc/filesystems; then
-        why="no overlayfs in this kernel (the private /etc and /var/lib)"
+        why="no overlayfs in this kernel (the private /etc and /var)"
     fi
     if [ -n "$why" ]; then
         tap_skip "the README's commands, run as written on a private gateway" "$why"
@@ -68,7 +68,7 @@ for p in "$top" "$build_dir"; do
     esac
     mkdir -p "$p" && mount --bind "$src" "$p" || fatal "bind $p back"
 done
-for d in /etc /var/lib; do
+for d in /etc /var; do
     o=/run/overlay$d
     mkdir -p "$o/upper" "$o/work" &&
         mount -t overlay overlay -o "lowerdir=$d,upperdir=$o/upper,workdir=$o/work" "$d" ||
@@ -82,7 +82,7 @@ T=$(mktemp -d)
 export HOME=$T/home PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
 mkdir -p "$HOME"
 trap 'kill $(jobs -p) 2>/dev/null; wait 2>/dev/null' EXIT
-echo "# private gateway: mount and network namespace; tmpfs /usr/local /run /tmp, overlays /etc /var/lib"
+echo "# private gateway: mount and network namespace; tmpfs /usr/local /run /tmp, overlays /etc /var"
 
 # ---- the commands
 BID=bridge1
