@@ -327,8 +327,12 @@ broken_ok = len(wd) >= 4
 for x in wd[2:4]:
     ss = segs(x)
     bad = [s for s in ss if not s[1]]
-    # the outage falls into segment 1 (143-146 s, 203-206 s); it may spill into segment 2, never 0
-    broken_ok = broken_ok and bool(bad) and all(s[2] == "missing_samples" for s in bad) \
+    # the outage falls into segment 1 (143-146 s, 203-206 s); it may spill into segment 2, never 0.
+    # 3 s of a 20 s segment: more than the default interpolation bridges, so the segment is
+    # either left out for its missing samples or analysed without the Welch blocks the gap
+    # touches, too few of which remain (too_few_valid)
+    broken_ok = broken_ok and bool(bad) and \
+        all(s[2] in ("missing_samples", "too_few_valid") for s in bad) \
         and not ss[1][1] and ss[0][1] and x["n_segments"] == 3 - len(bad) \
         and all(s[3] == 1.0 for s in ss if s[1]) \
         and (x["class"] == "invalid" or x["n_segments"] >= 2)
