@@ -4,6 +4,7 @@
  *                 [--json] [--modes K] [--plot FILE] [--plot-fmax HZ] [--ref-shape A,B,C]
  *   scour-analyze --candump FILE [ANALYSIS OPTIONS] [-c scourd.conf] [--json]
  *   scour-analyze --windows FILE --plot FILE [-c scourd.conf]   the monitoring plot
+ *   scour-analyze --version
  *
  * --csv and --candump are one analysis: scourd's pipeline (scd_pipeline) and decision with
  * scourd's configuration (defaults, or -c), the analysis options setting its keys. Exit status:
@@ -16,6 +17,7 @@
 #include <string.h>
 
 #include "daemon/analyze/scour-analyze.h"
+#include "drivers/drv_version.h"
 
 struct opts {
     const char *candump, *windows;
@@ -34,6 +36,7 @@ static void usage(FILE *f)
           "         [--plot-fmax HZ] [--ref-shape A,B,C]\n"
           "       scour-analyze --candump FILE [ANALYSIS OPTIONS] [-c scourd.conf] [--json]\n"
           "       scour-analyze --windows FILE --plot FILE [-c scourd.conf]\n"
+          "       scour-analyze --version\n"
           "analysis options (each sets the [analysis] key of scourd.conf in brackets):\n"
           "  --segment S (segment_s)  --segments-per-window N (segments_per_window)\n"
           "  --band LO:HI (band_low_hz, band_high_hz)  --nperseg N (welch_nperseg)\n"
@@ -201,6 +204,7 @@ static int parse_opts(int argc, char **argv, struct opts *o)
                                        {"config", required_argument, NULL, 'K'},
                                        {"set", required_argument, NULL, 'S'},
                                        {"help", no_argument, NULL, 'h'},
+                                       {"version", no_argument, NULL, 'v'},
                                        {NULL, 0, NULL, 0}};
     memset(o, 0, sizeof(*o));
     o->csv.fs = NAN;
@@ -231,6 +235,9 @@ static int parse_opts(int argc, char **argv, struct opts *o)
             break;
         case 'h':
             usage(stdout);
+            exit(0);
+        case 'v':
+            printf("scour-analyze %s (scourwatch; CAN protocol v1)\n", SCOURWATCH_VERSION);
             exit(0);
         case '?':
         case ':':
