@@ -15,20 +15,25 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "daemon/analyze/scour-analyze.h"
 #include "daemon/lib/scd_decision.h"
 
-/* Colours by class (the library's enum; its names label the legend). */
-static const int class_rgb[SCD_DECISION_N_CLASSES][3] = {
+/* Colours by class (the library's enum; its names label the legend); the last entry is the
+ * incomplete last window of a record (class "incomplete" in scd_report's JSON: no verdict). */
+#define INCOMPLETE SCD_DECISION_N_CLASSES
+static const int class_rgb[SCD_DECISION_N_CLASSES + 1][3] = {
     [SCD_DECISION_NORMAL] = {30, 150, 60},   [SCD_DECISION_SCOUR] = {210, 30, 30},
     [SCD_DECISION_WARMING] = {240, 140, 0},  [SCD_DECISION_REFILLING] = {150, 60, 170},
     [SCD_DECISION_COOLING] = {40, 100, 220}, [SCD_DECISION_INDETERMINATE] = {150, 120, 40},
-    [SCD_DECISION_INVALID] = {0, 0, 0},      [SCD_DECISION_BASELINE] = {120, 120, 120}};
+    [SCD_DECISION_INVALID] = {0, 0, 0},      [SCD_DECISION_BASELINE] = {120, 120, 120},
+    [INCOMPLETE] = {60, 60, 60}};
 
 struct win {
     double seq, f, fs, m, ms;
-    enum scd_decision_class cls;
+    double t; /* end of the window: s since 1970 (UTC), NaN without end_utc */
+    int cls;  /* enum scd_decision_class, or INCOMPLETE */
 };
 
 struct alert {
@@ -50,6 +55,21 @@ static double jnum(json_t *o, const char *k)
     return json_is_number(v) ? json_number_value(v) : NAN;
 }
 
+/* An ISO 8601 UTC time as scd_report writes it ("2026-01-01T00:16:40.010Z"): s since 1970;
+ * NaN for NULL or anything else. */
+static double utc(const char *s)
+{
+    struct tm tm = {0};
+    int ms = 0, n = 0;
+    if (!s || sscanf(s, "%4d-%2d-%2dT%2d:%2d:%2d.%3dZ%n", &tm.tm_year, &tm.tm_mon, &tm.tm_mday,
+                     &tm.tm_hour, &tm.tm_min, &tm.tm_sec, &ms, &n) != 7 ||
+        s[n] != '\0')
+        return NAN;
+    tm.tm_year -= 1900;
+    tm.tm_mon -= 1;
+    return (double)timegm(&tm) + ms / 1000.0;
+}
+
 /* Room for one more element in *arr (n used of *cap, size bytes each). 0 or -ENOMEM. */
 static int room(void **arr, size_t n, size_t *cap, size_t size)
 {
@@ -68,17 +88,23 @@ static int room(void **arr, size_t n, size_t *cap, size_t size)
 static int take(struct msgs *m, json_t *o)
 {
     const char *type = json_string_value(json_object_get(o, "type"));
-    enum scd_decision_class cls;
-    if (!type ||
-        scd_decision_class_from_name(json_string_value(json_object_get(o, "class")), &cls) < 0) {
+    const char *name = json_string_value(json_object_get(o, "class"));
+    enum scd_decision_class cls = SCD_DECISION_INVALID;
+    int incomplete = type && name && strcmp(type, "window") == 0 && strcmp(name, "incomplete") == 0;
+    if (!type || (!incomplete && scd_decision_class_from_name(name, &cls) < 0)) {
         m->skipped++;
         return 0;
     }
     if (strcmp(type, "window") == 0) {
         if (room((void **)&m->w, m->nw, &m->capw, sizeof(*m->w)) < 0)
             return -ENOMEM;
-        m->w[m->nw++] = (struct win){jnum(o, "seq"),      jnum(o, "f_mean"),  jnum(o, "f_std"),
-                                     jnum(o, "msr_mean"), jnum(o, "msr_std"), cls};
+        m->w[m->nw++] = (struct win){jnum(o, "seq"),
+                                     jnum(o, "f_mean"),
+                                     jnum(o, "f_std"),
+                                     jnum(o, "msr_mean"),
+                                     jnum(o, "msr_std"),
+                                     utc(json_string_value(json_object_get(o, "end_utc"))),
+                                     incomplete ? INCOMPLETE : (int)cls};
         json_t *b = json_object_get(o, "baseline");
         if (json_is_true(json_object_get(b, "ready"))) {
             m->base_f = jnum(json_object_get(b, "stats"), "f_mean");
@@ -118,11 +144,84 @@ static int read_msgs(FILE *f, struct msgs *m)
     return rc;
 }
 
-static void panel(const struct msgs *m, int which, const struct scd_config *cfg)
+/* The page: panels share the x range; the event track lies between the title and the f panel,
+ * the legend under the time axis (page fractions). */
+#define VP_X0    0.10
+#define VP_X1    0.97
+#define TRACK_Y0 0.795
+#define TRACK_Y1 0.925
+#define NROWS    3
+
+/* The x axis: the windows' ends in UTC (s since 1970) when every window has end_utc, else
+ * hours from the start of the record (seq x the window length). */
+struct xaxis {
+    int utc;
+    double win; /* a window's length in x units */
+    double min, max, tick;
+    const char *fmt;
+    char label[128];
+};
+
+static double xof(const struct msgs *m, const struct xaxis *ax, double seq)
+{
+    size_t lo = 0, hi = m->nw; /* the window of that seq (history order is seq order) */
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (m->w[mid].seq < seq)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    if (lo < m->nw && m->w[lo].seq == seq && ax->utc)
+        return m->w[lo].t;
+    if (!ax->utc)
+        return seq * ax->win;
+    return m->w[0].t + (seq - m->w[0].seq) * ax->win;
+}
+
+static void set_xaxis(const struct msgs *m, const struct scd_config *cfg, struct xaxis *ax)
+{
+    double win_s = cfg->analysis.segment_s * cfg->analysis.segments_per_window;
+    ax->utc = 1;
+    for (size_t i = 0; i < m->nw; i++)
+        ax->utc &= isfinite(m->w[i].t);
+    ax->win = ax->utc ? win_s : win_s / 3600.0;
+    double x0 = xof(m, ax, m->w[0].seq), x1 = xof(m, ax, m->w[m->nw - 1].seq);
+    ax->min = x0 - 0.5 * ax->win;
+    ax->max = x1 + 0.5 * ax->win;
+    ax->tick = 0.0;
+    ax->fmt = NULL;
+    if (!ax->utc) {
+        snprintf(ax->label, sizeof(ax->label), "end of window, hours from the start (h)");
+        return;
+    }
+    static const double steps[] = {600,   1200,   1800,   3600,    7200,    10800,   21600,
+                                   43200, 86400,  172800, 604800,  1209600, 2419200, 7776000,
+                                   15552000, 31536000};
+    double span = ax->max - ax->min;
+    ax->tick = steps[sizeof(steps) / sizeof(steps[0]) - 1];
+    for (size_t i = 0; i < sizeof(steps) / sizeof(steps[0]); i++)
+        if (span / steps[i] <= 8.0) {
+            ax->tick = steps[i];
+            break;
+        }
+    ax->fmt = ax->tick < 86400 ? "%H:%M" : ax->tick < 31536000 ? "%m-%d" : "%Y";
+    char a[32], b[32];
+    time_t t0 = (time_t)x0, t1 = (time_t)x1;
+    struct tm tm0, tm1;
+    gmtime_r(&t0, &tm0);
+    gmtime_r(&t1, &tm1);
+    strftime(a, sizeof(a), "%Y-%m-%d %H:%M", &tm0);
+    strftime(b, sizeof(b), "%Y-%m-%d %H:%M", &tm1);
+    snprintf(ax->label, sizeof(ax->label), "end of window (UTC), %s to %s", a, b);
+}
+
+static void panel(const struct msgs *m, int which, const struct scd_config *cfg,
+                  const struct xaxis *ax)
 {
     const struct win *w = m->w;
     size_t nw = m->nw;
-    double xmin = w[0].seq - 0.5, xmax = w[nw - 1].seq + 0.5;
+    double xmin = ax->min, xmax = ax->max;
     double ymin = INFINITY, ymax = -INFINITY;
     for (size_t i = 0; i < nw; i++) {
         double v = which ? w[i].m : w[i].f, s = which ? w[i].ms : w[i].fs;
@@ -141,18 +240,18 @@ static void panel(const struct msgs *m, int which, const struct scd_config *cfg)
     ymax += pad;
     plcol0(1);
     if (which == 0)
-        plvpor(0.10, 0.97, 0.58, 0.93);
+        plvpor(VP_X0, VP_X1, 0.50, TRACK_Y0 - 0.005);
     else
-        plvpor(0.10, 0.97, 0.17, 0.50);
+        plvpor(VP_X0, VP_X1, 0.19, 0.475);
     plsyax(6, 0); /* plain numbers on the axis, not a x10^-1 factor */
     plwind(xmin, xmax, ymin, ymax);
+    sa_frame(which ? "msr" : "f");
     double base = which ? m->base_m : m->base_f;
     double rel = which ? cfg->decision.min_rel_change_msr : cfg->decision.min_rel_change_f;
     if (isfinite(base)) {
         /* the band of changes too small to count, around the baseline */
         PLFLT bx[4] = {xmin, xmax, xmax, xmin};
         PLFLT by[4] = {base * (1 - rel), base * (1 - rel), base * (1 + rel), base * (1 + rel)};
-        plscol0a(2, 170, 170, 170, 0.35);
         plcol0(2);
         plfill(4, bx, by);
         plcol0(1);
@@ -160,63 +259,168 @@ static void panel(const struct msgs *m, int which, const struct scd_config *cfg)
         pljoin(xmin, base, xmax, base);
         pllsty(1);
     }
-    plbox("bcnst", 0, 0, "bcnstv", 0, 0);
-    if (which == 0)
-        pllab("", "f (Hz)",
-              "First natural frequency and Mode Shape Ratio per window (mean +- segment std)");
-    else
-        pllab("window", "MSR = S1/S2", "");
+    if (ax->fmt)
+        pltimefmt(ax->fmt);
+    const char *xopt = which ? (ax->utc ? "bcdnst" : "bcnst") : "bcst";
+    plbox(xopt, ax->tick, 0, "bcnstv", 0, 0);
     for (size_t k = 0; k < m->na; k++) {
         const struct alert *a = &m->al[k];
+        double x = xof(m, ax, a->seq);
         plcol0(3 + (int)a->cls);
         pllsty(a->cleared ? 3 : 2);
-        pljoin(a->seq, ymin, a->seq, ymax);
+        pljoin(x, ymin, x, ymax);
         pllsty(1);
-        if (which == 0) {
-            char t[48];
-            snprintf(t, sizeof(t), "%s %s", scd_decision_class_name(a->cls),
-                     a->cleared ? "cleared" : "raised");
-            /* right of the line, or left of it near the right edge */
-            int right = a->seq > xmin + 0.75 * (xmax - xmin);
-            plschr(0, 0.7);
-            plptex(a->seq + (right ? -0.1 : 0.1),
-                   ymax - (0.06 + 0.07 * (double)(k % 5)) * (ymax - ymin), 1, 0, right ? 1.0 : 0,
-                   t);
-            plschr(0, 1.0);
-        }
     }
     for (size_t i = 0; i < nw; i++) {
         double v = which ? w[i].m : w[i].f, s = which ? w[i].ms : w[i].fs;
         if (!isfinite(v))
             continue;
-        plcol0(3 + (int)w[i].cls);
-        PLFLT x = w[i].seq, y = v, lo = v - (isfinite(s) ? s : 0), hi = v + (isfinite(s) ? s : 0);
+        plcol0(3 + w[i].cls);
+        PLFLT x = xof(m, ax, w[i].seq), y = v, lo = v - (isfinite(s) ? s : 0),
+              hi = v + (isfinite(s) ? s : 0);
         plerry(1, &x, &lo, &hi);
-        plpoin(1, &x, &y, 17);
+        plpoin(1, &x, &y, w[i].cls == INCOMPLETE ? 4 : 17);
     }
 }
 
-/* The legend of the classes that occur. */
+/* The alerts' labels in the track above the f panel: each in the first of NROWS rows where it
+ * overlaps no label placed before (right of its line, or left of it), else its class alone,
+ * else left out (counted in a note); a leader joins the label to its line. */
+static void events(const struct msgs *m, const struct xaxis *ax, struct sa_box title)
+{
+    struct sa_box *placed = malloc((m->na + 1) * sizeof(*placed));
+    if (!placed)
+        return;
+    size_t np = 0, missing = 0;
+    placed[np++] = title;
+    plschr(0, 0.75);
+    double h = sa_text_h();
+    for (size_t k = 0; k < m->na; k++) {
+        const struct alert *a = &m->al[k];
+        double px = VP_X0 + (xof(m, ax, a->seq) - ax->min) / (ax->max - ax->min) * (VP_X1 - VP_X0);
+        char full[48];
+        snprintf(full, sizeof(full), "%s %s", scd_decision_class_name(a->cls),
+                 a->cleared ? "cleared" : "raised");
+        const char *texts[2] = {full, scd_decision_class_name(a->cls)};
+        int done = 0;
+        for (int t = 0; t < 2 && !done; t++)
+            for (int r = 0; r < NROWS && !done; r++)
+                for (int side = 0; side < 2 && !done; side++) {
+                    double y = TRACK_Y1 - 0.5 * h - (double)r * (TRACK_Y1 - TRACK_Y0) / NROWS;
+                    double x = side ? px - 0.004 : px + 0.004, just = side ? 1.0 : 0.0;
+                    struct sa_box b = sa_text_box(x, y, just, texts[t]);
+                    int ok = b.x0 >= 0.005 && b.x1 <= 0.995;
+                    for (size_t i = 0; i < np && ok; i++)
+                        ok = !sa_box_overlap(b, placed[i]);
+                    if (!ok)
+                        continue;
+                    plcol0(3 + (int)a->cls);
+                    placed[np++] = sa_text(x, y, just, texts[t], "event");
+                    PLFLT lx[2] = {px, px}, ly[2] = {TRACK_Y0 - 0.005, b.y1};
+                    plvpor(0, 1, 0, 1);
+                    plwind(0, 1, 0, 1);
+                    pllsty(a->cleared ? 3 : 2);
+                    plline(2, lx, ly);
+                    pllsty(1);
+                    done = 1;
+                }
+        missing += !done;
+    }
+    if (missing) {
+        char note[64];
+        snprintf(note, sizeof(note), "%zu alert event(s) not labelled", missing);
+        plcol0(1);
+        sa_text(VP_X1, TRACK_Y0 + 0.5 * h, 1.0, note, "event");
+    }
+    plschr(0, 1.0);
+    free(placed);
+}
+
+/* One legend entry at (x, y): its sample (kind 0 marker of class c, 1 dashed line, 2 dotted
+ * line, 3 grey band, 4 hollow marker), then its text; returns the entry's right edge. */
+static double entry(double x, double y, int kind, int col, const char *text, int draw)
+{
+    double sw = 0.03, w = sw + 0.006 + sa_text_w(text);
+    if (!draw)
+        return x + w;
+    plvpor(0, 1, 0, 1);
+    plwind(0, 1, 0, 1);
+    plcol0(col);
+    PLFLT px = x + 0.5 * sw, py = y;
+    if (kind == 0 || kind == 4)
+        plpoin(1, &px, &py, kind == 0 ? 17 : 4);
+    else if (kind == 3) {
+        PLFLT bx[4] = {x, x + sw, x + sw, x}, by[4] = {y - 0.008, y - 0.008, y + 0.008, y + 0.008};
+        plfill(4, bx, by);
+        plcol0(1);
+        pllsty(2);
+        pljoin(x, y, x + sw, y);
+    } else {
+        pllsty(kind == 1 ? 2 : 3);
+        pljoin(x, y, x + sw, y);
+    }
+    pllsty(1);
+    plcol0(kind == 3 ? 1 : col);
+    sa_text(x + sw + 0.006, y, 0.0, text, "legend");
+    return x + w;
+}
+
+struct lentry {
+    int kind, col;
+    const char *text;
+};
+
+/* The legend: the classes that occur, the baseline and its band, the alert lines; entries in
+ * rows from the left, a new row where one would pass the frame's right edge. */
 static void legend(const struct msgs *m)
 {
-    plvpor(0.10, 0.97, 0.01, 0.06);
-    plwind(0, 1, 0, 1);
+    int seen[SCD_DECISION_N_CLASSES + 1] = {0};
+    for (size_t i = 0; i < m->nw; i++)
+        seen[m->w[i].cls] = 1;
+    struct lentry e[SCD_DECISION_N_CLASSES + 5];
+    int n = 0;
+    for (int c = 0; c <= SCD_DECISION_N_CLASSES; c++)
+        if (seen[c])
+            e[n++] = (struct lentry){c == INCOMPLETE ? 4 : 0, 3 + c,
+                                    c == INCOMPLETE ? "incomplete"
+                                                    : scd_decision_class_name((enum scd_decision_class)c)};
+    e[n++] = (struct lentry){1, 1, "baseline mean"};
+    e[n++] = (struct lentry){3, 2, "minimum change"};
+    e[n++] = (struct lentry){1, 1, "alert raised"};
+    e[n++] = (struct lentry){2, 1, "alert cleared"};
     plschr(0, 0.8);
-    double lx = 0.0;
-    for (int c = 0; c < SCD_DECISION_N_CLASSES; c++) {
-        int seen = 0;
-        for (size_t i = 0; i < m->nw; i++)
-            seen |= (int)m->w[i].cls == c;
-        if (!seen)
-            continue;
-        plcol0(3 + c);
-        PLFLT x = lx + 0.01, y = 0.5;
-        plpoin(1, &x, &y, 17);
-        plptex(lx + 0.025, 0.35, 1, 0, 0, scd_decision_class_name((enum scd_decision_class)c));
-        lx += 0.14;
+    double x = VP_X0, y = 0.05, gap = 0.025;
+    for (int i = 0; i < n; i++) {
+        if (x > VP_X0 && entry(x, y, e[i].kind, e[i].col, e[i].text, 0) > VP_X1) {
+            x = VP_X0;
+            y -= 0.03;
+        }
+        x = entry(x, y, e[i].kind, e[i].col, e[i].text, 1) + gap;
     }
+    plschr(0, 1.0);
+}
+
+static void figure(const struct msgs *m, const struct scd_config *cfg)
+{
+    struct xaxis ax;
+    set_xaxis(m, cfg, &ax);
+    pladv(0);
+    sa_layout_begin();
     plcol0(1);
-    plptex(1.0, 0.35, 1, 0, 1.0, "dashed: baseline; grey: minimum change");
+    plschr(0, 0.9);
+    struct sa_box title =
+        sa_text(0.5, 0.965, 0.5, "f and MSR per window: mean and segment standard deviation",
+                "title");
+    panel(m, 0, cfg, &ax);
+    panel(m, 1, cfg, &ax);
+    plcol0(1);
+    plschr(0, 0.9);
+    sa_text_vert(0.025, 0.5 * (0.50 + TRACK_Y0), "f (Hz)", "axis");
+    sa_text_vert(0.025, 0.5 * (0.19 + 0.475), "MSR = S1/S2", "axis");
+    sa_text(0.5 * (VP_X0 + VP_X1), 0.11, 0.5, ax.label, "axis");
+    events(m, &ax, title);
+    legend(m);
+    sa_layout_end();
 }
 
 int sa_windows_plot(const char *in, const char *out, const struct scd_config *cfg, FILE *diag)
@@ -246,14 +450,11 @@ int sa_windows_plot(const char *in, const char *out, const struct scd_config *cf
     }
     if (rc == 0) {
         sa_plot_open(out, "1200x800");
-        plscol0(2, 170, 170, 170);
-        for (int i = 0; i < SCD_DECISION_N_CLASSES; i++)
+        plscol0a(2, 170, 170, 170, 0.35);
+        for (int i = 0; i <= SCD_DECISION_N_CLASSES; i++)
             plscol0(3 + i, class_rgb[i][0], class_rgb[i][1], class_rgb[i][2]);
         plinit();
-        pladv(0);
-        panel(&m, 0, cfg);
-        panel(&m, 1, cfg);
-        legend(&m);
+        figure(&m, cfg);
         plend();
     }
     free(m.w);

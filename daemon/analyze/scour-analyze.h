@@ -129,6 +129,39 @@ void sa_print_segment_header(const struct sa_report *r);
 void sa_print_mode(const struct sa_report *r, size_t rank, const struct dsp_peak *pk,
                    const double complex *shape, size_t nch);
 
+/* ---- text placement (scour-analyze-layout.c) --------------------------------------------- */
+
+/* A text's box on the page: page fractions, origin bottom left. */
+struct sa_box {
+    double x0, y0, x1, y1;
+};
+/* The cairo drivers' em is about 1.31 times PLplot's character height (plgchr): measured on
+ * rendered PNGs (ink width over the summed advance widths, 1.29-1.32 for lower case, capitals,
+ * digits); 1.33 keeps the estimate on the safe side. A line of text (ascenders to descenders)
+ * is SA_LINE_PER_EM em; a superscript (#u) reaches 0.4 em above it. */
+#define SA_EM_PER_HT   1.33
+#define SA_LINE_PER_EM 1.1
+
+/* Starts a figure's record of text boxes (written to $SCOUR_ANALYZE_TEXT_BOXES when set). */
+void sa_layout_begin(void);
+void sa_layout_end(void);
+/* Width and height of a text at the current character size, page fractions (estimated from
+ * the font's advance widths; PLplot's #u / #d escapes count at the smaller size). */
+double sa_text_w(const char *text);
+double sa_text_h(void);
+/* The box text would have, centred vertically on y, x at fraction just of its width. */
+struct sa_box sa_text_box(double x, double y, double just, const char *text);
+/* Draws text there (page fractions) in the current colour and size, records it under kind
+ * (a word: title, axis, legend, event, ...) and returns its box. The viewport and window are
+ * restored. sa_text_vert: the same, reading upwards, centred on (x, y). */
+struct sa_box sa_text(double x, double y, double just, const char *text, const char *kind);
+struct sa_box sa_text_vert(double x, double y, const char *text, const char *kind);
+/* Records the current viewport as a frame (a plot area) named name. */
+void sa_frame(const char *name);
+/* World coordinates of the current viewport and window to page fractions. */
+void sa_world_to_page(double wx, double wy, double *ret_x, double *ret_y);
+int sa_box_overlap(struct sa_box a, struct sa_box b);
+
 /* ---- figures (scour-analyze-plot.c, scour-analyze-windows.c) ----------------------------- */
 
 /* The PLplot device for a file name: .png pngcairo, .svg svgcairo, .pdf pdfcairo (any case);
