@@ -124,7 +124,8 @@ struct sa_box sa_text_vert(double x, double y, const char *text, const char *kin
     double pw, ph;
     page_mm(&pw, &ph);
     double len = sa_text_w(text) * pw / ph, th = sa_text_h() * ph / pw;
-    struct sa_box b = {x - 0.5 * th, y - 0.5 * len, x + 0.5 * th, y + 0.5 * len};
+    double up = strstr(text, "#u") ? 0.4 / SA_LINE_PER_EM * th : 0.0; /* superscripts: left */
+    struct sa_box b = {x - 0.5 * th - up, y - 0.5 * len, x + 0.5 * th, y + 0.5 * len};
     record(kind, b, text);
     return b;
 }

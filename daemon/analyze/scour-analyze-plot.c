@@ -1,7 +1,8 @@
 /* scour-analyze: the singular value diagram (PLplot; PNG, SVG or PDF by the file name): every
- * singular value spectrum on a log scale against frequency, the search band's edges dashed, the
- * picked peak marked and labelled, as the SVD diagram of the method's paper. PLplot gives axes, log
- * ticks and text without hand-written drawing code. */
+ * singular value spectrum on a log scale ((m/s^2)^2/Hz) against frequency, the search band's
+ * edges dashed and labelled, the picked peak marked and labelled, as the SVD diagram of the
+ * method's paper. PLplot gives axes, log ticks and text without hand-written drawing code; the
+ * texts go through sa_text (scour-analyze-layout.c) so that their boxes are known. */
 #include <errno.h>
 #include <math.h>
 #include <plplot.h>
@@ -72,12 +73,25 @@ int sa_plot(const char *path, const double *sv, size_t nf, size_t nch, double df
 
     sa_plot_open(path, "1100x650");
     plinit();
+    pladv(0);
+    sa_layout_begin();
     plcol0(1);
-    plenv(0.0, (double)kmax * df, ymin, ymax, 0, 20); /* 20: log y axis */
-    pllab("frequency (Hz)", "singular value of G (units#u2#d/Hz)", "FDD singular value spectra");
+    plvpor(0.11, 0.97, 0.13, 0.86);
+    plwind(0.0, (double)kmax * df, ymin, ymax);
+    sa_frame("sv");
+    plbox("bcnst", 0, 0, "bcnstvl", 0, 0); /* l: log y axis */
+    sa_text(0.54, 0.045, 0.5, "frequency (Hz)", "axis");
+    sa_text_vert(0.024, 0.495, "singular values of G ((m/s#u2#d)#u2#d/Hz)", "axis");
+    sa_text(0.11, 0.955, 0.0, "FDD singular value spectra", "title");
     static const int colour[][3] = {{0, 0, 0},     {200, 30, 30},  {30, 90, 200},
                                     {30, 150, 60}, {150, 60, 170}, {200, 120, 0}};
     char label[96];
+    double lx = 0.97; /* the legend: s1 .. sN with line samples, right-aligned in the title row */
+    plschr(0, 0.85);
+    for (size_t c = nch; c-- > 0;) {
+        snprintf(label, sizeof(label), "s%zu", c + 1);
+        lx -= sa_text_w(label) + 0.045;
+    }
     for (size_t c = 0; c < nch; c++) {
         const int *rgb = colour[c % 6];
         plscol0(2 + (int)(c % 6), rgb[0], rgb[1], rgb[2]);
@@ -92,8 +106,14 @@ int sa_plot(const char *path, const double *sv, size_t nf, size_t nch, double df
         }
         plline((PLINT)m, x, y);
         snprintf(label, sizeof(label), "s%zu", c + 1);
-        plptex(0.98 * (double)kmax * df, ymax - 0.06 * (ymax - ymin) * (double)(c + 1), 1.0, 0.0,
-               1.0, label);
+        PLFLT sx[2] = {lx, lx + 0.03}, sy[2] = {0.955, 0.955};
+        plvpor(0, 1, 0, 1);
+        plwind(0, 1, 0, 1);
+        plline(2, sx, sy);
+        sa_text(lx + 0.035, 0.955, 0.0, label, "legend");
+        lx += 0.045 + sa_text_w(label);
+        plvpor(0.11, 0.97, 0.13, 0.86);
+        plwind(0.0, (double)kmax * df, ymin, ymax);
     }
     plwidth(1.0);
     plcol0(1);
@@ -104,13 +124,33 @@ int sa_plot(const char *path, const double *sv, size_t nf, size_t nch, double df
     bx[0] = bx[1] = band_hi;
     plline(2, bx, by);
     pllsty(1);
+    /* the band's edges, labelled above the frame: low left of its line, high right of its
+     * line, each turned to the other side where it would leave the frame, and the high one a
+     * row up where the two would overlap */
+    plschr(0, 0.75);
+    double px, py, plo, phi;
+    sa_world_to_page(band_lo, ymax, &plo, &py);
+    sa_world_to_page(band_hi, ymax, &phi, &py);
+    char hi[48];
+    snprintf(label, sizeof(label), "band from %.2f Hz", band_lo);
+    snprintf(hi, sizeof(hi), "to %.2f Hz", band_hi);
+    double jl = sa_text_box(plo - 0.003, 0.88, 1.0, label).x0 < 0.11 ? 0.0 : 1.0;
+    struct sa_box bl = sa_text(plo + (jl > 0.5 ? -0.003 : 0.003), 0.88, jl, label, "band");
+    double jh = sa_text_box(phi + 0.003, 0.88, 0.0, hi).x1 > 0.995 ? 1.0 : 0.0;
+    double xh = phi + (jh > 0.5 ? -0.003 : 0.003), yh = 0.88;
+    if (sa_box_overlap(sa_text_box(xh, yh, jh, hi), bl))
+        yh = 0.905;
+    sa_text(xh, yh, jh, hi, "band");
     if (pk && pk->s1 > 0.0) {
-        PLFLT px = pk->f_hz, py = log10(pk->s1);
+        PLFLT mx = pk->f_hz, my = log10(pk->s1);
         plcol0(2);
-        plpoin(1, &px, &py, 9);
-        snprintf(label, sizeof(label), "  peak %.4f Hz", pk->f_hz);
-        plptex(px, py, 1.0, 0.0, 0.0, label);
+        plpoin(1, &mx, &my, 9);
+        sa_world_to_page(mx, my, &px, &py);
+        snprintf(label, sizeof(label), "peak %.4f Hz", pk->f_hz);
+        sa_text(px + 0.01, fmin(py, 0.85), 0.0, label, "peak");
     }
+    plschr(0, 1.0);
+    sa_layout_end();
     plend();
     free(x);
     free(y);
