@@ -24,10 +24,14 @@
  * incomplete last window of a record (class "incomplete" in scd_report's JSON: no verdict). */
 #define INCOMPLETE SCD_DECISION_N_CLASSES
 static const int class_rgb[SCD_DECISION_N_CLASSES + 1][3] = {
-    [SCD_DECISION_NORMAL] = {30, 150, 60},   [SCD_DECISION_SCOUR] = {210, 30, 30},
-    [SCD_DECISION_WARMING] = {240, 140, 0},  [SCD_DECISION_REFILLING] = {150, 60, 170},
-    [SCD_DECISION_COOLING] = {40, 100, 220}, [SCD_DECISION_INDETERMINATE] = {150, 120, 40},
-    [SCD_DECISION_INVALID] = {0, 0, 0},      [SCD_DECISION_BASELINE] = {120, 120, 120},
+    [SCD_DECISION_NORMAL] = {30, 150, 60},
+    [SCD_DECISION_SCOUR] = {210, 30, 30},
+    [SCD_DECISION_WARMING] = {240, 140, 0},
+    [SCD_DECISION_REFILLING] = {150, 60, 170},
+    [SCD_DECISION_COOLING] = {40, 100, 220},
+    [SCD_DECISION_INDETERMINATE] = {150, 120, 40},
+    [SCD_DECISION_INVALID] = {0, 0, 0},
+    [SCD_DECISION_BASELINE] = {120, 120, 120},
     [INCOMPLETE] = {60, 60, 60}};
 
 struct win {
@@ -61,8 +65,9 @@ static double utc(const char *s)
 {
     struct tm tm = {0};
     int ms = 0, n = 0;
-    if (!s || sscanf(s, "%4d-%2d-%2dT%2d:%2d:%2d.%3dZ%n", &tm.tm_year, &tm.tm_mon, &tm.tm_mday,
-                     &tm.tm_hour, &tm.tm_min, &tm.tm_sec, &ms, &n) != 7 ||
+    if (!s ||
+        sscanf(s, "%4d-%2d-%2dT%2d:%2d:%2d.%3dZ%n", &tm.tm_year, &tm.tm_mon, &tm.tm_mday,
+               &tm.tm_hour, &tm.tm_min, &tm.tm_sec, &ms, &n) != 7 ||
         s[n] != '\0')
         return NAN;
     tm.tm_year -= 1900;
@@ -195,9 +200,9 @@ static void set_xaxis(const struct msgs *m, const struct scd_config *cfg, struct
         snprintf(ax->label, sizeof(ax->label), "end of window, hours from the start (h)");
         return;
     }
-    static const double steps[] = {600,   1200,   1800,   3600,    7200,    10800,   21600,
-                                   43200, 86400,  172800, 604800,  1209600, 2419200, 7776000,
-                                   15552000, 31536000};
+    static const double steps[] = {600,     1200,    1800,     3600,    7200,   10800,
+                                   21600,   43200,   86400,    172800,  604800, 1209600,
+                                   2419200, 7776000, 15552000, 31536000};
     double span = ax->max - ax->min;
     ax->tick = steps[sizeof(steps) / sizeof(steps[0]) - 1];
     for (size_t i = 0; i < sizeof(steps) / sizeof(steps[0]); i++)
@@ -326,11 +331,12 @@ static void events(const struct msgs *m, const struct xaxis *ax, struct sa_box t
                 }
         missing += !done;
     }
-    if (missing) {
+    if (missing) { /* the note: in the title row right of the title, else left of it */
         char note[64];
-        snprintf(note, sizeof(note), "%zu alert event(s) not labelled", missing);
+        snprintf(note, sizeof(note), "%zu alert(s) unlabelled", missing);
         plcol0(1);
-        sa_text(VP_X1, TRACK_Y0 + 0.5 * h, 1.0, note, "event");
+        int right = sa_text_box(0.995, 0.965, 1.0, note).x0 > title.x1;
+        sa_text(right ? 0.995 : 0.005, 0.965, right ? 1.0 : 0.0, note, "event");
     }
     plschr(0, 1.0);
     free(placed);
@@ -382,18 +388,30 @@ static void legend(const struct msgs *m)
     for (int c = 0; c <= SCD_DECISION_N_CLASSES; c++)
         if (seen[c])
             e[n++] = (struct lentry){c == INCOMPLETE ? 4 : 0, 3 + c,
-                                    c == INCOMPLETE ? "incomplete"
-                                                    : scd_decision_class_name((enum scd_decision_class)c)};
+                                     c == INCOMPLETE
+                                         ? "incomplete"
+                                         : scd_decision_class_name((enum scd_decision_class)c)};
     e[n++] = (struct lentry){1, 1, "baseline mean"};
     e[n++] = (struct lentry){3, 2, "minimum change"};
     e[n++] = (struct lentry){1, 1, "alert raised"};
     e[n++] = (struct lentry){2, 1, "alert cleared"};
-    plschr(0, 0.8);
-    double x = VP_X0, y = 0.05, gap = 0.025;
+    plschr(0, 0.75);
+    double gap = 0.025, row = 1.1 * sa_text_h();
+    int rows = 1;
+    double x = VP_X0;
+    for (int i = 0; i < n; i++) { /* count the rows, then fill them from the top */
+        if (x > VP_X0 && entry(x, 0, e[i].kind, e[i].col, e[i].text, 0) > VP_X1) {
+            x = VP_X0;
+            rows++;
+        }
+        x = entry(x, 0, e[i].kind, e[i].col, e[i].text, 0) + gap;
+    }
+    double y = 0.016 + (rows - 1) * row; /* three rows fit under the axis label */
+    x = VP_X0;
     for (int i = 0; i < n; i++) {
         if (x > VP_X0 && entry(x, y, e[i].kind, e[i].col, e[i].text, 0) > VP_X1) {
             x = VP_X0;
-            y -= 0.03;
+            y -= row;
         }
         x = entry(x, y, e[i].kind, e[i].col, e[i].text, 1) + gap;
     }
@@ -408,9 +426,8 @@ static void figure(const struct msgs *m, const struct scd_config *cfg)
     sa_layout_begin();
     plcol0(1);
     plschr(0, 0.9);
-    struct sa_box title =
-        sa_text(0.5, 0.965, 0.5, "f and MSR per window: mean and segment standard deviation",
-                "title");
+    struct sa_box title = sa_text(
+        0.5, 0.965, 0.5, "f and MSR per window: mean and segment standard deviation", "title");
     panel(m, 0, cfg, &ax);
     panel(m, 1, cfg, &ax);
     plcol0(1);

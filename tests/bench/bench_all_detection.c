@@ -51,6 +51,8 @@
 
 #include <plplot.h>
 
+/* the figure's text placement, shared with scour-analyze's plots (one copy of the font widths) */
+#include "daemon/analyze/scour-analyze-layout.c"
 #include "daemon/lib/scd_config.h"
 #include "daemon/lib/scd_decision.h"
 #include "daemon/lib/scd_pipeline.h"
@@ -1070,47 +1072,104 @@ static void grid(const struct study *s)
         }
 }
 
+/* Wilson score interval (95 %, z = 1.96) of a proportion p of n runs: the error bars. */
+static void wilson(double p, int n, double *ret_lo, double *ret_hi)
+{
+    const double z = 1.96;
+    double d = 1.0 + z * z / n, c = (p + z * z / (2.0 * n)) / d;
+    double h = z * sqrt(p * (1.0 - p) / n + z * z / (4.0 * (double)n * n)) / d;
+    *ret_lo = fmax(0.0, c - h);
+    *ret_hi = fmin(1.0, c + h);
+}
+
+/* The figure: P2 against depth, one colour per estimator, one line style and marker per noise
+ * level, Wilson 95 % intervals as error bars; texts through sa_text (the layout of
+ * scour-analyze, daemon/analyze/scour-analyze-layout.c), so SCOUR_ANALYZE_TEXT_BOXES records
+ * their boxes as for scour-analyze's plots. */
 static void plot(const struct study *s, double p2[NEST][8][NLEV], int est_main, int est_alt)
 {
+    static const int est_rgb[NEST][3] = {{200, 30, 30}, {30, 90, 200}, {30, 150, 60}};
+    static const int lev_sty[NLEV] = {1, 2, 3}, lev_sym[NLEV] = {17, 4, 7};
+    static const char *const lev_text[NLEV] = {"no noise", "SNR 20", "SNR 10"};
     plsdev("pngcairo");
     plsfnam(s->plot);
     plsetopt("geometry", "900x600");
     plscolbg(255, 255, 255);
-    plscol0(15, 0, 0, 0);  /* axes, labels: black on the white background */
-    plscol0(3, 0, 150, 0); /* a darker green */
+    plscol0(15, 0, 0, 0); /* axes, labels: black on the white background */
+    plscol0(14, 190, 190, 190);
+    for (int e = 0; e < NEST; e++)
+        plscol0(1 + e, est_rgb[e][0], est_rgb[e][1], est_rgb[e][2]);
     plinit();
+    pladv(0);
+    sa_layout_begin();
     plcol0(15);
-    plenv(0.0, 3.2, 0.0, 1.05, 0, 2);
+    plvpor(0.11, 0.97, 0.11, 0.89);
+    plwind(0.0, 3.2, 0.0, 1.05);
+    sa_frame("detection");
+    plcol0(14);
+    plbox("g", 0, 0, "g", 0, 0);
+    plcol0(15);
+    plbox("bcnst", 0, 0, "bcnstv", 0, 0);
     char title[160];
     snprintf(title, sizeof(title), "Scour detection within 2 windows (%d runs per point)", s->runs);
-    pllab("pier scour depth (m)", "P(correct scour verdict within 2 windows)", title);
-    static const int col[NLEV] = {1, 3, 9};
-    for (int pass = 0; pass < 2; pass++) {
-        int e = pass == 0 ? est_main : est_alt;
-        if (pass == 1 && est_alt == est_main)
-            break;
-        pllsty(pass == 0 ? 1 : 2);
-        plwidth(pass == 0 ? 2.0 : 1.0);
+    sa_text(0.54, 0.95, 0.5, title, "title");
+    sa_text(0.54, 0.035, 0.5, "pier scour depth (m)", "axis");
+    sa_text_vert(0.03, 0.5, "P(correct scour verdict within 2 windows)", "axis");
+    int ne = est_alt == est_main ? 1 : 2, est[2] = {est_main, est_alt};
+    for (int k = 0; k < ne; k++) {
+        int e = est[k];
         for (int l = 0; l < NLEV; l++) {
-            PLFLT x[8], y[8];
+            PLFLT x[8], y[8], lo[8], hi[8];
+            double dx = 0.025 * ((double)(k * NLEV + l) - 0.5 * (ne * NLEV - 1)); /* apart */
             for (int d = 0; d < s->ndepth; d++) {
-                x[d] = s->st[s->depth_idx[d]].scour_m;
+                x[d] = s->st[s->depth_idx[d]].scour_m + dx;
                 y[d] = p2[e][d][l];
+                wilson(y[d], s->runs, &lo[d], &hi[d]);
             }
-            plcol0(col[l]);
+            plcol0(1 + e);
+            pllsty(lev_sty[l]);
+            plwidth(1.5);
             plline(s->ndepth, x, y);
-            plpoin(s->ndepth, x, y, pass == 0 ? 17 : 4);
-            char lab[64];
-            snprintf(lab, sizeof(lab), "%s, noise %s", est_name[e], lev_name[l]);
-            plptex(3.1, 0.42 - 0.06 * (pass * NLEV + l), 1.0, 0.0, 1.0, lab);
+            pllsty(1);
+            plwidth(1.0);
+            plerry(s->ndepth, x, lo, hi);
+            plpoin(s->ndepth, x, y, lev_sym[l]);
         }
     }
     pllsty(3);
     plcol0(15);
-    plwidth(1.0);
     PLFLT gx[2] = {0, 3.2}, gy[2] = {0.95, 0.95};
     plline(2, gx, gy);
-    plptex(0.05, 0.965, 1.0, 0.0, 0.0, "goal 0.95 (1.0 m, SNR 20)");
+    pllsty(1);
+    plschr(0, 0.8);
+    double px, py;
+    sa_world_to_page(3.15, 0.92, &px, &py);
+    sa_text(px, py, 1.0, "goal 0.95 (1.0 m, SNR 20)", "goal");
+    /* the legend, lower right inside the frame (where the curves are at 1), a line sample with
+     * the marker per row, and what the bars are */
+    sa_world_to_page(2.0, 0.62, &px, &py);
+    double h = 1.3 * sa_text_h();
+    for (int k = 0; k < ne; k++)
+        for (int l = 0; l < NLEV; l++) {
+            double ly = py - h * (double)(k * NLEV + l);
+            plvpor(0, 1, 0, 1);
+            plwind(0, 1, 0, 1);
+            plcol0(1 + est[k]);
+            pllsty(lev_sty[l]);
+            plwidth(1.5);
+            pljoin(px, ly, px + 0.05, ly);
+            pllsty(1);
+            plwidth(1.0);
+            PLFLT mx = px + 0.025, my = ly;
+            plpoin(1, &mx, &my, lev_sym[l]);
+            char lab[64];
+            snprintf(lab, sizeof(lab), "%s, %s", est_name[est[k]], lev_text[l]);
+            sa_text(px + 0.06, ly, 0.0, lab, "legend");
+        }
+    plcol0(15);
+    sa_text(px, py - h * (double)(ne * NLEV), 0.0, "bars: Wilson 95 % intervals", "legend");
+    plschr(0, 1.0);
+    sa_layout_end();
     plend();
 }
 
