@@ -21,11 +21,11 @@ struct dsp_decim *dsp_decim_free(struct dsp_decim *d)
     return NULL;
 }
 
-struct dsp_decim *dsp_decim_new(const struct dsp_decim_params *p, int *ret_err)
+int dsp_decim_new(const struct dsp_decim_params *p, struct dsp_decim **ret)
 {
     int err = -EINVAL;
     struct dsp_decim *d = NULL;
-    if (!p || p->nch < 1 || p->nch > DSP_MAX_CH || p->q < 1 || p->q > 64 || p->n_in < p->q)
+    if (!p || !ret || p->nch < 1 || p->nch > DSP_MAX_CH || p->q < 1 || p->q > 64 || p->n_in < p->q)
         goto fail;
     err = -ENOMEM;
     d = calloc(1, sizeof(*d));
@@ -49,14 +49,11 @@ struct dsp_decim *dsp_decim_new(const struct dsp_decim_params *p, int *ret_err)
     }
     for (size_t i = 0; i < len; i++)
         d->h[i] /= sum; /* unit DC gain */
-    if (ret_err)
-        *ret_err = 0;
-    return d;
+    *ret = d;
+    return 0;
 fail:
     dsp_decim_free(d);
-    if (ret_err)
-        *ret_err = err;
-    return NULL;
+    return err;
 }
 
 size_t dsp_decim_n_out(const struct dsp_decim *d)

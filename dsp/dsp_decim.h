@@ -20,9 +20,9 @@ struct dsp_decim_params {
     size_t q;    /* decimation factor, 1..64 (1 = copy) */
 };
 
-/* Allocates the filter. ret_err: 0, -EINVAL or -ENOMEM. Returns NULL on failure. */
-struct dsp_decim *dsp_decim_new(const struct dsp_decim_params *p, int *ret_err);
-struct dsp_decim *dsp_decim_free(struct dsp_decim *d);
+/* Allocates the filter into *ret. 0, -EINVAL or -ENOMEM; *ret untouched on failure. */
+int dsp_decim_new(const struct dsp_decim_params *p, struct dsp_decim **ret);
+struct dsp_decim *dsp_decim_free(struct dsp_decim *d); /* accepts NULL; returns NULL */
 
 /* Output rows for the configured input: n_in / q (floor). */
 size_t dsp_decim_n_out(const struct dsp_decim *d);

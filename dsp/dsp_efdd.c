@@ -29,13 +29,13 @@ struct dsp_efdd *dsp_efdd_free(struct dsp_efdd *e)
     return NULL;
 }
 
-struct dsp_efdd *dsp_efdd_new(const struct dsp_efdd_params *p, int *ret_err)
+int dsp_efdd_new(const struct dsp_efdd_params *p, struct dsp_efdd **ret)
 {
     int err = -EINVAL;
     struct dsp_efdd *e = NULL;
-    if (!p || p->nch < 1 || p->nch > DSP_MAX_CH || p->nfft < 16 || p->nfft % 2 || !(p->fs > 0.0) ||
-        !(p->mac_threshold >= 0.0 && p->mac_threshold <= 1.0) || p->max_halfwidth < 1 ||
-        !(p->r_hi <= 1.0 && p->r_lo > 0.0 && p->r_lo < p->r_hi))
+    if (!p || !ret || p->nch < 1 || p->nch > DSP_MAX_CH || p->nfft < 16 || p->nfft % 2 ||
+        !(p->fs > 0.0) || !(p->mac_threshold >= 0.0 && p->mac_threshold <= 1.0) ||
+        p->max_halfwidth < 1 || !(p->r_hi <= 1.0 && p->r_lo > 0.0 && p->r_lo < p->r_hi))
         goto fail;
     err = -ENOMEM;
     e = calloc(1, sizeof(*e));
@@ -50,14 +50,11 @@ struct dsp_efdd *dsp_efdd_new(const struct dsp_efdd_params *p, int *ret_err)
     e->plan = fftw_plan_dft_c2r_1d((int)p->nfft, e->spec, e->corr, FFTW_ESTIMATE);
     if (!e->plan)
         goto fail;
-    if (ret_err)
-        *ret_err = 0;
-    return e;
+    *ret = e;
+    return 0;
 fail:
     dsp_efdd_free(e);
-    if (ret_err)
-        *ret_err = err;
-    return NULL;
+    return err;
 }
 
 /* Least-squares slope of y against x. */

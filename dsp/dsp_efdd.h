@@ -36,9 +36,10 @@ struct dsp_efdd_result {
     size_t line_hi;
 };
 
-/* ret_err: 0, -EINVAL, -ENOMEM. */
-struct dsp_efdd *dsp_efdd_new(const struct dsp_efdd_params *p, int *ret_err);
-struct dsp_efdd *dsp_efdd_free(struct dsp_efdd *e);
+/* Plans the inverse FFT and allocates into *ret. 0, -EINVAL or -ENOMEM; *ret untouched on
+ * failure. */
+int dsp_efdd_new(const struct dsp_efdd_params *p, struct dsp_efdd **ret);
+struct dsp_efdd *dsp_efdd_free(struct dsp_efdd *e); /* accepts NULL; returns NULL */
 
 /* sv: [nf x nch], u1: [nf x nch] (as from dsp_fdd, valid on lines [lo, hi)); peak: peak line.
  * Returns 0, -EINVAL, or -ENOENT (fewer than 3 usable extrema). Never allocates. */

@@ -73,11 +73,11 @@ static int query_workspace(struct dsp_fdd *d)
     return 0;
 }
 
-struct dsp_fdd *dsp_fdd_new(const struct dsp_fdd_params *p, int *ret_err)
+int dsp_fdd_new(const struct dsp_fdd_params *p, struct dsp_fdd **ret)
 {
     int err = -EINVAL;
     struct dsp_fdd *d = NULL;
-    if (!p || p->nch < 1 || p->nch > DSP_MAX_CH || p->nf < 3 ||
+    if (!p || !ret || p->nch < 1 || p->nch > DSP_MAX_CH || p->nf < 3 ||
         (p->solver != DSP_FDD_ZHEEVD && p->solver != DSP_FDD_ZGESVD))
         goto fail;
     err = -ENOMEM;
@@ -103,14 +103,11 @@ struct dsp_fdd *dsp_fdd_new(const struct dsp_fdd_params *p, int *ret_err)
     d->iwork = calloc((size_t)d->liwork, sizeof(lapack_int));
     if (!d->work || !d->rwork || !d->iwork)
         goto fail;
-    if (ret_err)
-        *ret_err = 0;
-    return d;
+    *ret = d;
+    return 0;
 fail:
     dsp_fdd_free(d);
-    if (ret_err)
-        *ret_err = err;
-    return NULL;
+    return err;
 }
 
 /* Unit norm, largest component real positive. */

@@ -40,9 +40,10 @@ struct dsp_peak {
                            * searched from the peak to the range limits (scipy-style) */
 };
 
-/* ret_err: 0, -EINVAL, -ENOMEM. */
-struct dsp_fdd *dsp_fdd_new(const struct dsp_fdd_params *p, int *ret_err);
-struct dsp_fdd *dsp_fdd_free(struct dsp_fdd *d);
+/* Allocates the result arrays and the LAPACK workspace into *ret. 0, -EINVAL or -ENOMEM;
+ * *ret untouched on failure. */
+int dsp_fdd_new(const struct dsp_fdd_params *p, struct dsp_fdd **ret);
+struct dsp_fdd *dsp_fdd_free(struct dsp_fdd *d); /* accepts NULL; returns NULL */
 
 /* Decomposes lines [lo, hi) of G [nf x nch x nch] (row-major, Hermitian). Results stay in the
  * object until the next execute. Returns 0, -EINVAL, or DSP_ESVD (some line did not converge;

@@ -138,9 +138,9 @@ static int validate(const struct dsp_segment_params *p)
     return 0;
 }
 
-struct dsp_segment *dsp_segment_new(const struct dsp_segment_params *p, int *ret_err)
+int dsp_segment_new(const struct dsp_segment_params *p, struct dsp_segment **ret)
 {
-    int err = p ? validate(p) : -EINVAL;
+    int err = p && ret ? validate(p) : -EINVAL;
     struct dsp_segment *s = NULL;
     if (err < 0)
         goto fail;
@@ -167,8 +167,8 @@ struct dsp_segment *dsp_segment_new(const struct dsp_segment_params *p, int *ret
         goto fail;
     if (p->decim > 1) {
         struct dsp_decim_params dp = {.nch = nch, .n_in = p->n, .q = p->decim};
-        s->decim = dsp_decim_new(&dp, &err);
-        if (!s->decim)
+        err = dsp_decim_new(&dp, &s->decim);
+        if (err < 0)
             goto fail;
         s->xd = malloc(s->n_dec * nch * sizeof(double));
         err = -ENOMEM;
@@ -182,15 +182,15 @@ struct dsp_segment *dsp_segment_new(const struct dsp_segment_params *p, int *ret
                                   .nfft = p->nfft,
                                   .window = p->window,
                                   .detrend_mean = p->detrend_mean};
-    s->welch = dsp_welch_new(&wp, &err);
-    if (!s->welch)
+    err = dsp_welch_new(&wp, &s->welch);
+    if (err < 0)
         goto fail;
     struct dsp_fdd_params fp = {.nch = nch, .nf = s->nf, .solver = p->solver};
-    s->fdd = dsp_fdd_new(&fp, &err);
-    if (!s->fdd)
+    err = dsp_fdd_new(&fp, &s->fdd);
+    if (err < 0)
         goto fail;
-    s->full = dsp_fdd_new(&fp, &err);
-    if (!s->full)
+    err = dsp_fdd_new(&fp, &s->full);
+    if (err < 0)
         goto fail;
     /* band lines: one line of margin each side so the band edges can be interior peaks */
     size_t lo = (size_t)floor(p->band_lo / s->df), hi = (size_t)ceil(p->band_hi / s->df) + 2;
@@ -208,18 +208,15 @@ struct dsp_segment *dsp_segment_new(const struct dsp_segment_params *p, int *ret
                                      .max_halfwidth = hw,
                                      .r_hi = 0.9,
                                      .r_lo = 0.1};
-        s->efdd = dsp_efdd_new(&ep, &err);
-        if (!s->efdd)
+        err = dsp_efdd_new(&ep, &s->efdd);
+        if (err < 0)
             goto fail;
     }
-    if (ret_err)
-        *ret_err = 0;
-    return s;
+    *ret = s;
+    return 0;
 fail:
     dsp_segment_free(s);
-    if (ret_err)
-        *ret_err = err;
-    return NULL;
+    return err;
 }
 
 size_t dsp_segment_nf(const struct dsp_segment *s)

@@ -98,9 +98,10 @@ struct dsp_segment_result {
 struct dsp_segment;
 
 /* Validates everything (band within Nyquist, n / decim >= nperseg, channel indices, ...) and
- * allocates all memory and FFTW plans. ret_err: 0, -EINVAL or -ENOMEM. */
-struct dsp_segment *dsp_segment_new(const struct dsp_segment_params *p, int *ret_err);
-struct dsp_segment *dsp_segment_free(struct dsp_segment *s);
+ * allocates all memory and FFTW plans into *ret. 0, -EINVAL or -ENOMEM; *ret untouched on
+ * failure. */
+int dsp_segment_new(const struct dsp_segment_params *p, struct dsp_segment **ret);
+struct dsp_segment *dsp_segment_free(struct dsp_segment *s); /* accepts NULL; returns NULL */
 
 /* x: [n x nch] row-major samples (units of the sensors, e.g. m/s^2); NaN/Inf mark invalid
  * samples; valid: [n] per-row flags (nonzero = valid) or NULL. Fills *ret (always, also when the

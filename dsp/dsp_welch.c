@@ -33,11 +33,11 @@ struct dsp_welch *dsp_welch_free(struct dsp_welch *w)
     return NULL;
 }
 
-struct dsp_welch *dsp_welch_new(const struct dsp_welch_params *p, int *ret_err)
+int dsp_welch_new(const struct dsp_welch_params *p, struct dsp_welch **ret)
 {
     int err = -EINVAL;
     struct dsp_welch *w = NULL;
-    if (!p || !(p->fs > 0.0) || !isfinite(p->fs) || p->nch < 1 || p->nch > DSP_MAX_CH ||
+    if (!p || !ret || !(p->fs > 0.0) || !isfinite(p->fs) || p->nch < 1 || p->nch > DSP_MAX_CH ||
         p->nperseg < 8 || p->noverlap >= p->nperseg || p->nfft < p->nperseg || p->nfft % 2 ||
         p->nfft > (1u << 24))
         goto fail;
@@ -68,14 +68,11 @@ struct dsp_welch *dsp_welch_new(const struct dsp_welch_params *p, int *ret_err)
     if (!w->plan)
         goto fail;
     memset(w->buf, 0, p->nch * p->nfft * sizeof(double));
-    if (ret_err)
-        *ret_err = 0;
-    return w;
+    *ret = w;
+    return 0;
 fail:
     dsp_welch_free(w);
-    if (ret_err)
-        *ret_err = err;
-    return NULL;
+    return err;
 }
 
 size_t dsp_welch_nf(const struct dsp_welch *w)

@@ -30,10 +30,10 @@ struct dsp_welch_params {
     int detrend_mean; /* 1: subtract each block's mean per channel (scipy detrend="constant") */
 };
 
-/* Plans FFTW (once, FFTW_ESTIMATE: no timing runs at start-up) and allocates all buffers.
- * ret_err: 0, -EINVAL or -ENOMEM. */
-struct dsp_welch *dsp_welch_new(const struct dsp_welch_params *p, int *ret_err);
-struct dsp_welch *dsp_welch_free(struct dsp_welch *w);
+/* Plans FFTW (once, FFTW_ESTIMATE: no timing runs at start-up) and allocates all buffers into
+ * *ret. 0, -EINVAL or -ENOMEM; *ret untouched on failure. */
+int dsp_welch_new(const struct dsp_welch_params *p, struct dsp_welch **ret);
+struct dsp_welch *dsp_welch_free(struct dsp_welch *w); /* accepts NULL; returns NULL */
 
 size_t dsp_welch_nf(const struct dsp_welch *w);                /* nfft/2 + 1 lines */
 double dsp_welch_df(const struct dsp_welch *w);                /* Hz per line, fs / nfft */

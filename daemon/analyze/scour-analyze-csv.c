@@ -109,9 +109,9 @@ static int whole_record(const struct sa_csv_opts *o, const struct scd_config *cf
     p.n = rec->n - rec->n % p.decim;
     p.nch = rec->nch;
     p.efdd = 0;
-    int err;
-    struct dsp_segment *s = dsp_segment_new(&p, &err);
-    if (!s) {
+    struct dsp_segment *s = NULL;
+    int err = dsp_segment_new(&p, &s);
+    if (err < 0) {
         fprintf(stderr, "scour-analyze: whole-record analysis: %s\n", dsp_strerror(err));
         return 1;
     }

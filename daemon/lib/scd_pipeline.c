@@ -176,8 +176,8 @@ int scd_pipeline_new(const struct scd_config *cfg, scd_pipeline_window_fn on_win
     }
     struct dsp_segment_params dp;
     scd_pipeline_dsp_params(cfg, &dp);
-    p->dsp = dsp_segment_new(&dp, &r);
-    if (!p->dsp) {
+    r = dsp_segment_new(&dp, &p->dsp);
+    if (r < 0) {
         snprintf(err, errlen, "[analysis]: the analysis rejects these parameters: %s",
                  dsp_strerror(r));
         goto fail;
@@ -486,8 +486,9 @@ int scd_pipeline_reconfigure(struct scd_pipeline *p, const struct scd_config *cf
     }
     struct dsp_segment_params dp;
     scd_pipeline_dsp_params(cfg, &dp);
-    struct dsp_segment *nd = dsp_segment_new(&dp, &r);
-    if (!nd) {
+    struct dsp_segment *nd = NULL;
+    r = dsp_segment_new(&dp, &nd);
+    if (r < 0) {
         snprintf(err, errlen, "[analysis]: the analysis rejects these parameters: %s",
                  dsp_strerror(r));
         return r;

@@ -196,8 +196,8 @@ static struct dsp_segment *new_dsp(void)
     struct dsp_segment_params dp;
     scd_pipeline_dsp_params(&cfg, &dp);
     dp.efdd = 0;
-    int err = 0;
-    return dsp_segment_new(&dp, &err);
+    struct dsp_segment *s = NULL;
+    return dsp_segment_new(&dp, &s) < 0 ? NULL : s;
 }
 
 /* What a node sends of clean[SEG_N x 3]: sensor noise (own stream, none if NULL), then the

@@ -92,9 +92,9 @@ int main(int argc, char **argv)
         struct dsp_segment_params p;
         dsp_segment_params_default(&p);
         p.solver = solver ? DSP_FDD_ZGESVD : DSP_FDD_ZHEEVD;
-        int err;
-        struct dsp_segment *s = dsp_segment_new(&p, &err);
-        if (!s) {
+        struct dsp_segment *s = NULL;
+        int err = dsp_segment_new(&p, &s);
+        if (err < 0) {
             fprintf(stderr, "bench_dsp_fdd: %s\n", dsp_strerror(err));
             return 1;
         }
@@ -108,15 +108,18 @@ int main(int argc, char **argv)
     {
         struct dsp_segment_params p;
         dsp_segment_params_default(&p);
-        int err;
-        struct dsp_segment *s = dsp_segment_new(&p, &err);
+        struct dsp_segment *s = NULL;
+        if (dsp_segment_new(&p, &s) < 0)
+            return 1;
         dsp_segment_execute(s, x, NULL, &r[0]);
         const double complex *G = dsp_segment_G(s);
         size_t nf = dsp_segment_nf(s);
         double us[2];
         for (int solver = 0; solver < 2; solver++) {
             struct dsp_fdd_params fp = {.nch = 3, .nf = nf, .solver = solver};
-            struct dsp_fdd *d = dsp_fdd_new(&fp, &err);
+            struct dsp_fdd *d = NULL;
+            if (dsp_fdd_new(&fp, &d) < 0)
+                return 1;
             double t0 = now_clock(CLOCK_PROCESS_CPUTIME_ID);
             for (int rep = 0; rep < 20; rep++)
                 dsp_fdd_execute(d, G, 1, nf);

@@ -23,9 +23,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         dsp_segment_params_default(&p);
         p.fs = 10.0, p.n = N, p.nperseg = 128, p.noverlap = 64, p.nfft = 256;
         p.band_lo = 0.5, p.band_hi = 4.0, p.estimator = DSP_MSR_CROSSREF;
-        int err;
-        s = dsp_segment_new(&p, &err);
-        if (!s)
+        if (dsp_segment_new(&p, &s) < 0)
             abort();
     }
     /* the input tiles the record so that short inputs still fill it */

@@ -30,9 +30,8 @@ static void run_case(double zeta, size_t nperseg, double *ret_zeta, double *ret_
     p.fs = fs, p.nch = 2, p.n = n, p.ch_s3 = -1;
     p.nperseg = nperseg, p.noverlap = nperseg / 2, p.nfft = 4 * nperseg;
     p.band_lo = 0.5, p.band_hi = 1.6;
-    int err;
-    struct dsp_segment *s = dsp_segment_new(&p, &err);
-    assert_non_null(s);
+    struct dsp_segment *s = NULL;
+    assert_int_equal(dsp_segment_new(&p, &s), 0);
     struct dsp_segment_result r;
     assert_int_equal(dsp_segment_execute(s, x, NULL, &r), 0);
     assert_true(r.valid);
@@ -69,9 +68,8 @@ static void test_efdd_no_result(void **state)
                                 .max_halfwidth = 4,
                                 .r_hi = 0.9,
                                 .r_lo = 0.1};
-    int err;
-    struct dsp_efdd *e = dsp_efdd_new(&p, &err);
-    assert_non_null(e);
+    struct dsp_efdd *e = NULL;
+    assert_int_equal(dsp_efdd_new(&p, &e), 0);
     double sv[33 * 2] = {0};
     double complex u[33 * 2];
     for (int i = 0; i < 33 * 2; i++)
@@ -80,10 +78,10 @@ static void test_efdd_no_result(void **state)
     assert_int_equal(dsp_efdd_execute(e, sv, u, 1, 30, 10, &r), -ENOENT); /* all zero */
     assert_true(isnan(r.zeta));
     assert_int_equal(dsp_efdd_execute(e, sv, u, 1, 40, 10, &r), -EINVAL); /* hi > nf */
-    dsp_efdd_free(e);
+    e = dsp_efdd_free(e);
     p.r_lo = 0.95;
-    assert_null(dsp_efdd_new(&p, &err));
-    assert_int_equal(err, -EINVAL);
+    assert_int_equal(dsp_efdd_new(&p, &e), -EINVAL);
+    assert_null(e); /* untouched */
 }
 
 int main(void)

@@ -43,9 +43,8 @@ static struct dsp_segment_result analyse(const double *x, size_t n, int nch, dou
     p.decim = g_decim;
     if (g_decim > 1)
         p.nperseg = 1024, p.noverlap = 512, p.nfft = 4096; /* same block duration */
-    int err;
-    struct dsp_segment *s = dsp_segment_new(&p, &err);
-    assert_non_null(s);
+    struct dsp_segment *s = NULL;
+    assert_int_equal(dsp_segment_new(&p, &s), 0);
     struct dsp_segment_result r;
     assert_int_equal(dsp_segment_execute(s, x, NULL, &r), 0);
     dsp_segment_free(s);
@@ -137,13 +136,13 @@ static void test_three_dof(void **state)
     dsp_segment_params_default(&p);
     p.fs = FS, p.n = n, p.nperseg = 2048, p.noverlap = 1024, p.nfft = 8192;
     p.band_lo = 0.3, p.band_hi = 4.0, p.efdd = 0;
-    int err;
-    struct dsp_segment *s = dsp_segment_new(&p, &err);
-    assert_non_null(s);
+    struct dsp_segment *s = NULL;
+    assert_int_equal(dsp_segment_new(&p, &s), 0);
     struct dsp_segment_result r0;
     assert_int_equal(dsp_segment_execute(s, x, NULL, &r0), 0);
     size_t nf = dsp_segment_nf(s);
     double df = dsp_segment_df(s);
+    int err;
     struct dsp_fdd *fdd = dsp_segment_decompose(s, 1, nf, &err);
     assert_non_null(fdd);
     struct dsp_peak pk[3];
@@ -189,13 +188,13 @@ static void test_refinement_accuracy(void **state)
                                   .nfft = 8192,
                                   .window = DSP_WINDOW_HANN,
                                   .detrend_mean = 1};
-    int err;
-    struct dsp_welch *w = dsp_welch_new(&wp, &err);
-    assert_non_null(w);
+    struct dsp_welch *w = NULL;
+    assert_int_equal(dsp_welch_new(&wp, &w), 0);
     size_t nf = dsp_welch_nf(w);
     double df = dsp_welch_df(w);
     struct dsp_fdd_params fp = {.nch = nch, .nf = nf, .solver = DSP_FDD_ZHEEVD};
-    struct dsp_fdd *fdd = dsp_fdd_new(&fp, &err);
+    struct dsp_fdd *fdd = NULL;
+    assert_int_equal(dsp_fdd_new(&fp, &fdd), 0);
     double *x = malloc(sizeof(double) * n * nch);
     double complex *G = malloc(sizeof(double complex) * nf * nch * nch);
     double worst = 0.0;
@@ -242,10 +241,11 @@ static void test_solvers_agree(void **state)
                 G[k * 9 + i * 3 + j] = s;
             }
     }
-    int err;
     struct dsp_fdd_params p1 = {.nch = nch, .nf = nf, .solver = DSP_FDD_ZHEEVD};
     struct dsp_fdd_params p2 = {.nch = nch, .nf = nf, .solver = DSP_FDD_ZGESVD};
-    struct dsp_fdd *a = dsp_fdd_new(&p1, &err), *b = dsp_fdd_new(&p2, &err);
+    struct dsp_fdd *a = NULL, *b = NULL;
+    assert_int_equal(dsp_fdd_new(&p1, &a), 0);
+    assert_int_equal(dsp_fdd_new(&p2, &b), 0);
     assert_int_equal(dsp_fdd_execute(a, G, 0, nf), 0);
     assert_int_equal(dsp_fdd_execute(b, G, 0, nf), 0);
     for (size_t k = 0; k < nf; k++) {

@@ -88,14 +88,14 @@ static void test_koma_shearframe(void **state)
     p.ch_s2 = 1;
     p.ch_s3 = 2;
     p.efdd = 0;
-    int err;
-    struct dsp_segment *s = dsp_segment_new(&p, &err);
-    assert_non_null(s);
+    struct dsp_segment *s = NULL;
+    assert_int_equal(dsp_segment_new(&p, &s), 0);
     struct dsp_segment_result r;
     assert_int_equal(dsp_segment_execute(s, x, NULL, &r), 0);
     assert_true(r.valid);
     size_t nf = dsp_segment_nf(s);
     double df = dsp_segment_df(s);
+    int err;
     struct dsp_fdd *fdd = dsp_segment_decompose(s, 1, nf, &err);
     assert_non_null(fdd);
     struct dsp_peak pk[NMODE];

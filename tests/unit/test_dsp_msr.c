@@ -78,9 +78,8 @@ static void run(double noise, struct est *ret, struct est *ret_shift, const stru
     struct dsp_segment_params p;
     dsp_segment_params_default(&p); /* 100 Hz, 10000 rows, 2048/1024/8192, 0.8-3 Hz */
     p.efdd = 0;
-    int err;
-    struct dsp_segment *s = dsp_segment_new(&p, &err);
-    assert_non_null(s);
+    struct dsp_segment *s = NULL;
+    assert_int_equal(dsp_segment_new(&p, &s), 0);
     double *x = malloc(sizeof(double) * NS * 3);
     for (int e = 0; e < 3; e++) {
         dsp_stats_reset(&ret->a[e]);

@@ -1,6 +1,7 @@
 /* dsp_segment: bad input (flat / zero channel, NaN and Inf, short record, band beyond Nyquist,
  * bad channel indices, NULL) gives a clear error or a counted invalid segment, never a number
- * from bad data; and execute never allocates (malloc family interposed and counted). */
+ * from bad data; execute never allocates (malloc family interposed and counted); and the
+ * constructors of dsp/ fail cleanly (-EINVAL, -ENOMEM by injected allocation failures). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -15,7 +16,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dsp/dsp_decim.h"
+#include "dsp/dsp_efdd.h"
 #include "dsp/dsp_segment.h"
+#include "dsp/dsp_welch.h"
 #include "tests/unit/test_dsp_sim.h"
 
 #include "tests/unit/test_alloc_count.h"
@@ -40,10 +44,9 @@ static struct dsp_segment *mk(void)
 {
     struct dsp_segment_params p;
     dsp_segment_params_default(&p);
-    int err = 1;
-    struct dsp_segment *s = dsp_segment_new(&p, &err);
+    struct dsp_segment *s = NULL;
+    assert_int_equal(dsp_segment_new(&p, &s), 0);
     assert_non_null(s);
-    assert_int_equal(err, 0);
     return s;
 }
 
@@ -130,11 +133,16 @@ static void test_overflow(void **state)
     dsp_segment_free(s);
 }
 
+/* What a constructor must leave in *ret when it fails: the caller's value. */
+static char sentinel_obj;
+#define SENTINEL(type) ((struct type *)(void *)&sentinel_obj)
+
+/* Refused with -EINVAL, *ret untouched. */
 static void expect_einval(const struct dsp_segment_params *p)
 {
-    int err = 0;
-    assert_null(dsp_segment_new(p, &err));
-    assert_int_equal(err, -EINVAL);
+    struct dsp_segment *s = SENTINEL(dsp_segment);
+    assert_int_equal(dsp_segment_new(p, &s), -EINVAL);
+    assert_ptr_equal(s, SENTINEL(dsp_segment));
 }
 
 /* Parameters that cannot work are refused at creation with -EINVAL. */
@@ -176,6 +184,8 @@ static void test_bad_params(void **state)
     p.ref_shape = ref;
     expect_einval(&p);
     expect_einval(NULL);
+    dsp_segment_params_default(&p);
+    assert_int_equal(dsp_segment_new(&p, NULL), -EINVAL);
     struct dsp_segment *s = mk();
     struct dsp_segment_result r;
     assert_int_equal(dsp_segment_execute(s, NULL, NULL, &r), -EINVAL);
@@ -202,12 +212,10 @@ static void test_no_allocation(void **state)
     double ref[3] = {0.3, 0.6, 0.7};
     p.ref_shape = ref;
     p.decim = 1;
-    int err;
-    struct dsp_segment *s = dsp_segment_new(&p, &err);
-    assert_non_null(s);
+    struct dsp_segment *s = NULL, *s2 = NULL, *s3 = NULL;
+    assert_int_equal(dsp_segment_new(&p, &s), 0);
     p.decim = 2, p.n = 2 * NS, p.solver = DSP_FDD_ZGESVD; /* the other code paths */
-    struct dsp_segment *s2 = dsp_segment_new(&p, &err);
-    assert_non_null(s2);
+    assert_int_equal(dsp_segment_new(&p, &s2), 0);
     double *x = make_record(4), *x2 = malloc(sizeof(double) * 2 * NS * 3);
     for (size_t i = 0; i < 2 * NS * 3; i++)
         x2[i] = x[i % (NS * 3)];
@@ -228,7 +236,7 @@ static void test_no_allocation(void **state)
     assert_int_equal(a1 - a0, 0);
     assert_true(m1.uordblks == m0.uordblks);
     /* and the counter is live: creating an object is counted */
-    struct dsp_segment *s3 = dsp_segment_new(&p, &err);
+    assert_int_equal(dsp_segment_new(&p, &s3), 0);
     assert_true(n_alloc > a1);
     dsp_segment_free(s3);
     free(x);
@@ -237,12 +245,107 @@ static void test_no_allocation(void **state)
     dsp_segment_free(s2);
 }
 
+/* new(params, &o) fails with want and leaves o as it was. */
+#define EXPECT_NEW_FAILS(type, newfn, params, want)                                                \
+    do {                                                                                           \
+        struct type *o_ = SENTINEL(type);                                                          \
+        assert_int_equal(newfn(params, &o_), want);                                                \
+        assert_ptr_equal(o_, SENTINEL(type));                                                      \
+    } while (0)
+
+/* Fails allocation k of newfn(params) for k = 0, 1, ...: each is -ENOMEM with *ret untouched and
+ * nothing left allocated (mallinfo2's in-use bytes unchanged), up to kmax failures, or (kmax 0)
+ * until newfn succeeds without a failure to handle. */
+#define SWEEP_ENOMEM(type, newfn, freefn, params, kmax)                                            \
+    do {                                                                                           \
+        for (unsigned long k_ = 0;; k_++) {                                                        \
+            struct type *o_ = SENTINEL(type);                                                      \
+            size_t inuse_ = mallinfo2().uordblks;                                                  \
+            alloc_fail_at = n_alloc + k_;                                                          \
+            int r_ = newfn(params, &o_);                                                           \
+            alloc_fail_at = ULONG_MAX;                                                             \
+            if (r_ == 0 && (kmax) == 0) {                                                          \
+                assert_true(k_ > 0);                                                               \
+                freefn(o_);                                                                        \
+                break;                                                                             \
+            }                                                                                      \
+            assert_int_equal(r_, -ENOMEM);                                                         \
+            assert_ptr_equal(o_, SENTINEL(type));                                                  \
+            assert_true(mallinfo2().uordblks == inuse_);                                           \
+            if (k_ + 1 == (unsigned long)(kmax))                                                   \
+                break;                                                                             \
+        }                                                                                          \
+    } while (0)
+
+/* The constructors' failure paths (the project's convention, dsp/README.md): bad parameters and
+ * a NULL ret are -EINVAL, an exhausted allocator -ENOMEM, and *ret is left untouched; the
+ * destructors accept NULL and return NULL. Every allocation of the objects without FFTW plans
+ * (dsp_fdd, dsp_decim) fails in turn; of the others, the allocations before the FFTW planner
+ * (which aborts on an allocation failure of its own, inside FFTW). */
+static void test_constructor_failures(void **state)
+{
+    (void)state;
+    struct dsp_decim_params dp = {.nch = 3, .n_in = 1000, .q = 0};
+    struct dsp_fdd_params fp = {.nch = 3, .nf = 2, .solver = DSP_FDD_ZHEEVD};
+    struct dsp_welch_params wp = {.fs = 100,
+                                  .nch = 3,
+                                  .nperseg = 256,
+                                  .noverlap = 256,
+                                  .nfft = 512,
+                                  .window = DSP_WINDOW_HANN};
+    struct dsp_efdd_params ep = {.nch = 3,
+                                 .nfft = 512,
+                                 .fs = 100,
+                                 .mac_threshold = 0.8,
+                                 .max_halfwidth = 8,
+                                 .r_hi = 0.9,
+                                 .r_lo = 0.95};
+    struct dsp_segment_params sp;
+    dsp_segment_params_default(&sp);
+    sp.nperseg = 20000; /* longer than the segment */
+    EXPECT_NEW_FAILS(dsp_decim, dsp_decim_new, &dp, -EINVAL);
+    EXPECT_NEW_FAILS(dsp_fdd, dsp_fdd_new, &fp, -EINVAL);
+    EXPECT_NEW_FAILS(dsp_welch, dsp_welch_new, &wp, -EINVAL);
+    EXPECT_NEW_FAILS(dsp_efdd, dsp_efdd_new, &ep, -EINVAL);
+    EXPECT_NEW_FAILS(dsp_segment, dsp_segment_new, &sp, -EINVAL);
+    EXPECT_NEW_FAILS(dsp_decim, dsp_decim_new, NULL, -EINVAL);
+    EXPECT_NEW_FAILS(dsp_fdd, dsp_fdd_new, NULL, -EINVAL);
+    EXPECT_NEW_FAILS(dsp_welch, dsp_welch_new, NULL, -EINVAL);
+    EXPECT_NEW_FAILS(dsp_efdd, dsp_efdd_new, NULL, -EINVAL);
+    dp.q = 2, fp.nf = 257, wp.noverlap = 128, ep.r_lo = 0.1;
+    dsp_segment_params_default(&sp);
+    assert_int_equal(dsp_decim_new(&dp, NULL), -EINVAL);
+    assert_int_equal(dsp_fdd_new(&fp, NULL), -EINVAL);
+    assert_int_equal(dsp_welch_new(&wp, NULL), -EINVAL);
+    assert_int_equal(dsp_efdd_new(&ep, NULL), -EINVAL);
+    assert_int_equal(dsp_segment_new(&sp, NULL), -EINVAL);
+    assert_null(dsp_decim_free(NULL));
+    assert_null(dsp_fdd_free(NULL));
+    assert_null(dsp_welch_free(NULL));
+    assert_null(dsp_efdd_free(NULL));
+    assert_null(dsp_segment_free(NULL));
+    if (!COUNT_ALLOC) {
+        print_message("SKIP: -ENOMEM injection is not possible under AddressSanitizer\n");
+        return;
+    }
+    SWEEP_ENOMEM(dsp_decim, dsp_decim_new, dsp_decim_free, &dp, 0);
+    SWEEP_ENOMEM(dsp_fdd, dsp_fdd_new, dsp_fdd_free, &fp, 0);
+    SWEEP_ENOMEM(dsp_welch, dsp_welch_new, dsp_welch_free, &wp, 4); /* object, window, 2 arrays */
+    SWEEP_ENOMEM(dsp_efdd, dsp_efdd_new, dsp_efdd_free, &ep, 3);    /* object, 2 arrays */
+    sp.decim = 2, sp.efdd = 0; /* object, 2 arrays, decimator (2), 1 array, Welch's 4 */
+    SWEEP_ENOMEM(dsp_segment, dsp_segment_new, dsp_segment_free, &sp, 10);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_good_record), cmocka_unit_test(test_flat_channel),
-        cmocka_unit_test(test_nan_inf),     cmocka_unit_test(test_overflow),
-        cmocka_unit_test(test_bad_params),  cmocka_unit_test(test_no_allocation),
+        cmocka_unit_test(test_good_record),
+        cmocka_unit_test(test_flat_channel),
+        cmocka_unit_test(test_nan_inf),
+        cmocka_unit_test(test_overflow),
+        cmocka_unit_test(test_bad_params),
+        cmocka_unit_test(test_no_allocation),
+        cmocka_unit_test(test_constructor_failures),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

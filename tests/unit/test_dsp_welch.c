@@ -26,9 +26,8 @@ static struct dsp_welch *mk(double fs, size_t nch, size_t L, size_t ov, size_t n
                                  .nfft = nfft,
                                  .window = DSP_WINDOW_HANN,
                                  .detrend_mean = 1};
-    int err;
-    struct dsp_welch *w = dsp_welch_new(&p, &err);
-    assert_non_null(w);
+    struct dsp_welch *w = NULL;
+    assert_int_equal(dsp_welch_new(&p, &w), 0);
     return w;
 }
 
@@ -184,16 +183,15 @@ static void test_bad_params(void **state)
                                  .nfft = 512,
                                  .window = DSP_WINDOW_HANN,
                                  .detrend_mean = 1};
-    int err = 0;
-    assert_null(dsp_welch_new(&p, &err)); /* overlap == nperseg */
-    assert_int_equal(err, -EINVAL);
-    p.noverlap = 128, p.nfft = 128; /* nfft < nperseg */
-    assert_null(dsp_welch_new(&p, &err));
+    struct dsp_welch *w = NULL;
+    assert_int_equal(dsp_welch_new(&p, &w), -EINVAL); /* overlap == nperseg */
+    p.noverlap = 128, p.nfft = 128;                   /* nfft < nperseg */
+    assert_int_equal(dsp_welch_new(&p, &w), -EINVAL);
     p.nfft = 512, p.fs = NAN;
-    assert_null(dsp_welch_new(&p, &err));
+    assert_int_equal(dsp_welch_new(&p, &w), -EINVAL);
     p.fs = 100, p.nch = 0;
-    assert_null(dsp_welch_new(&p, &err));
-    assert_int_equal(err, -EINVAL);
+    assert_int_equal(dsp_welch_new(&p, &w), -EINVAL);
+    assert_null(w); /* untouched */
     assert_null(dsp_welch_free(NULL));
     enum dsp_window_kind k;
     assert_int_equal(dsp_window_parse("hann", &k), 0);
@@ -209,9 +207,8 @@ static double tone_gain(size_t q, double f, double fs)
 {
     const size_t n = 8192;
     struct dsp_decim_params p = {.nch = 1, .n_in = n, .q = q};
-    int err;
-    struct dsp_decim *d = dsp_decim_new(&p, &err);
-    assert_non_null(d);
+    struct dsp_decim *d = NULL;
+    assert_int_equal(dsp_decim_new(&p, &d), 0);
     double *x = malloc(sizeof(double) * n), *y = malloc(sizeof(double) * n);
     for (size_t i = 0; i < n; i++)
         x[i] = cos(2 * M_PI * f * i / fs);
@@ -244,16 +241,16 @@ static void test_decimation(void **state)
     assert_true(g20 < 1e-3);
     /* a NaN under the support makes outputs non-finite: invalid stays invalid */
     struct dsp_decim_params p = {.nch = 2, .n_in = 1000, .q = 2};
-    int err;
-    struct dsp_decim *d = dsp_decim_new(&p, &err);
+    struct dsp_decim *d = NULL;
+    assert_int_equal(dsp_decim_new(&p, &d), 0);
     double x[2000] = {0}, y[1000];
     x[2 * 500 + 1] = NAN;
     assert_int_equal(dsp_decim_execute(d, x, y), 0);
     assert_true(isnan(y[501]) && y[500] == 0.0 && isfinite(y[201]));
-    dsp_decim_free(d);
+    d = dsp_decim_free(d);
     p.q = 0;
-    assert_null(dsp_decim_new(&p, &err));
-    assert_int_equal(err, -EINVAL);
+    assert_int_equal(dsp_decim_new(&p, &d), -EINVAL);
+    assert_null(d); /* untouched */
 }
 
 int main(void)
