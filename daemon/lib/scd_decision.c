@@ -129,7 +129,7 @@ static void state_init(struct scd_decision_st *s)
 
 int scd_decision_new(const struct scd_decision_params *params, struct scd_decision **ret)
 {
-    int r = scd_decision_params_check(params);
+    int r = ret ? scd_decision_params_check(params) : -EINVAL;
     if (r < 0)
         return r;
     struct scd_decision *d = calloc(1, sizeof(*d));

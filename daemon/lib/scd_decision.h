@@ -260,7 +260,7 @@ struct scd_decision;
 int scd_decision_params_check(const struct scd_decision_params *params);
 
 /* New engine with an empty state (collecting the commissioning baseline). -EINVAL on bad
- * params, -ENOMEM. */
+ * params or a NULL ret, -ENOMEM; *ret untouched on failure. */
 int scd_decision_new(const struct scd_decision_params *params, struct scd_decision **ret);
 struct scd_decision *scd_decision_free(struct scd_decision *d);
 

@@ -648,6 +648,7 @@ static void test_bad_input(void **state)
     struct scd_decision *none = NULL;
     assert_int_equal(scd_decision_new(&q, &none), -EINVAL);
     assert_null(none);
+    assert_int_equal(scd_decision_new(&p, NULL), -EINVAL);
     scd_decision_free(fd.d);
     assert_null(scd_decision_free(NULL));
 }
