@@ -14,6 +14,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "drivers/drv_le.h"
+
 #define META_FORMAT   "scourd-outbox"
 #define META_MAX      4096
 #define COMPACT_MIN   65536 /* bytes of acknowledged records worth a rewrite on their own */
@@ -74,58 +76,22 @@ uint32_t scd_outbox_crc32(uint32_t crc, const void *buf, size_t len)
 
 /* ---- record encoding --------------------------------------------------------------------- */
 
-static void put_u16(unsigned char *p, uint16_t v)
-{
-    p[0] = (unsigned char)v;
-    p[1] = (unsigned char)(v >> 8);
-}
-
-static void put_u32(unsigned char *p, uint32_t v)
-{
-    for (int i = 0; i < 4; i++)
-        p[i] = (unsigned char)(v >> (8 * i));
-}
-
-static void put_u64(unsigned char *p, uint64_t v)
-{
-    for (int i = 0; i < 8; i++)
-        p[i] = (unsigned char)(v >> (8 * i));
-}
-
-static uint16_t get_u16(const unsigned char *p)
-{
-    return (uint16_t)(p[0] | (p[1] << 8));
-}
-
-static uint32_t get_u32(const unsigned char *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-static uint64_t get_u64(const unsigned char *p)
-{
-    uint64_t v = 0;
-    for (int i = 7; i >= 0; i--)
-        v = v << 8 | p[i];
-    return v;
-}
-
 /* Header for a record; the CRC covers header bytes 8..23, then topic, then payload. */
 static void encode_header(unsigned char h[SCD_OUTBOX_HEADER], const struct entry *en)
 {
     size_t tlen = strlen(en->topic);
     uint32_t crc;
 
-    put_u32(h, SCD_OUTBOX_MAGIC);
-    put_u64(h + 8, en->id);
-    put_u16(h + 16, (uint16_t)tlen);
+    drv_le_put32(h, SCD_OUTBOX_MAGIC);
+    drv_le_put64(h + 8, en->id);
+    drv_le_put16(h + 16, (uint16_t)tlen);
     h[18] = en->retain ? 1 : 0;
     h[19] = en->qos;
-    put_u32(h + 20, (uint32_t)en->len);
+    drv_le_put32(h + 20, (uint32_t)en->len);
     crc = scd_outbox_crc32(0, h + 8, SCD_OUTBOX_HEADER - 8);
     crc = scd_outbox_crc32(crc, en->topic, tlen);
     crc = scd_outbox_crc32(crc, en->payload, en->len);
-    put_u32(h + 4, crc);
+    drv_le_put32(h + 4, crc);
 }
 
 /* One record with one writev (so a crash leaves at most one torn record at the end). */
@@ -340,16 +306,16 @@ static int read_record(struct scd_outbox *o, uint64_t off, uint64_t size, uint64
     if (size - off < SCD_OUTBOX_HEADER ||
         pread(o->log_fd, h, sizeof(h), (off_t)off) != (ssize_t)sizeof(h))
         return 1;
-    tlen = get_u16(h + 16);
-    plen = get_u32(h + 20);
-    if (get_u32(h) != SCD_OUTBOX_MAGIC || tlen == 0 || tlen > SCD_OUTBOX_TOPIC_MAX ||
+    tlen = drv_le_get16(h + 16);
+    plen = drv_le_get32(h + 20);
+    if (drv_le_get32(h) != SCD_OUTBOX_MAGIC || tlen == 0 || tlen > SCD_OUTBOX_TOPIC_MAX ||
         plen > SCD_OUTBOX_PAYLOAD_MAX || h[18] > 1 || h[19] > 2)
         return 1;
     total = SCD_OUTBOX_HEADER + (uint64_t)tlen + plen;
     if (size - off < total)
         return 1;
     memset(en, 0, sizeof(*en));
-    en->id = get_u64(h + 8);
+    en->id = drv_le_get64(h + 8);
     en->topic = malloc((size_t)tlen + 1);
     en->payload = malloc(plen ? plen : 1);
     if (!en->topic || !en->payload)
@@ -362,7 +328,7 @@ static int read_record(struct scd_outbox *o, uint64_t off, uint64_t size, uint64
     crc = scd_outbox_crc32(0, h + 8, SCD_OUTBOX_HEADER - 8);
     crc = scd_outbox_crc32(crc, en->topic, tlen);
     crc = scd_outbox_crc32(crc, en->payload, plen);
-    if (crc != get_u32(h + 4) || memchr(en->topic, '\0', tlen) || en->id <= prev_id)
+    if (crc != drv_le_get32(h + 4) || memchr(en->topic, '\0', tlen) || en->id <= prev_id)
         goto bad;
     en->len = plen;
     en->rec_bytes = (uint32_t)total;

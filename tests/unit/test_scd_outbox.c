@@ -78,6 +78,41 @@ static void test_crc32_check_value(void **state)
     assert_int_equal(scd_outbox_crc32(scd_outbox_crc32(0, "1234", 4), "56789", 5), 0xcbf43926u);
 }
 
+/* The bytes of one record, written by hand from the format in scd_outbox.h (integers
+ * little-endian; an id whose eight bytes all differ, so a byte-order or width slip shows). */
+static void test_record_bytes(void **state)
+{
+    (void)state;
+    struct scd_outbox_params p;
+    struct scd_outbox *o = NULL;
+    scd_outbox_params_default(&p);
+    p.dir = dir;
+    p.id_seed = 0x0102030405060708ull;
+    assert_int_equal(scd_outbox_new(&p, &o), 0);
+    assert_int_equal(scd_outbox_append(o, 0x0102030405060708ull, "b/w", "xy", 2, true, 2), 0);
+    o = scd_outbox_free(o);
+    static const unsigned char want[] = {0x53, 0x4f, 0x42, 0x31, /* magic 0x31424f53, "SOB1" */
+                                         0,    0,    0,    0,    /* crc: checked below */
+                                         0x08, 0x07, 0x06, 0x05, 0x04, 0x03, 0x02, 0x01, /* id */
+                                         0x03, 0x00,             /* topic_len */
+                                         0x01,                   /* flags: retain */
+                                         0x02,                   /* qos */
+                                         0x02, 0x00, 0x00, 0x00, /* payload_len */
+                                         'b',  '/',  'w',  'x',  'y'};
+    unsigned char got[sizeof(want) + 1];
+    char path[512];
+    snprintf(path, sizeof(path), "%s/outbox.log", dir);
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    assert_int_equal(fread(got, 1, sizeof(got), f), sizeof(want));
+    fclose(f);
+    assert_memory_equal(got, want, 4);
+    assert_memory_equal(got + 8, want + 8, sizeof(want) - 8);
+    uint32_t crc =
+        (uint32_t)got[4] | (uint32_t)got[5] << 8 | (uint32_t)got[6] << 16 | (uint32_t)got[7] << 24;
+    assert_int_equal(crc, scd_outbox_crc32(0, want + 8, sizeof(want) - 8));
+}
+
 static void test_append_reopen_in_order(void **state)
 {
     (void)state;
@@ -417,6 +452,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_crc32_check_value),
+        cmocka_unit_test_setup_teardown(test_record_bytes, setup, teardown),
         cmocka_unit_test_setup_teardown(test_append_reopen_in_order, setup, teardown),
         cmocka_unit_test_setup_teardown(test_wrong_id_and_bad_args, setup, teardown),
         cmocka_unit_test_setup_teardown(test_ack_head_persisted, setup, teardown),
