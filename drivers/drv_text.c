@@ -2,10 +2,12 @@
 #include "drivers/drv_text.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <locale.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #define NUM_MAX 128 /* longest number text converted, including its NUL */
 
@@ -70,16 +72,66 @@ static int convert(const char *s, size_t len, double *ret)
     return 0;
 }
 
+/* Is text[0 .. len) the name of a non-finite value: [+-](nan|inf|infinity), any case? */
+static int nonfinite_name(const char *text, size_t len)
+{
+    static const char *const names[] = {"nan", "inf", "infinity"};
+    if (len > 0 && (text[0] == '+' || text[0] == '-'))
+        text++, len--;
+    for (size_t i = 0; i < sizeof(names) / sizeof(names[0]); i++)
+        if (len == strlen(names[i]) && strncasecmp(text, names[i], len) == 0)
+            return 1;
+    return 0;
+}
+
 int drv_text_double_n(const char *text, size_t len, double *ret)
 {
-    if (!text || !ret || len == 0 || scan_number(text, len) != len)
+    if (!text || !ret || len == 0)
         return -EINVAL;
+    if (scan_number(text, len) != len)
+        return nonfinite_name(text, len) ? -EDOM : -EINVAL;
     return convert(text, len, ret);
 }
 
 int drv_text_double(const char *s, double *ret)
 {
     return s ? drv_text_double_n(s, strlen(s), ret) : -EINVAL;
+}
+
+static int is_blank(char c)
+{
+    return c == ' ' || c == '\t';
+}
+
+/* The items of a list, each into vals[i] when vals is not NULL. The count or -errno. */
+static int scan_list(const char *s, double *vals, size_t max)
+{
+    size_t n = 0;
+    for (;;) {
+        const char *comma = strchr(s, ','), *e = comma ? comma : s + strlen(s);
+        while (s < e && is_blank(*s))
+            s++;
+        while (e > s && is_blank(e[-1]))
+            e--;
+        double v;
+        int rc = n < max ? drv_text_double_n(s, (size_t)(e - s), &v) : -EINVAL;
+        if (rc < 0)
+            return rc;
+        if (vals)
+            vals[n] = v;
+        n++;
+        if (!comma)
+            return n <= INT_MAX ? (int)n : -EINVAL;
+        s = comma + 1;
+    }
+}
+
+int drv_text_double_list(const char *s, double *vals, size_t max)
+{
+    if (!s || !vals || max == 0)
+        return -EINVAL;
+    int rc = scan_list(s, NULL, max); /* first check it all: vals only on success */
+    return rc < 0 ? rc : scan_list(s, vals, max);
 }
 
 /* Digits only after an optional sign (allowed: the signs in `signs`). */
@@ -92,16 +144,38 @@ static int integer_text(const char *s, const char *signs)
     return end > i && s[end] == '\0';
 }
 
-int drv_text_int(const char *s, long long min, long long max, long long *ret)
+int drv_text_int_opt(const char *s, unsigned flags, long long min, long long max, long long *ret)
 {
-    if (!s || !ret || !integer_text(s, min < 0 ? "+-" : "+"))
+    if (!s || !ret)
         return -EINVAL;
-    errno = 0;
-    long long v = strtoll(s, NULL, 10);
-    if (errno == ERANGE || v < min || v > max)
+    long long v;
+    if ((flags & DRV_TEXT_HEX) && s[0] == '0' && (s[1] == 'x' || s[1] == 'X')) {
+        const char *h = s + 2;
+        size_t n = strspn(h, "0123456789abcdefABCDEF");
+        if (n == 0 || h[n] != '\0')
+            return -EINVAL;
+        errno = 0;
+        unsigned long long u = strtoull(h, NULL, 16);
+        if (errno == ERANGE || u > (unsigned long long)LLONG_MAX)
+            return -ERANGE;
+        v = (long long)u;
+    } else {
+        if (!integer_text(s, min < 0 ? "+-" : "+"))
+            return -EINVAL;
+        errno = 0;
+        v = strtoll(s, NULL, 10);
+        if (errno == ERANGE)
+            return -ERANGE;
+    }
+    if (v < min || v > max)
         return -ERANGE;
     *ret = v;
     return 0;
+}
+
+int drv_text_int(const char *s, long long min, long long max, long long *ret)
+{
+    return drv_text_int_opt(s, 0, min, max, ret);
 }
 
 int drv_text_u64(const char *s, uint64_t max, uint64_t *ret)

@@ -6,6 +6,7 @@
  * where the system has it, must not change any result.
  */
 #include <errno.h>
+#include <limits.h>
 #include <locale.h>
 #include <math.h>
 #include <setjmp.h>
@@ -43,11 +44,17 @@ static void test_double(void **state)
     expect_double("1.5E-3", 1.5e-3);
     expect_double("0e-999", 0.0);
     expect_double("1767225600", 1767225600.0);
-    static const char *const bad[] = {"",   " 1",  "1 ",  "1,5",  "0x10", "inf", "nan",
-                                      "1e", "1e+", "e5",  ".",    "+",    "--1", "1.2.3",
-                                      "1x", "1\n", "Inf", "1e5s", "- 1",  "1 e5"};
+    static const char *const bad[] = {"",     " 1",   "1 ",  "1,5",   "0x10",   "0x1p-7", "1e",
+                                      "1e+",  "e5",   ".",   "+",     "--1",    "1.2.3",  "1x",
+                                      "1\n",  "1e5s", "- 1", "1 e5",  "nan(1)", "1nan",   "infx",
+                                      " inf", "in",   "na",  "++inf", "inf "};
     for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++)
         expect_double_err(bad[i], -EINVAL);
+    /* the names of non-finite values: -EDOM, so that a caller can say "not a finite number" */
+    static const char *const nonfinite[] = {"inf", "nan",  "Inf",      "-inf",
+                                            "NaN", "+NAN", "infinity", "-Infinity"};
+    for (size_t i = 0; i < sizeof(nonfinite) / sizeof(nonfinite[0]); i++)
+        expect_double_err(nonfinite[i], -EDOM);
     expect_double_err("1e999", -ERANGE);
     expect_double_err("-1e999", -ERANGE);
     expect_double_err("1e-400", -ERANGE);
@@ -98,6 +105,58 @@ static void test_int(void **state)
     for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++)
         assert_int_equal(drv_text_int(bad[i], -100, 100, &v), -EINVAL);
     assert_int_equal(v, 7);
+}
+
+/* Hexadecimal only where asked for (DRV_TEXT_HEX: CAN identifiers), never with a sign. */
+static void test_int_hex(void **state)
+{
+    (void)state;
+    long long v = 7;
+    assert_int_equal(drv_text_int_opt("0x180", DRV_TEXT_HEX, 0, 0x7FF, &v), 0);
+    assert_int_equal(v, 0x180);
+    assert_int_equal(drv_text_int_opt("0X7fF", DRV_TEXT_HEX, 0, 0x7FF, &v), 0);
+    assert_int_equal(v, 0x7FF);
+    assert_int_equal(drv_text_int_opt("384", DRV_TEXT_HEX, 0, 0x7FF, &v), 0); /* decimal too */
+    assert_int_equal(v, 384);
+    assert_int_equal(drv_text_int_opt("-12", DRV_TEXT_HEX, -20, 20, &v), 0);
+    assert_int_equal(v, -12);
+    assert_int_equal(drv_text_int_opt("0x7fffffffffffffff", DRV_TEXT_HEX, LLONG_MIN, LLONG_MAX, &v),
+                     0);
+    assert_true(v == LLONG_MAX);
+    v = 7;
+    assert_int_equal(drv_text_int_opt("0x800", DRV_TEXT_HEX, 0, 0x7FF, &v), -ERANGE);
+    assert_int_equal(drv_text_int_opt("0x8000000000000000", DRV_TEXT_HEX, LLONG_MIN, LLONG_MAX, &v),
+                     -ERANGE);
+    assert_int_equal(drv_text_int_opt("0x180", 0, 0, 0x7FF, &v), -EINVAL); /* not asked for */
+    static const char *const bad[] = {"0x",   "0x18G", "-0x1",  "+0x1", " 0x1", "0x1 ",
+                                      "0x-1", "0x 1",  "0x0x1", "x1",   "0h1",  "1x"};
+    for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++)
+        assert_int_equal(drv_text_int_opt(bad[i], DRV_TEXT_HEX, LLONG_MIN, LLONG_MAX, &v), -EINVAL);
+    assert_int_equal(v, 7);
+    assert_int_equal(drv_text_int_opt(NULL, DRV_TEXT_HEX, 0, 1, &v), -EINVAL);
+}
+
+/* Comma-separated lists (calibration points, option values such as --ref-shape). */
+static void test_list(void **state)
+{
+    (void)state;
+    double v[4] = {-1, -1, -1, -1};
+    assert_int_equal(drv_text_double_list("0, 0.095, 1.42", v, 3), 3);
+    assert_true(v[0] == 0 && v[1] == 0.095 && v[2] == 1.42); /* both correctly rounded */
+    assert_int_equal(drv_text_double_list("1,2,3", v, 4), 3);
+    assert_true(v[0] == 1 && v[1] == 2 && v[2] == 3 && v[3] == -1);
+    assert_int_equal(drv_text_double_list(" \t-2.5e1 ", v, 1), 1);
+    assert_true(v[0] == -25);
+    double w[3] = {-1, -1, -1};
+    static const char *const bad[] = {"",    " ",   ",",       "1,",    ",1",    "1,,2",
+                                      "1 2", "1;2", "1,2,3,4", "0x1,2", "1,5,a", "1,\n2"};
+    for (size_t i = 0; i < sizeof(bad) / sizeof(bad[0]); i++)
+        assert_int_equal(drv_text_double_list(bad[i], w, 3), -EINVAL);
+    assert_int_equal(drv_text_double_list("1, nan, 2", w, 3), -EDOM);
+    assert_int_equal(drv_text_double_list("1, 2, 1e999", w, 3), -ERANGE);
+    assert_true(w[0] == -1 && w[1] == -1 && w[2] == -1); /* untouched on failure */
+    assert_int_equal(drv_text_double_list(NULL, w, 3), -EINVAL);
+    assert_int_equal(drv_text_double_list("1", w, 0), -EINVAL);
 }
 
 static void test_u64(void **state)
@@ -151,9 +210,10 @@ static void test_duration(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_double), cmocka_unit_test(test_double_n),
-        cmocka_unit_test(test_locale), cmocka_unit_test(test_int),
-        cmocka_unit_test(test_u64),    cmocka_unit_test(test_duration),
+        cmocka_unit_test(test_double),  cmocka_unit_test(test_double_n),
+        cmocka_unit_test(test_locale),  cmocka_unit_test(test_int),
+        cmocka_unit_test(test_int_hex), cmocka_unit_test(test_list),
+        cmocka_unit_test(test_u64),     cmocka_unit_test(test_duration),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
