@@ -28,6 +28,7 @@
 
 #include "daemon/lib/scd_config_keys.h"
 #include "daemon/lib/scd_mqtt_util.h"
+#include "drivers/drv_text.h"
 
 #if INI_HANDLER_LINENO
 #error "scd_config counts lines itself; build without INI_HANDLER_LINENO (see above)"
@@ -245,39 +246,11 @@ static int parse_cal_point(struct parse_state *st, const char *value)
     struct scd_config *cfg = &st->cfg;
     const char *s = "calibration", *k = "point";
     double v[3];
-    int nv = 0;
-    char buf[SCD_CONFIG_LINE_MAX + 1];
 
     if (cfg->calibration.n >= SCD_CONFIG_CAL_MAX)
         return scd_config_fail(&st->msg, st->lineno, s, k, "more than %d points",
                                SCD_CONFIG_CAL_MAX);
-    snprintf(buf, sizeof(buf), "%s", value);
-    char *p = buf;
-    for (;;) {
-        char *comma = strchr(p, ',');
-        if (comma)
-            *comma = '\0';
-        while (isspace((unsigned char)*p))
-            p++;
-        char *e = p + strlen(p);
-        while (e > p && isspace((unsigned char)e[-1]))
-            *--e = '\0';
-        char *end = NULL;
-        bool ok = nv < 3 && *p && strspn(p, "0123456789+-.eE") == strlen(p);
-        if (ok) {
-            errno = 0;
-            v[nv] = strtod(p, &end);
-            ok = end != p && *end == '\0' && errno != ERANGE && isfinite(v[nv]);
-        }
-        if (!ok)
-            return scd_config_fail(&st->msg, st->lineno, s, k,
-                                   "expected 'depth_m, msr, f_hz', got '%s'", value);
-        nv++;
-        if (!comma)
-            break;
-        p = comma + 1;
-    }
-    if (nv != 3)
+    if (drv_text_double_list(value, v, 3) != 3)
         return scd_config_fail(&st->msg, st->lineno, s, k,
                                "expected 'depth_m, msr, f_hz', got '%s'", value);
     size_t i = cfg->calibration.n;

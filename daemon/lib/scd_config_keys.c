@@ -4,11 +4,14 @@
 #include <ctype.h>
 #include <errno.h>
 #include <inttypes.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+
+#include "drivers/drv_text.h"
 
 int scd_config_key_find(const char *section, const char *name)
 {
@@ -252,61 +255,6 @@ int scd_config_check_value(const struct scd_config_key *k, const struct scd_conf
     return 0;
 }
 
-/* Strict decimal (or, if hex_ok, 0x...) integer: optional sign, digits, nothing else.
- * 0, -EINVAL (not an integer), -ERANGE (does not fit long long). */
-static int parse_ll(const char *s, bool hex_ok, long long *ret)
-{
-    const char *p = s;
-    int base = 10;
-    if (*p == '+' || *p == '-')
-        p++;
-    if (hex_ok && p == s && p[0] == '0' && (p[1] == 'x' || p[1] == 'X')) {
-        base = 16;
-        p += 2;
-    }
-    if (!*p)
-        return -EINVAL;
-    for (const char *q = p; *q; q++)
-        if (base == 16 ? !isxdigit((unsigned char)*q) : !isdigit((unsigned char)*q))
-            return -EINVAL;
-    errno = 0;
-    char *end;
-    long long v = strtoll(base == 16 ? p : s, &end, base);
-    if (errno == ERANGE)
-        return -ERANGE;
-    if (*end)
-        return -EINVAL;
-    *ret = v;
-    return 0;
-}
-
-/* Strict finite decimal number. 0, -EINVAL, -EDOM (nan/inf), -ERANGE (overflow). */
-static int parse_double(const char *s, double *ret)
-{
-    bool digit = false;
-    if (strcasestr(s, "nan") || strcasestr(s, "inf"))
-        return -EDOM;
-    for (const char *q = s; *q; q++) {
-        if (isdigit((unsigned char)*q))
-            digit = true;
-        else if (!strchr("+-.eE", *q))
-            return -EINVAL;
-    }
-    if (!digit)
-        return -EINVAL;
-    errno = 0;
-    char *end;
-    double v = strtod(s, &end);
-    if (end == s || *end)
-        return -EINVAL;
-    if (errno == ERANGE && fabs(v) == HUGE_VAL)
-        return -ERANGE;
-    if (!isfinite(v))
-        return -EDOM;
-    *ret = v;
-    return 0;
-}
-
 static int parse_number_failed(const struct scd_config_key *k, int r, const char *text,
                                const char *what, const struct scd_config_msg *m, unsigned line)
 {
@@ -371,7 +319,9 @@ int scd_config_parse_value(const struct scd_config_key *k, const char *text, str
     case SCD_KT_HEX:
     case SCD_KT_U64:
     case SCD_KT_SIGN:
-        r = parse_ll(text, k->type == SCD_KT_HEX, &ll);
+        /* drivers/drv_text's rules; the range is checked below, with the key's message */
+        r = drv_text_int_opt(text, k->type == SCD_KT_HEX ? DRV_TEXT_HEX : 0, LLONG_MIN, LLONG_MAX,
+                             &ll);
         if (r < 0)
             return parse_number_failed(k, r, text, "integer", m, line);
         /* Range first, so that the store below never truncates. Every bound is < 2^53. */
@@ -390,7 +340,7 @@ int scd_config_parse_value(const struct scd_config_key *k, const char *text, str
             *KPTR(k, cfg, int) = (int)ll;
         return scd_config_check_value(k, cfg, m, line);
     case SCD_KT_DOUBLE:
-        r = parse_double(text, &d);
+        r = drv_text_double(text, &d);
         if (r < 0)
             return parse_number_failed(k, r, text, "number", m, line);
         if (!in_range(k, d)) {
