@@ -9,6 +9,8 @@
 #include <string.h>
 #include <sysexits.h>
 
+#include "drivers/drv_text.h"
+
 static void usage(FILE *f)
 {
     fprintf(f, "usage: scourd [-c FILE] [--interface IF] [--replay FILE|-] [--speed X]\n"
@@ -31,14 +33,13 @@ static void usage(FILE *f)
                "                        its documentation (the shipped scourd.conf), exit\n");
 }
 
-static int parse_double(const char *s, double *ret)
+/* An option's number (drivers/drv_text.h's rules) in [0, 1e9]. */
+static int parse_nonneg(const char *s, double *ret)
 {
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno || end == s || *end || !(v >= 0) || v > 1e9)
+    double v;
+    if (drv_text_double(s, &v) < 0 || !(v >= 0) || v > 1e9)
         return -EINVAL;
-    *ret = v;
+    *ret = v + 0.0; /* -0 -> 0 */
     return 0;
 }
 
@@ -100,7 +101,7 @@ int main(int argc, char **argv)
             o.replay = optarg;
             break;
         case O_SPEED:
-            if (parse_double(optarg, &o.speed) < 0) {
+            if (parse_nonneg(optarg, &o.speed) < 0) {
                 fprintf(stderr, "scourd: --speed: '%s' is not a number >= 0\n", optarg);
                 return EX_USAGE;
             }
@@ -112,7 +113,7 @@ int main(int argc, char **argv)
             o.exit_on_eof = true;
             break;
         case O_DRAIN:
-            if (parse_double(optarg, &o.drain_timeout_s) < 0) {
+            if (parse_nonneg(optarg, &o.drain_timeout_s) < 0) {
                 fprintf(stderr, "scourd: --drain-timeout: '%s' is not a number >= 0\n", optarg);
                 return EX_USAGE;
             }

@@ -32,6 +32,11 @@ exit_is() { # WANT CMD...: the command's exit status is WANT
 }
 tap_check "bad option: exit 64 (EX_USAGE)" exit_is 64 "$SCOURD" --no-such-option
 tap_check "bad --speed value: exit 64" exit_is 64 "$SCOURD" --speed fast --replay /dev/null
+# numbers as drivers/drv_text.h reads them: decimal only, finite, the whole text
+for v in 0x10 inf " 1" 1,5; do
+    tap_check "--speed '$v': exit 64" exit_is 64 "$SCOURD" --speed="$v" --replay /dev/null
+done
+tap_check "--drain-timeout nan: exit 64" exit_is 64 "$SCOURD" --drain-timeout nan --replay /dev/null
 tap_check "unexpected argument: exit 64" exit_is 64 "$SCOURD" stray
 tap_check "--check-config of a bad file: exit 78 (EX_CONFIG)" exit_is 78 "$SCOURD" --check-config "$T/bad.conf"
 tap_check "-c with a bad file: exit 78" exit_is 78 "$SCOURD" -c "$T/bad.conf" --replay /dev/null
