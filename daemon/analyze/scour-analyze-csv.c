@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "daemon/analyze/scour-analyze.h"
+#include "drivers/drv_text.h"
 #include "dsp/dsp_error.h"
 
 /* The rate of the record and where it came from; sets the overrides it implies. 0, or 1 (input
@@ -53,7 +54,7 @@ static int choose_rate(const struct sa_csv_opts *o, const struct sa_record *rec,
         scd_pipeline_welch_at_rate(base, fs, &np, &nf);
         const struct sa_override *user = sa_override_get(ov, "welch_nperseg");
         double unp;
-        if (user && sa_parse_list(user->value, &unp, 1) == 1 && unp > nf)
+        if (user && drv_text_double(user->value, &unp) == 0 && unp > nf)
             for (nf = 16; nf < unp && nf < 1u << 20;)
                 nf *= 2; /* an explicit nperseg longer than the scaled FFT: the FFT follows */
         char v[2][16];

@@ -83,26 +83,6 @@ const char *sa_parse_number(const char *s, double *ret)
     return end;
 }
 
-int sa_parse_list(const char *text, double *vals, size_t max)
-{
-    char buf[1024 + 16] = {0}; /* padded for eight_digits() */
-    size_t len = strlen(text), n = 0;
-    if (len >= 1024)
-        return -1;
-    memcpy(buf, text, len);
-    for (const char *p = buf;; p++) {
-        if (n == max || !(p = sa_parse_number(p, &vals[n])) || !isfinite(vals[n]))
-            return -1;
-        while (*p == ' ' || *p == '\t')
-            p++;
-        n++;
-        if (!*p)
-            return (int)n;
-        if (*p != ',')
-            return -1;
-    }
-}
-
 /* ---- the header -------------------------------------------------------------------------- */
 
 /* Column name in lower case, blanks and quotes around it removed. */

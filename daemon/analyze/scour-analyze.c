@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "daemon/analyze/scour-analyze.h"
+#include "drivers/drv_text.h"
 
 struct opts {
     const char *candump, *windows;
@@ -49,16 +50,17 @@ static void usage(FILE *f)
           f);
 }
 
-/* A whole option value as a number (the CSV's parser). */
+/* Option values are numbers as drivers/drv_text.h reads them (the CSV's data fields have a
+ * parser of their own, sa_parse_number, for speed). */
 static int parse_double(const char *s, double *ret)
 {
-    return sa_parse_list(s, ret, 1) == 1 ? 0 : -1;
+    return drv_text_double(s, ret) < 0 ? -1 : 0;
 }
 
 static int parse_columns(const char *s, struct opts *o)
 {
     double v[SA_MAX_COLS];
-    int n = sa_parse_list(s, v, SA_MAX_COLS);
+    int n = drv_text_double_list(s, v, SA_MAX_COLS);
     for (int i = 0; i < n; i++) {
         if (v[i] != floor(v[i]) || v[i] < 1 || v[i] > SA_MAX_COLS)
             return -1;
@@ -71,7 +73,7 @@ static int parse_columns(const char *s, struct opts *o)
 
 static int parse_shape(const char *s, struct opts *o)
 {
-    int n = sa_parse_list(s, o->ref, SA_NCH);
+    int n = drv_text_double_list(s, o->ref, SA_NCH);
     o->csv.nref = n > 0 ? (size_t)n : 0;
     o->csv.ref = o->ref;
     return n == SA_NCH ? 0 : -1;
@@ -138,8 +140,8 @@ static const char *take_opt(int c, const char *arg, struct opts *o)
         return parse_columns(arg, o) < 0 ? "--columns: at least three 1-based column numbers"
                                          : NULL;
     case 'm': {
-        double v;
-        if (parse_double(arg, &v) < 0 || v != floor(v) || v < 1 || v > 100)
+        long long v;
+        if (drv_text_int(arg, 1, 100, &v) < 0)
             return "--modes: an integer 1..100";
         o->csv.modes = (long)v;
         return NULL;

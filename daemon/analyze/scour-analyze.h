@@ -25,16 +25,17 @@
 
 /* ---- numbers (scour-analyze-record.c) ---------------------------------------------------- */
 
-/* The one number parser of scour-analyze (CSV fields and option values): a decimal number in
- * the C locale at s, after blanks; s must stay readable for 8 bytes past the number (padded
- * buffers). Returns the end of the number (NULL: none). Plain numbers
- * ([+-]digits[.digits][e[+-]digits], up to 19 significant digits, the power of ten within
- * 1e+-22, mantissa below 2^53) are converted by one exact IEEE multiplication or division,
- * which is correctly rounded (Clinger's fast path: the same double as strtod); anything else
- * (longer numbers, inf, nan) goes to strtod. */
+/* The parser of the CSV's data fields only (option values and every other number written by
+ * people go through drivers/drv_text.h): a decimal number in the C locale at s, after blanks;
+ * s must stay readable for 8 bytes past the number (padded buffers). Returns the end of the
+ * number (NULL: none). Plain numbers ([+-]digits[.digits][e[+-]digits], up to 19 significant
+ * digits, the power of ten within 1e+-22, mantissa below 2^53) are converted by one exact IEEE
+ * multiplication or division, which is correctly rounded (Clinger's fast path: the same double
+ * as strtod); anything else (longer numbers, inf, nan: counted as non-finite samples) goes to
+ * strtod. Why not drv_text: a record is 400 000 fields per 1000 s window, and drv_text (a
+ * locale object and strtod_l per number) made the whole `scour-analyze --csv` process of
+ * tests/bench/bench_analyze_csv.sh 60 % slower (0.092 s against 0.056 s, median of 5). */
 const char *sa_parse_number(const char *s, double *ret);
-/* A text of at most max comma-separated finite numbers (an option's value): the count, or -1. */
-int sa_parse_list(const char *text, double *vals, size_t max);
 
 /* ---- CSV records (scour-analyze-record.c) ------------------------------------------------ */
 

@@ -270,6 +270,10 @@ cut -d, -f2-4 "$tmp/rec.csv" >"$tmp/notime.csv"
 bad_exit "no time column and no --fs" 1 --csv "$tmp/notime.csv"
 bad_exit "--fs that disagrees with the time column" 1 --csv "$tmp/rec.csv" --fs 100
 bad_exit "non-numeric --fs" 2 --csv "$tmp/rec.csv" --fs fifty
+# option values as drivers/drv_text.h reads them
+bad_exit "hexadecimal --fs (0x32)" 2 --csv "$tmp/rec.csv" --fs 0x32
+bad_exit "--modes that is not an integer (2.0)" 2 --csv "$tmp/rec.csv" --modes 2.0
+bad_exit "--ref-shape with a nan" 2 --csv "$tmp/rec.csv" --columns 2,3,4 --ref-shape 1,nan,1
 bad_exit "reversed band" 2 --csv "$tmp/rec.csv" --band 3:1
 bad_exit "band beyond Nyquist" 2 --csv "$tmp/rec.csv" --columns 2,3,4 --band 0.5:30
 bad_exit "unknown option" 2 --csv "$tmp/rec.csv" --frobnicate
