@@ -32,7 +32,7 @@
 #include "sim/sim_scenario.h"
 
 #define EXIT_FAIL   1
-#define EXIT_USAGE  2
+#define EXIT_USAGE  64 /* EX_USAGE of <sysexits.h>, as scourd and scour-analyze */
 #define RUN_STOPPED 1  /* the sink: a signal asked the run to end */
 #define TICK        16 /* samples between two looks at the clock for the progress line */
 
@@ -85,7 +85,7 @@ static const char run_usage[] =
     "\n"
     "SIGINT or SIGTERM ends the run after the current sample: the outputs end with a complete\n"
     "line, stderr says how far the run got, and the exit status is 128 + the signal number\n"
-    "(130, 143). Exit status otherwise: 0 done, 1 a failure while running, 2 bad usage.\n";
+    "(130, 143). Exit status otherwise: 0 done, 1 a failure while running, 64 bad usage.\n";
 
 struct run_opts {
     double duration_s;

@@ -1,7 +1,8 @@
 /* bridge-sim: the finite-element bridge simulator (sim/bridge-model.md).
  *
  * Subcommands: modes, sweep, calibrate (eigen analysis, in this file) and run (time series;
- * see sim/README.md). Exit status: 0 success, 1 a computation failed, 2 bad usage or input.
+ * see sim/README.md). Exit status: 0 success, 1 a computation failed, 64 (EX_USAGE) bad usage or
+ * input.
  * Output numbers are printed in the C locale (the program never calls setlocale).
  */
 #include <errno.h>
@@ -11,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sysexits.h>
 
 #include "drivers/drv_text.h"
 #include "drivers/drv_version.h"
@@ -18,7 +20,7 @@
 #include "sim/sim_eigen.h"
 #include "sim/sim_model.h"
 
-#define EXIT_USAGE 2
+#define EXIT_USAGE EX_USAGE /* 64, as scourd and scour-analyze */
 #define NMODES     6
 #define SWEEP_MAX  1000
 

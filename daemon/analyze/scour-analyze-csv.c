@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sysexits.h>
 
 #include "daemon/analyze/scour-analyze.h"
 #include "drivers/drv_text.h"
@@ -188,7 +189,7 @@ static int start(void *ctx, const struct sa_record *rec)
     double fs;
     if (choose_rate(o, rec, &r->base, &ov, &fs, &r->from) != 0)
         return -1;
-    r->status = 2;
+    r->status = EX_USAGE;
     if (sa_config_apply(&r->base, &ov, &r->cfg, stderr) < 0)
         return -1;
     r->rep = (struct sa_report){.out = r->out,

@@ -7,13 +7,14 @@
  *
  * --csv and --candump are one analysis: scourd's pipeline (scd_pipeline) and decision with
  * scourd's configuration (defaults, or -c), the analysis options setting its keys. Exit status:
- * 0 done, 1 input or runtime error, 2 usage error. */
+ * 0 done, 1 input or runtime error, 64 (EX_USAGE, as scourd and bridge-sim) usage error. */
 #include <errno.h>
 #include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sysexits.h>
 
 #include "daemon/analyze/scour-analyze.h"
 #include "drivers/drv_text.h"
@@ -157,7 +158,7 @@ static const char *take_opt(int c, const char *arg, struct opts *o)
     }
 }
 
-/* The combination of modes and options. 0, or 2 after a message. */
+/* The combination of modes and options. 0, or EX_USAGE after a message. */
 static int check_modes(const struct opts *o)
 {
     const char *why = NULL;
@@ -174,12 +175,12 @@ static int check_modes(const struct opts *o)
         why = "--plot: a .png, .svg or .pdf file";
     if (why) {
         fprintf(stderr, "scour-analyze: %s\n", why);
-        return 2;
+        return EX_USAGE;
     }
     return 0;
 }
 
-/* Returns 0, or 2 after printing a message (usage error). */
+/* Returns 0, or EX_USAGE after printing a message (usage error). */
 static int parse_opts(int argc, char **argv, struct opts *o)
 {
     static const struct option lo[] = {{"csv", required_argument, NULL, 'V'},
@@ -209,7 +210,7 @@ static int parse_opts(int argc, char **argv, struct opts *o)
     o->csv.plot_fmax = NAN;
     int c;
     opterr = 0;
-    while ((c = getopt_long(argc, argv, "c:", lo, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, "c:h", lo, NULL)) != -1) {
         const char *bad = NULL;
         switch (c) {
         case 'V':
@@ -238,18 +239,18 @@ static int parse_opts(int argc, char **argv, struct opts *o)
         case ':':
             fprintf(stderr, "scour-analyze: unknown or incomplete option '%s'\n", argv[optind - 1]);
             usage(stderr);
-            return 2;
+            return EX_USAGE;
         default:
             bad = take_opt(c, optarg, o);
         }
         if (bad) {
             fprintf(stderr, "scour-analyze: bad value '%s' for %s\n", optarg, bad);
-            return 2;
+            return EX_USAGE;
         }
     }
     if (optind < argc) {
         fprintf(stderr, "scour-analyze: unexpected argument '%s'\n", argv[optind]);
-        return 2;
+        return EX_USAGE;
     }
     return check_modes(o);
 }
@@ -266,7 +267,7 @@ int main(int argc, char **argv)
     if (sa_config_base(o.csv.config, &base, stderr) < 0)
         return 1;
     if (sa_config_apply(&base, &o.csv.ov, &cfg, stderr) < 0)
-        return 2;
+        return EX_USAGE;
     if (o.candump)
         rc = sa_candump_run(o.candump, &cfg, o.csv.json, stdout, stderr) < 0 ? 1 : 0;
     else

@@ -169,7 +169,7 @@ struct sa_csv_opts {
 };
 
 /* --csv FILE: the record through scd_pipeline; --modes and --plot on the whole record. Returns
- * the exit status: 0, 1 (input or runtime error), 2 (an option refused by the config). */
+ * the exit status: 0, 1 (input or runtime error), EX_USAGE (an option refused by the config). */
 int sa_csv_run(const struct sa_csv_opts *o, FILE *out, FILE *diag);
 
 #endif

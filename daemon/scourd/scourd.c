@@ -89,6 +89,7 @@ int main(int argc, char **argv)
         .drain_timeout_s = 30,
     };
     int c;
+    opterr = 0; /* our message, as scour-analyze and bridge-sim */
     while ((c = getopt_long(argc, argv, "c:h", lo, NULL)) != -1) {
         switch (c) {
         case 'c':
@@ -129,6 +130,7 @@ int main(int argc, char **argv)
             usage(stdout);
             return 0;
         default:
+            fprintf(stderr, "scourd: unknown or incomplete option '%s'\n", argv[optind - 1]);
             usage(stderr);
             return EX_USAGE;
         }

@@ -171,8 +171,8 @@ tap_check "--plot x.svg writes SVG (it wrote PNG data)" \
 tap_check "--plot x.PDF writes a PDF" bash -c "head -c 5 '$tmp/sv.PDF' | grep -q '%PDF-'"
 "$SA" "${args[@]}" --plot "$tmp/sv.gif" >/dev/null 2>"$tmp/gif.err"
 rc=$?
-tap_check "--plot x.gif is refused: exit 2, no file" \
-    bash -c "[ $rc -eq 2 ] && [ ! -e '$tmp/sv.gif' ] && grep -q 'png, .svg or .pdf' '$tmp/gif.err'"
+tap_check "--plot x.gif is refused: exit 64 (EX_USAGE), no file" \
+    bash -c "[ $rc -eq 64 ] && [ ! -e '$tmp/sv.gif' ] && grep -q 'png, .svg or .pdf' '$tmp/gif.err'"
 
 # ---- malformed lines: counted, reported with line numbers, never used -------------------------
 # line 1 is the header; data row i is line i + 1. With a time column the rows of bad lines are
@@ -238,9 +238,9 @@ assert all(x["valid"] and x["block_fraction"] == 1.0 for x in seg) and len(seg) 
 assert [w["n_segments"] for w in win] == [5, 5] and all(w["class"] == "baseline" for w in win), win
 PY
 exit_of() { "$SA" "$@" >/dev/null 2>&1; echo $?; }
-tap_check "--set of a key scourd.conf does not have, or of a value it refuses: exit 2" \
+tap_check "--set of a key scourd.conf does not have, or of a value it refuses: exit 64" \
     test "$(exit_of --csv "$tmp/rec.csv" --set decision.bogus=1)$(exit_of --csv "$tmp/rec.csv" \
-        --set decision.baseline_windows=0)" = 22
+        --set decision.baseline_windows=0)" = 6464
 
 # ---- headers that do not name accelerations -------------------------------------------------------
 printf 'depth_m,msr,f_hz\n0,0.09,1.42\n1,0.085,1.40\n' >"$tmp/cal.csv"
@@ -266,29 +266,31 @@ bad_exit() { # NAME STATUS ARGS...: must exit with STATUS and say something on s
         tap_ok "$name exits $want with: $(head -c 100 "$tmp/e.txt" | head -1)"
     fi
 }
+tap_check "-h and --help print the usage, exit 0" \
+    bash -c "'$SA' -h | grep -q '^usage: scour-analyze' && '$SA' --help | grep -q '^usage: scour-analyze'"
 cut -d, -f2-4 "$tmp/rec.csv" >"$tmp/notime.csv"
 bad_exit "no time column and no --fs" 1 --csv "$tmp/notime.csv"
 bad_exit "--fs that disagrees with the time column" 1 --csv "$tmp/rec.csv" --fs 100
-bad_exit "non-numeric --fs" 2 --csv "$tmp/rec.csv" --fs fifty
+bad_exit "non-numeric --fs" 64 --csv "$tmp/rec.csv" --fs fifty
 # option values as drivers/drv_text.h reads them
-bad_exit "hexadecimal --fs (0x32)" 2 --csv "$tmp/rec.csv" --fs 0x32
-bad_exit "--modes that is not an integer (2.0)" 2 --csv "$tmp/rec.csv" --modes 2.0
-bad_exit "--ref-shape with a nan" 2 --csv "$tmp/rec.csv" --columns 2,3,4 --ref-shape 1,nan,1
-bad_exit "reversed band" 2 --csv "$tmp/rec.csv" --band 3:1
-bad_exit "band beyond Nyquist" 2 --csv "$tmp/rec.csv" --columns 2,3,4 --band 0.5:30
-bad_exit "unknown option" 2 --csv "$tmp/rec.csv" --frobnicate
-bad_exit "unknown estimator" 2 --csv "$tmp/rec.csv" --estimator magic
-bad_exit "nperseg below scourd's range" 2 --csv "$tmp/rec.csv" --nperseg 4
+bad_exit "hexadecimal --fs (0x32)" 64 --csv "$tmp/rec.csv" --fs 0x32
+bad_exit "--modes that is not an integer (2.0)" 64 --csv "$tmp/rec.csv" --modes 2.0
+bad_exit "--ref-shape with a nan" 64 --csv "$tmp/rec.csv" --columns 2,3,4 --ref-shape 1,nan,1
+bad_exit "reversed band" 64 --csv "$tmp/rec.csv" --band 3:1
+bad_exit "band beyond Nyquist" 64 --csv "$tmp/rec.csv" --columns 2,3,4 --band 0.5:30
+bad_exit "unknown option" 64 --csv "$tmp/rec.csv" --frobnicate
+bad_exit "unknown estimator" 64 --csv "$tmp/rec.csv" --estimator magic
+bad_exit "nperseg below scourd's range" 64 --csv "$tmp/rec.csv" --nperseg 4
 bad_exit "column beyond the file" 1 --csv "$tmp/rec.csv" --columns 2,3,9
-bad_exit "two columns" 2 --csv "$tmp/rec.csv" --columns 2,3
+bad_exit "two columns" 64 --csv "$tmp/rec.csv" --columns 2,3
 bad_exit "record shorter than one segment" 1 --csv "$tmp/rec.csv" --segment 5000
 bad_exit "nonexistent file" 1 --csv "$tmp/nope.csv" --fs 50
-bad_exit "nperseg longer than a segment" 2 --csv "$tmp/rec.csv" --segment 10
+bad_exit "nperseg longer than a segment" 64 --csv "$tmp/rec.csv" --segment 10
 printf 'a,b,c\nx,y,z\n' >"$tmp/text.csv"
 bad_exit "no numeric data" 1 --csv "$tmp/text.csv" --fs 50
-bad_exit "reference shape of the wrong length" 2 --csv "$tmp/rec.csv" --columns 2,3,4 \
+bad_exit "reference shape of the wrong length" 64 --csv "$tmp/rec.csv" --columns 2,3,4 \
     --ref-shape 1,2
-bad_exit "--columns with --candump" 2 --candump "$tmp/rec.csv" --columns 2,3,4
+bad_exit "--columns with --candump" 64 --candump "$tmp/rec.csv" --columns 2,3,4
 
 # ---- --windows: the decision's classes, no cap on the number of windows ------------------------
 # 100 005 windows (the old reader stopped at 100 000 and called the rest "not window

@@ -117,12 +117,12 @@ else
     tap_skip "scourd --check-config accepts the calibrate output" "scourd not built"
 fi
 
-# bad input: clear message on stderr, exit status 2, nothing on stdout
+# bad input: clear message on stderr, exit status 64 (EX_USAGE), nothing on stdout
 bad() { # NAME ARGS...
     local name=$1; shift
     local out rc
     out=$("$SIM" "$@" 2>"$tmp/err"); rc=$?
-    if [ $rc -eq 2 ] && [ -s "$tmp/err" ] && [ -z "$out" ] && grep -q 'bridge-sim' "$tmp/err"; then
+    if [ $rc -eq 64 ] && [ -s "$tmp/err" ] && [ -z "$out" ] && grep -q 'bridge-sim' "$tmp/err"; then
         tap_ok "rejects $name"
     else
         tap_fail "rejects $name" "rc=$rc stdout='$out' stderr='$(cat "$tmp/err")'"

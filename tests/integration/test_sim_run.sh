@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # bridge-sim run: bad input (unknown option, no or unknown output target, bad scenario files,
-# off-mesh or negative scour) exits 2 with a clear message; CSV line count and --json fields;
+# off-mesh or negative scour) exits 64 (EX_USAGE) with a clear message; CSV line count and --json fields;
 # same seed -> identical output, other seed -> different; a candump log decodes with the drivers'
 # codec (test_drv_candump --decode-log) into exactly the expected frame counts and into the same
 # raw samples as the quantised CSV written by the same run (an independent re-quantisation in
@@ -26,13 +26,13 @@ if ! "$SIM" run --help 2>&1 | grep -q 'usage: bridge-sim run'; then
     exit
 fi
 
-# expect_fail NAME PATTERN ARGS...: exit status 2 and PATTERN in stderr.
+# expect_fail NAME PATTERN ARGS...: exit status 64 (EX_USAGE) and PATTERN in stderr.
 expect_fail() {
     local name=$1 pat=$2
     shift 2
     "$SIM" run "$@" >"$tmp/out" 2>"$tmp/err"
     local rc=$?
-    if [ "$rc" -eq 2 ] && grep -qi -- "$pat" "$tmp/err"; then
+    if [ "$rc" -eq 64 ] && grep -qi -- "$pat" "$tmp/err"; then
         tap_ok "$name"
     else
         tap_fail "$name" "exit $rc, stderr: $(cat "$tmp/err")"
