@@ -11,8 +11,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sysexits.h>
 
 #include "daemon/analyze/scour-analyze.h"
+#include "drivers/drv_text.h"
 #include "dsp/dsp_error.h"
 
 /* The rate of the record and where it came from; sets the overrides it implies. 0, or 1 (input
@@ -53,7 +55,7 @@ static int choose_rate(const struct sa_csv_opts *o, const struct sa_record *rec,
         scd_pipeline_welch_at_rate(base, fs, &np, &nf);
         const struct sa_override *user = sa_override_get(ov, "welch_nperseg");
         double unp;
-        if (user && sa_parse_list(user->value, &unp, 1) == 1 && unp > nf)
+        if (user && drv_text_double(user->value, &unp) == 0 && unp > nf)
             for (nf = 16; nf < unp && nf < 1u << 20;)
                 nf *= 2; /* an explicit nperseg longer than the scaled FFT: the FFT follows */
         char v[2][16];
@@ -109,9 +111,9 @@ static int whole_record(const struct sa_csv_opts *o, const struct scd_config *cf
     p.n = rec->n - rec->n % p.decim;
     p.nch = rec->nch;
     p.efdd = 0;
-    int err;
-    struct dsp_segment *s = dsp_segment_new(&p, &err);
-    if (!s) {
+    struct dsp_segment *s = NULL;
+    int err = dsp_segment_new(&p, &s);
+    if (err < 0) {
         fprintf(stderr, "scour-analyze: whole-record analysis: %s\n", dsp_strerror(err));
         return 1;
     }
@@ -187,7 +189,7 @@ static int start(void *ctx, const struct sa_record *rec)
     double fs;
     if (choose_rate(o, rec, &r->base, &ov, &fs, &r->from) != 0)
         return -1;
-    r->status = 2;
+    r->status = EX_USAGE;
     if (sa_config_apply(&r->base, &ov, &r->cfg, stderr) < 0)
         return -1;
     r->rep = (struct sa_report){.out = r->out,

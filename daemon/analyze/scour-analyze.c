@@ -8,15 +8,17 @@
  *
  * --csv and --candump are one analysis: scourd's pipeline (scd_pipeline) and decision with
  * scourd's configuration (defaults, or -c), the analysis options setting its keys. Exit status:
- * 0 done, 1 input or runtime error, 2 usage error. */
+ * 0 done, 1 input or runtime error, 64 (EX_USAGE, as scourd and bridge-sim) usage error. */
 #include <errno.h>
 #include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sysexits.h>
 
 #include "daemon/analyze/scour-analyze.h"
+#include "drivers/drv_text.h"
 #include "drivers/drv_version.h"
 
 struct opts {
@@ -52,16 +54,17 @@ static void usage(FILE *f)
           f);
 }
 
-/* A whole option value as a number (the CSV's parser). */
+/* Option values are numbers as drivers/drv_text.h reads them (the CSV's data fields have a
+ * parser of their own, sa_parse_number, for speed). */
 static int parse_double(const char *s, double *ret)
 {
-    return sa_parse_list(s, ret, 1) == 1 ? 0 : -1;
+    return drv_text_double(s, ret) < 0 ? -1 : 0;
 }
 
 static int parse_columns(const char *s, struct opts *o)
 {
     double v[SA_MAX_COLS];
-    int n = sa_parse_list(s, v, SA_MAX_COLS);
+    int n = drv_text_double_list(s, v, SA_MAX_COLS);
     for (int i = 0; i < n; i++) {
         if (v[i] != floor(v[i]) || v[i] < 1 || v[i] > SA_MAX_COLS)
             return -1;
@@ -74,7 +77,7 @@ static int parse_columns(const char *s, struct opts *o)
 
 static int parse_shape(const char *s, struct opts *o)
 {
-    int n = sa_parse_list(s, o->ref, SA_NCH);
+    int n = drv_text_double_list(s, o->ref, SA_NCH);
     o->csv.nref = n > 0 ? (size_t)n : 0;
     o->csv.ref = o->ref;
     return n == SA_NCH ? 0 : -1;
@@ -141,8 +144,8 @@ static const char *take_opt(int c, const char *arg, struct opts *o)
         return parse_columns(arg, o) < 0 ? "--columns: at least three 1-based column numbers"
                                          : NULL;
     case 'm': {
-        double v;
-        if (parse_double(arg, &v) < 0 || v != floor(v) || v < 1 || v > 100)
+        long long v;
+        if (drv_text_int(arg, 1, 100, &v) < 0)
             return "--modes: an integer 1..100";
         o->csv.modes = (long)v;
         return NULL;
@@ -158,7 +161,7 @@ static const char *take_opt(int c, const char *arg, struct opts *o)
     }
 }
 
-/* The combination of modes and options. 0, or 2 after a message. */
+/* The combination of modes and options. 0, or EX_USAGE after a message. */
 static int check_modes(const struct opts *o)
 {
     const char *why = NULL;
@@ -175,12 +178,12 @@ static int check_modes(const struct opts *o)
         why = "--plot: a .png, .svg or .pdf file";
     if (why) {
         fprintf(stderr, "scour-analyze: %s\n", why);
-        return 2;
+        return EX_USAGE;
     }
     return 0;
 }
 
-/* Returns 0, or 2 after printing a message (usage error). */
+/* Returns 0, or EX_USAGE after printing a message (usage error). */
 static int parse_opts(int argc, char **argv, struct opts *o)
 {
     static const struct option lo[] = {{"csv", required_argument, NULL, 'V'},
@@ -211,7 +214,7 @@ static int parse_opts(int argc, char **argv, struct opts *o)
     o->csv.plot_fmax = NAN;
     int c;
     opterr = 0;
-    while ((c = getopt_long(argc, argv, "c:", lo, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, "c:h", lo, NULL)) != -1) {
         const char *bad = NULL;
         switch (c) {
         case 'V':
@@ -243,18 +246,18 @@ static int parse_opts(int argc, char **argv, struct opts *o)
         case ':':
             fprintf(stderr, "scour-analyze: unknown or incomplete option '%s'\n", argv[optind - 1]);
             usage(stderr);
-            return 2;
+            return EX_USAGE;
         default:
             bad = take_opt(c, optarg, o);
         }
         if (bad) {
             fprintf(stderr, "scour-analyze: bad value '%s' for %s\n", optarg, bad);
-            return 2;
+            return EX_USAGE;
         }
     }
     if (optind < argc) {
         fprintf(stderr, "scour-analyze: unexpected argument '%s'\n", argv[optind]);
-        return 2;
+        return EX_USAGE;
     }
     return check_modes(o);
 }
@@ -271,7 +274,7 @@ int main(int argc, char **argv)
     if (sa_config_base(o.csv.config, &base, stderr) < 0)
         return 1;
     if (sa_config_apply(&base, &o.csv.ov, &cfg, stderr) < 0)
-        return 2;
+        return EX_USAGE;
     if (o.candump)
         rc = sa_candump_run(o.candump, &cfg, o.csv.json, stdout, stderr) < 0 ? 1 : 0;
     else
