@@ -417,14 +417,18 @@ struct scd_mqtt *scd_mqtt_free(struct scd_mqtt *m)
 
 /* ---- publishing -------------------------------------------------------------------------- */
 
+/* id 0: the outbox's next id */
 static int publish_record(struct scd_mqtt *m, const char *topic, const char *json, bool retain,
-                          uint64_t *ret_id)
+                          uint64_t id, uint64_t *ret_id)
 {
-    uint64_t id = scd_outbox_next_id(m->ob);
     char *text = NULL;
     size_t len = 0;
     int r;
 
+    if (id == 0)
+        id = scd_outbox_next_id(m->ob);
+    else if (id < scd_outbox_next_id(m->ob))
+        return -EALREADY;
     if (json) {
         r = scd_mqtt_with_msg_id(json, id, &text);
         if (r < 0)
@@ -445,28 +449,45 @@ int scd_mqtt_publish_window(struct scd_mqtt *m, const char *json, uint64_t *ret_
 {
     if (!m || !json)
         return -EINVAL;
-    return publish_record(m, m->t_window, json, false, ret_id);
+    return publish_record(m, m->t_window, json, false, 0, ret_id);
 }
 
 int scd_mqtt_publish_alert(struct scd_mqtt *m, const char *json, uint64_t *ret_id)
 {
     if (!m || !json)
         return -EINVAL;
-    return publish_record(m, m->t_alert, json, false, ret_id);
+    return publish_record(m, m->t_alert, json, false, 0, ret_id);
 }
 
 int scd_mqtt_publish_alerts(struct scd_mqtt *m, const char *json, uint64_t *ret_id)
 {
     if (!m || !json)
         return -EINVAL;
-    return publish_record(m, m->t_alerts, json, true, ret_id);
+    return publish_record(m, m->t_alerts, json, true, 0, ret_id);
 }
 
 int scd_mqtt_clear_retained_alert(struct scd_mqtt *m)
 {
     if (!m)
         return -EINVAL;
-    return publish_record(m, m->t_alert, NULL, true, NULL);
+    return publish_record(m, m->t_alert, NULL, true, 0, NULL);
+}
+
+int scd_mqtt_publish_id(struct scd_mqtt *m, enum scd_mqtt_kind kind, const char *json, uint64_t id)
+{
+    if (!m || id == 0 || (!json && kind != SCD_MQTT_ALERT_CLEAR))
+        return -EINVAL;
+    switch (kind) {
+    case SCD_MQTT_WINDOW:
+        return publish_record(m, m->t_window, json, false, id, NULL);
+    case SCD_MQTT_ALERT:
+        return publish_record(m, m->t_alert, json, false, id, NULL);
+    case SCD_MQTT_ALERTS:
+        return publish_record(m, m->t_alerts, json, true, id, NULL);
+    case SCD_MQTT_ALERT_CLEAR:
+        return publish_record(m, m->t_alert, NULL, true, id, NULL);
+    }
+    return -EINVAL;
 }
 
 int scd_mqtt_publish_health(struct scd_mqtt *m, const char *json)

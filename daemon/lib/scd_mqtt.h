@@ -157,9 +157,10 @@ int scd_mqtt_new(const struct scd_mqtt_params *p, struct scd_mqtt **ret);
 struct scd_mqtt *scd_mqtt_free(struct scd_mqtt *m);
 
 /* Window message: json must be a JSON object (<= SCD_MQTT_JSON_MAX bytes). It is stored in the
- * outbox with its "msg_id" (durable when this returns) and handed to libmosquitto now if
- * connected, otherwise at the next connect. *ret_id (may be NULL) = its msg_id.
- * 0 or a positive count of old outbox records dropped for room (see scd_outbox.h);
+ * outbox with its "msg_id" (durable when this returns, unless the disk refused it: then it waits
+ * in the outbox's memory, see scd_outbox.h, and is handed out once written) and handed to
+ * libmosquitto now if connected, otherwise at the next connect. *ret_id (may be NULL) = its
+ * msg_id. 0 or a positive count of old outbox records dropped for room (see scd_outbox.h);
  * -EINVAL not a JSON object; -EMSGSIZE; -errno of the outbox. */
 int scd_mqtt_publish_window(struct scd_mqtt *m, const char *json, uint64_t *ret_id);
 
@@ -174,6 +175,18 @@ int scd_mqtt_publish_alerts(struct scd_mqtt *m, const char *json, uint64_t *ret_
 /* Empty retained message on <base>/alert, through the outbox (ordered after the records before
  * it): removes a retained alert event left by an older version. */
 int scd_mqtt_clear_retained_alert(struct scd_mqtt *m);
+
+enum scd_mqtt_kind {
+    SCD_MQTT_WINDOW,      /* as scd_mqtt_publish_window */
+    SCD_MQTT_ALERT,       /* as scd_mqtt_publish_alert */
+    SCD_MQTT_ALERTS,      /* as scd_mqtt_publish_alerts */
+    SCD_MQTT_ALERT_CLEAR, /* as scd_mqtt_clear_retained_alert (json NULL) */
+};
+
+/* The same, with the msg_id chosen by the caller (scd_outbox_slot_id: a window decided again
+ * after a crash gets the msg_id it had): id >= scd_outbox_next_id(). -EALREADY when id is below
+ * it: that record (or a later one) is stored already, nothing is done. */
+int scd_mqtt_publish_id(struct scd_mqtt *m, enum scd_mqtt_kind kind, const char *json, uint64_t id);
 
 /* Health snapshot (a JSON object, sent as given, no msg_id): published now if connected, else
  * kept (replacing an older one) until the next connect. 0, -EINVAL, -EMSGSIZE, -ENOMEM. */

@@ -28,6 +28,7 @@ struct entry {
     uint8_t qos;
     bool retain;
     bool acked;
+    bool stored; /* in the log (false: waiting in memory for the disk) */
 };
 
 struct scd_outbox {
@@ -36,13 +37,20 @@ struct scd_outbox {
     char log_name[NAME_STEM_MAX + 8];
     char meta_name[NAME_STEM_MAX + 8];
     uint64_t max_bytes;
-    struct entry *e; /* e[first..n): records still in the log, id order */
-    size_t first, n, cap;
+    uint64_t mem_max_bytes;
+    /* e[first..n): records still in the log, id order, then the last n_unstored ones: records
+     * not yet written (the disk refused them), in the order they came */
+    struct entry *e;
+    size_t first, n, cap, n_unstored;
     uint64_t head;           /* A: all ids <= head acknowledged (or dropped) */
     uint64_t persisted_head; /* the A in the meta file */
     uint64_t persisted_next; /* the "next" in the meta file */
+    uint64_t base;           /* id base of scd_outbox_slot_id (in the meta file) */
+    bool base_persisted;
     uint64_t next_id;
-    uint64_t file_bytes, pending_bytes, pending;
+    uint64_t file_bytes, pending_bytes, pending; /* pending: stored, not acknowledged */
+    uint64_t unstored_bytes;
+    int store_error, flush_error; /* latest outcome of storing / of the meta and compaction */
     struct scd_outbox_stats st;
 };
 
@@ -128,24 +136,39 @@ static void encode_header(unsigned char h[SCD_OUTBOX_HEADER], const struct entry
     put_u32(h + 4, crc);
 }
 
-/* One record with one writev (so a crash leaves at most one torn record at the end). */
+/* One record with one writev (so a crash leaves at most one torn record at the end). A short
+ * write (the disk filled up during it) is continued, so that the error returned is the real one
+ * (ENOSPC, EDQUOT), not a made-up EIO; the caller cuts the partial record off. */
 static int write_record(int fd, const struct entry *en)
 {
     unsigned char h[SCD_OUTBOX_HEADER];
-    struct iovec iov[3];
-    size_t total = en->rec_bytes;
-    ssize_t w;
+    struct iovec iov[3], *v = iov;
+    int nv = 3;
 
     encode_header(h, en);
     iov[0] = (struct iovec){h, SCD_OUTBOX_HEADER};
     iov[1] = (struct iovec){en->topic, strlen(en->topic)};
     iov[2] = (struct iovec){en->payload, en->len};
-    do {
-        w = writev(fd, iov, 3);
-    } while (w < 0 && errno == EINTR);
-    if (w < 0)
-        return -errno;
-    return (size_t)w == total ? 0 : -EIO;
+    while (nv > 0) {
+        ssize_t w = writev(fd, v, nv);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w < 0)
+            return -errno;
+        if (w == 0)
+            return -EIO;
+        size_t done = (size_t)w;
+        while (nv > 0 && done >= v->iov_len) {
+            done -= v->iov_len;
+            v++;
+            nv--;
+        }
+        if (nv > 0) {
+            v->iov_base = (char *)v->iov_base + done;
+            v->iov_len -= done;
+        }
+    }
+    return 0;
 }
 
 static void entry_clear(struct entry *en)
@@ -196,18 +219,23 @@ static int meta_write(struct scd_outbox *o)
     int len, r;
 
     len = snprintf(buf, sizeof(buf),
-                   "{\"format\":\"" META_FORMAT "\",\"version\":%d,\"acked\":%llu,\"next\":%llu}\n",
-                   SCD_OUTBOX_VERSION, (unsigned long long)o->head, (unsigned long long)o->next_id);
+                   "{\"format\":\"" META_FORMAT
+                   "\",\"version\":%d,\"acked\":%llu,\"next\":%llu,\"base\":%llu}\n",
+                   SCD_OUTBOX_VERSION, (unsigned long long)o->head, (unsigned long long)o->next_id,
+                   (unsigned long long)o->base);
     r = scd_file_write_atomic(o->dirfd, o->meta_name, buf, (size_t)len, 0600);
     if (r == 0) {
         o->persisted_head = o->head;
         o->persisted_next = o->next_id;
+        o->base_persisted = true;
     }
     return r;
 }
 
-/* 0 and the values, -ENOENT, or -EBADMSG after setting a bad file aside. */
-static int meta_read(struct scd_outbox *o, uint64_t *ret_acked, uint64_t *ret_next)
+/* 0 and the values (*ret_base 0 when the file has none: written by an older version), -ENOENT,
+ * or -EBADMSG after setting a bad file aside. */
+static int meta_read(struct scd_outbox *o, uint64_t *ret_acked, uint64_t *ret_next,
+                     uint64_t *ret_base)
 {
     json_error_t jerr;
     json_t *j = NULL, *v;
@@ -240,6 +268,10 @@ static int meta_read(struct scd_outbox *o, uint64_t *ret_acked, uint64_t *ret_ne
     if (!json_is_integer(v) || json_integer_value(v) < 0)
         goto bad;
     *ret_next = (uint64_t)json_integer_value(v);
+    v = json_object_get(j, "base");
+    if (v && (!json_is_integer(v) || json_integer_value(v) < 0))
+        goto bad;
+    *ret_base = v ? (uint64_t)json_integer_value(v) : 0;
     json_decref(j);
     return 0;
 bad:
@@ -254,12 +286,16 @@ bad:
 
 /* ---- compaction -------------------------------------------------------------------------- */
 
-/* Rewrites the log with the pending records only. The meta goes first, so that the head and the
- * id high-water mark survive the removal of the records that proved them. */
-static int compact(struct scd_outbox *o)
+/* Rewrites the log with the pending records only, less the oldest `drop` of them (the full
+ * policy, make_room): those are dropped, and counted, only once the rewrite has succeeded, so a
+ * failure (no space or no permission for the temporary file) changes nothing. The meta goes
+ * first, so that the head and the id high-water mark survive the removal of the records that
+ * proved them. Records waiting in memory stay there. */
+static int compact(struct scd_outbox *o, size_t drop)
 {
     char tmp[NAME_STEM_MAX + 32];
     uint64_t bytes = 0;
+    size_t skip = drop;
     int fd, r;
 
     r = meta_write(o);
@@ -270,9 +306,13 @@ static int compact(struct scd_outbox *o)
     fd = openat(o->dirfd, tmp, O_WRONLY | O_CREAT | O_EXCL | O_APPEND | O_CLOEXEC, 0600);
     if (fd < 0)
         return -errno;
-    for (size_t i = o->first; i < o->n && r == 0; i++) {
+    for (size_t i = o->first; i < o->n - o->n_unstored && r == 0; i++) {
         if (o->e[i].acked)
             continue;
+        if (skip > 0) {
+            skip--;
+            continue;
+        }
         r = write_record(fd, &o->e[i]);
         bytes += o->e[i].rec_bytes;
     }
@@ -288,16 +328,29 @@ static int compact(struct scd_outbox *o)
     close(o->log_fd);
     o->log_fd = fd; /* the new file, opened O_APPEND: further appends go to it */
     r = scd_file_sync_dir(o->dirfd);
-    /* Drop the acknowledged entries from memory too. */
+    /* Drop the acknowledged and the dropped entries from memory too. */
     size_t k = 0;
+    skip = drop;
     for (size_t i = o->first; i < o->n; i++) {
-        if (o->e[i].acked)
-            entry_clear(&o->e[i]);
-        else
-            o->e[k++] = o->e[i];
+        struct entry *en = &o->e[i];
+        if (en->stored && !en->acked && skip > 0) {
+            skip--;
+            o->pending--;
+            o->pending_bytes -= en->rec_bytes;
+            o->st.dropped_full++;
+            entry_clear(en);
+        } else if (en->acked) {
+            entry_clear(en);
+        } else {
+            o->e[k++] = *en;
+        }
     }
     o->first = 0;
     o->n = k;
+    /* every id below the oldest record left was acknowledged, dropped or never used */
+    uint64_t head = k > 0 ? o->e[0].id - 1 : o->next_id - 1;
+    if (head > o->head)
+        o->head = head;
     o->file_bytes = bytes;
     o->st.compactions++;
     return r;
@@ -368,6 +421,7 @@ static int read_record(struct scd_outbox *o, uint64_t off, uint64_t size, uint64
     en->rec_bytes = (uint32_t)total;
     en->retain = h[18] != 0;
     en->qos = h[19];
+    en->stored = true;
     return 0;
 bad:
     entry_clear(en);
@@ -414,7 +468,8 @@ void scd_outbox_params_default(struct scd_outbox_params *p)
 {
     memset(p, 0, sizeof(*p));
     p->name = "outbox";
-    p->max_bytes = 16777216u; /* 16 MiB */
+    p->max_bytes = 16777216u;    /* 16 MiB */
+    p->mem_max_bytes = 1048576u; /* 1 MiB */
 }
 
 static uint64_t realtime_us(void)
@@ -429,18 +484,19 @@ static int make_room(struct scd_outbox *o, uint64_t need);
 int scd_outbox_new(const struct scd_outbox_params *p, struct scd_outbox **ret)
 {
     struct scd_outbox *o;
-    uint64_t acked = 0, next = 0, last = 0;
+    uint64_t acked = 0, next = 0, last = 0, base = 0;
     bool meta_ok;
     int r;
 
     if (!p || !ret || !p->dir || !p->name || !*p->name || strlen(p->name) > NAME_STEM_MAX ||
-        strchr(p->name, '/') || p->max_bytes < 4096)
+        strchr(p->name, '/') || p->max_bytes < 4096 || p->mem_max_bytes < 4096)
         return -EINVAL;
     o = calloc(1, sizeof(*o));
     if (!o)
         return -ENOMEM;
     o->dirfd = o->log_fd = -1;
     o->max_bytes = p->max_bytes;
+    o->mem_max_bytes = p->mem_max_bytes;
     snprintf(o->log_name, sizeof(o->log_name), "%s.log", p->name);
     snprintf(o->meta_name, sizeof(o->meta_name), "%s.meta", p->name);
     o->dirfd = open(p->dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -448,7 +504,7 @@ int scd_outbox_new(const struct scd_outbox_params *p, struct scd_outbox **ret)
         r = -errno;
         goto fail;
     }
-    r = meta_read(o, &acked, &next);
+    r = meta_read(o, &acked, &next, &base);
     if (r < 0 && r != -ENOENT && r != -EBADMSG)
         goto fail;
     meta_ok = r == 0;
@@ -472,6 +528,12 @@ int scd_outbox_new(const struct scd_outbox_params *p, struct scd_outbox **ret)
         if (seed > o->next_id)
             o->next_id = seed;
     }
+    /* no base yet (a fresh outbox, or one of an older version): from here on, so that every
+     * slot id is above the ids used so far; persisted now (a failure is retried by flush) */
+    o->base = meta_ok && base > 0 ? base : o->next_id;
+    o->base_persisted = meta_ok && base > 0;
+    if (!o->base_persisted)
+        o->flush_error = meta_write(o);
     o->st.loaded = o->pending;
     if (o->pending_bytes > o->max_bytes) { /* written under a larger cap */
         r = make_room(o, 0);
@@ -509,29 +571,76 @@ uint64_t scd_outbox_next_id(const struct scd_outbox *o)
 
 size_t scd_outbox_pending(const struct scd_outbox *o)
 {
-    return (size_t)o->pending;
+    return (size_t)o->pending + o->n_unstored;
 }
 
 /* Makes the log hold at most max_bytes - need: compaction, then dropping the oldest pending
- * records. Returns the number dropped. */
+ * records (compact(): only once the rewrite without them has succeeded). Returns the number
+ * dropped, or -errno of the compaction (nothing dropped then). */
 static int make_room(struct scd_outbox *o, uint64_t need)
 {
-    int dropped = 0, r;
+    uint64_t keep = o->pending_bytes;
+    size_t drop = 0;
+    int r;
 
     if (o->file_bytes + need <= o->max_bytes)
         return 0;
-    for (size_t i = o->first; i < o->n && o->pending_bytes + need > o->max_bytes; i++) {
+    for (size_t i = o->first; i < o->n - o->n_unstored && keep + need > o->max_bytes; i++) {
         if (o->e[i].acked)
             continue;
-        o->e[i].acked = true;
-        o->pending--;
-        o->pending_bytes -= o->e[i].rec_bytes;
-        o->st.dropped_full++;
-        dropped++;
+        keep -= o->e[i].rec_bytes;
+        drop++;
     }
-    advance_head(o);
-    r = compact(o);
-    return r < 0 ? r : dropped;
+    r = compact(o, drop);
+    return r < 0 ? r : (int)drop;
+}
+
+/* Writes the records waiting in memory, oldest first, each durably (write + fdatasync), making
+ * room as a full outbox does. Stops at the first failure: the log is cut back to its last whole
+ * record and the rest stay in memory, in order. 0 when nothing is left waiting, else -errno. */
+static int store_unstored(struct scd_outbox *o)
+{
+    while (o->n_unstored > 0) {
+        struct entry *en;
+        int r = make_room(o, o->e[o->n - o->n_unstored].rec_bytes);
+        if (r >= 0) {
+            en = &o->e[o->n - o->n_unstored]; /* compaction moves the entries */
+            r = write_record(o->log_fd, en);
+            if (r == 0 && fdatasync(o->log_fd) < 0)
+                r = -errno;
+            if (r < 0 && ftruncate(o->log_fd, (off_t)o->file_bytes) == 0)
+                (void)fdatasync(o->log_fd);
+        }
+        if (r < 0) {
+            o->store_error = r;
+            o->st.store_failures++;
+            return r;
+        }
+        en = &o->e[o->n - o->n_unstored];
+        en->stored = true;
+        o->n_unstored--;
+        o->unstored_bytes -= en->rec_bytes;
+        o->file_bytes += en->rec_bytes;
+        o->pending++;
+        o->pending_bytes += en->rec_bytes;
+        o->st.appended++;
+    }
+    o->store_error = 0;
+    return 0;
+}
+
+/* Over the memory bound: the oldest records waiting in memory are dropped (never the newest). */
+static void bound_unstored(struct scd_outbox *o)
+{
+    while (o->n_unstored > 1 && o->unstored_bytes > o->mem_max_bytes) {
+        size_t i = o->n - o->n_unstored;
+        o->unstored_bytes -= o->e[i].rec_bytes;
+        entry_clear(&o->e[i]);
+        memmove(o->e + i, o->e + i + 1, (o->n - i - 1) * sizeof(*o->e));
+        o->n--;
+        o->n_unstored--;
+        o->st.dropped_unstored++;
+    }
 }
 
 int scd_outbox_append(struct scd_outbox *o, uint64_t id, const char *topic, const void *payload,
@@ -539,20 +648,19 @@ int scd_outbox_append(struct scd_outbox *o, uint64_t id, const char *topic, cons
 {
     struct entry en = {0};
     size_t tlen;
-    uint64_t total;
-    int dropped, r;
+    uint64_t total, dropped0;
+    int r;
 
-    if (!o || !topic || (len > 0 && !payload) || qos < 0 || qos > 2 || id != o->next_id)
+    if (!o || !topic || (len > 0 && !payload) || qos < 0 || qos > 2 || id == 0)
         return -EINVAL;
     tlen = strlen(topic);
     if (tlen == 0 || tlen > SCD_OUTBOX_TOPIC_MAX || len > SCD_OUTBOX_PAYLOAD_MAX)
         return -EINVAL;
+    if (id < o->next_id)
+        return -EALREADY;
     total = SCD_OUTBOX_HEADER + tlen + len;
     if (total > o->max_bytes)
         return -EMSGSIZE;
-    dropped = make_room(o, total);
-    if (dropped < 0)
-        return dropped;
     en.id = id;
     en.topic = strdup(topic);
     en.payload = malloc(len ? len : 1);
@@ -566,24 +674,35 @@ int scd_outbox_append(struct scd_outbox *o, uint64_t id, const char *topic, cons
     en.rec_bytes = (uint32_t)total;
     en.retain = retain;
     en.qos = (uint8_t)qos;
-    r = write_record(o->log_fd, &en);
-    if (r == 0 && fdatasync(o->log_fd) < 0)
-        r = -errno;
-    if (r == 0)
-        r = entries_push(o, &en);
+    r = entries_push(o, &en);
     if (r < 0) {
-        /* Not durable or not tracked: take it back out so that the log matches memory. */
-        if (ftruncate(o->log_fd, (off_t)o->file_bytes) == 0)
-            (void)fdatasync(o->log_fd);
         entry_clear(&en);
         return r;
     }
+    /* accepted: in memory, in order behind any record still waiting for the disk */
     o->next_id = id + 1;
-    o->file_bytes += total;
-    o->pending++;
-    o->pending_bytes += total;
-    o->st.appended++;
-    return dropped;
+    o->n_unstored++;
+    o->unstored_bytes += total;
+    dropped0 = o->st.dropped_full + o->st.dropped_unstored;
+    if (store_unstored(o) < 0)
+        bound_unstored(o);
+    return (int)(o->st.dropped_full + o->st.dropped_unstored - dropped0);
+}
+
+int scd_outbox_retry(struct scd_outbox *o)
+{
+    int r = store_unstored(o);
+    if (r < 0)
+        bound_unstored(o);
+    return r;
+}
+
+uint64_t scd_outbox_slot_id(const struct scd_outbox *o, uint64_t seq, unsigned j)
+{
+    if (j >= SCD_OUTBOX_SLOT || o->base > SCD_OUTBOX_ID_MAX ||
+        seq > (SCD_OUTBOX_ID_MAX - o->base) / SCD_OUTBOX_SLOT - 1)
+        return 0;
+    return o->base + seq * SCD_OUTBOX_SLOT + j;
 }
 
 /* First index in e[first..n) with id > after (binary search). */
@@ -603,7 +722,8 @@ static size_t lower_index(const struct scd_outbox *o, uint64_t after)
 
 int scd_outbox_next_after(const struct scd_outbox *o, uint64_t after_id, struct scd_outbox_rec *ret)
 {
-    for (size_t i = lower_index(o, after_id); i < o->n; i++) {
+    /* records waiting in memory are not handed out: the outbox is what delivery trusts */
+    for (size_t i = lower_index(o, after_id); i < o->n - o->n_unstored; i++) {
         const struct entry *en = &o->e[i];
         if (en->acked)
             continue;
@@ -622,7 +742,7 @@ int scd_outbox_ack(struct scd_outbox *o, uint64_t id)
 {
     size_t i = lower_index(o, id - 1);
 
-    if (id == 0 || i >= o->n || o->e[i].id != id || o->e[i].acked)
+    if (id == 0 || i >= o->n - o->n_unstored || o->e[i].id != id || o->e[i].acked)
         return -ENOENT;
     o->e[i].acked = true;
     o->pending--;
@@ -634,22 +754,26 @@ int scd_outbox_ack(struct scd_outbox *o, uint64_t id)
 
 int scd_outbox_flush(struct scd_outbox *o)
 {
+    int stored = o->n_unstored > 0 ? scd_outbox_retry(o) : 0;
     uint64_t acked_bytes = o->file_bytes - o->pending_bytes;
     int r = 0;
 
     if ((o->pending == 0 && o->file_bytes > 0) ||
         (acked_bytes >= COMPACT_MIN && 2 * acked_bytes >= o->file_bytes))
-        return compact(o); /* writes the meta first */
-    if (o->head != o->persisted_head)
-        r = meta_write(o);
-    return r;
+        r = o->flush_error = compact(o, 0); /* writes the meta first */
+    else if (o->head != o->persisted_head || !o->base_persisted)
+        r = o->flush_error = meta_write(o);
+    return stored < 0 ? stored : r;
 }
 
 void scd_outbox_get_stats(const struct scd_outbox *o, struct scd_outbox_stats *ret)
 {
     *ret = o->st;
-    ret->pending = o->pending;
+    ret->pending = o->pending + o->n_unstored;
     ret->pending_bytes = o->pending_bytes;
+    ret->unstored = o->n_unstored;
+    ret->unstored_bytes = o->unstored_bytes;
+    ret->error = o->store_error ? o->store_error : o->flush_error;
     ret->file_bytes = o->file_bytes;
     ret->acked_id = o->head;
     ret->next_id = o->next_id;

@@ -23,7 +23,10 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "daemon/lib/scd_outbox.h"
+/* The module itself, to reach the descriptors it writes through: a full disk is /dev/full put
+ * in place of the log (every write fails with ENOSPC, as on a full file system), a directory
+ * where no file can be made is /proc put in place of the state directory. */
+#include "daemon/lib/scd_outbox.c"
 
 #define TEST_TMPDIR_PREFIX "scd_outbox"
 #include "tests/unit/test_tmpdir.h"
@@ -120,10 +123,157 @@ static void test_wrong_id_and_bad_args(void **state)
     (void)state;
     struct scd_outbox *o = open_ob(0, NULL);
     assert_non_null(o);
-    assert_int_equal(scd_outbox_append(o, 7, "t", "x", 1, false, 1), -EINVAL); /* not next */
+    assert_int_equal(scd_outbox_append(o, 0, "t", "x", 1, false, 1), -EINVAL);
     assert_int_equal(scd_outbox_append(o, 1, "", "x", 1, false, 1), -EINVAL);  /* no topic */
     assert_int_equal(scd_outbox_append(o, 1, "t", "x", 1, false, 3), -EINVAL); /* qos 3 */
     assert_int_equal(scd_outbox_pending(o), 0);
+    /* ids at or above the next one, gaps allowed; below it: -EALREADY, nothing stored */
+    assert_int_equal(scd_outbox_append(o, 1, "t", "x", 1, false, 1), 0);
+    assert_int_equal(scd_outbox_append(o, 1, "t", "y", 1, false, 1), -EALREADY);
+    assert_int_equal(scd_outbox_append(o, 10, "t", "z", 1, false, 1), 0);
+    assert_int_equal(scd_outbox_append(o, 5, "t", "w", 1, false, 1), -EALREADY);
+    assert_int_equal(scd_outbox_next_id(o), 11);
+    assert_int_equal(scd_outbox_pending(o), 2);
+    scd_outbox_free(o);
+    o = open_ob(0, NULL);
+    assert_int_equal(scd_outbox_pending(o), 2);
+    assert_int_equal(scd_outbox_next_id(o), 11);
+    scd_outbox_free(o);
+}
+
+/* Slot ids: base + seq * 64 + j, the base kept over a reopen (in the meta), and above every id
+ * used by an outbox that had none (an older version's). */
+static void test_slot_ids(void **state)
+{
+    (void)state;
+    struct scd_outbox *o = open_ob(0, NULL); /* id_seed 1: base 1 */
+    assert_int_equal(scd_outbox_slot_id(o, 0, 0), 1);
+    assert_int_equal(scd_outbox_slot_id(o, 3, 2), 1 + 3 * 64 + 2);
+    assert_int_equal(scd_outbox_slot_id(o, 3, 64), 0);
+    assert_int_equal(scd_outbox_slot_id(o, SCD_OUTBOX_ID_MAX / 64, 0), 0);
+    uint64_t id = scd_outbox_slot_id(o, 3, 0);
+    assert_int_equal(scd_outbox_append(o, id, "t", "w", 1, false, 1), 0);
+    scd_outbox_free(o);
+    o = open_ob(0, NULL);
+    assert_int_equal(scd_outbox_slot_id(o, 3, 0), id);
+    assert_int_equal(scd_outbox_append(o, id, "t", "w", 1, false, 1), -EALREADY);
+    scd_outbox_free(o);
+    /* a meta of an older version (no base): the base is the next id */
+    char path[512];
+    snprintf(path, sizeof(path), "%s/outbox.meta", dir);
+    FILE *f = fopen(path, "w");
+    fprintf(f, "{\"format\":\"scourd-outbox\",\"version\":1,\"acked\":0,\"next\":%llu}",
+            (unsigned long long)id + 1);
+    fclose(f);
+    o = open_ob(0, NULL);
+    assert_int_equal(scd_outbox_slot_id(o, 0, 0), id + 1);
+    scd_outbox_free(o);
+}
+
+/* Puts the file behind path in place of fd (saving the original in *saved, -1 = restore). */
+static void swap_fd(int fd, const char *path, int *saved)
+{
+    if (path) {
+        int nfd = open(path, O_RDONLY | O_CLOEXEC | (strcmp(path, "/dev/full") ? 0 : O_WRONLY));
+        assert_true(nfd >= 0);
+        *saved = dup(fd);
+        assert_true(*saved >= 0);
+        assert_int_equal(dup2(nfd, fd), fd);
+        close(nfd);
+    } else {
+        assert_int_equal(dup2(*saved, fd), fd);
+        close(*saved);
+    }
+}
+
+/* A full disk: the records are kept in memory, in order, not handed out, the error is ENOSPC
+ * (not EIO); the oldest are dropped past the memory bound (4096 bytes: 3 records of 1029); when
+ * space is back the rest is written in order and handed out. */
+static void test_disk_full_kept_in_memory(void **state)
+{
+    (void)state;
+    struct scd_outbox_params p;
+    struct scd_outbox *o = NULL;
+    struct scd_outbox_stats st;
+    struct scd_outbox_rec rec;
+    int saved;
+
+    scd_outbox_params_default(&p);
+    p.dir = dir;
+    p.id_seed = 1;
+    p.mem_max_bytes = 4096;
+    assert_int_equal(scd_outbox_new(&p, &o), 0);
+    append_n(o, 2, 1000);
+    swap_fd(o->log_fd, "/dev/full", &saved);
+    append_n(o, 2, 1000); /* ids 3, 4: in memory */
+    scd_outbox_get_stats(o, &st);
+    assert_int_equal(st.error, -ENOSPC);
+    assert_int_equal(st.unstored, 2);
+    assert_int_equal(st.unstored_bytes, 2 * 1029);
+    assert_int_equal(st.pending, 4);
+    assert_int_equal(scd_outbox_pending(o), 4);
+    assert_int_equal(scd_outbox_next_after(o, 2, &rec), -ENOENT); /* not handed out */
+    assert_int_equal(scd_outbox_retry(o), -ENOSPC);
+    assert_int_equal(scd_outbox_flush(o), -ENOSPC);
+    /* 3 more: 3 x 1029 fit in 4096, 4 do not: id 6 drops 3, id 7 drops 4; 5..7 stay */
+    char buf[1000];
+    memset(buf, 'q', sizeof(buf));
+    assert_int_equal(scd_outbox_append(o, 5, "b/win", buf, sizeof(buf), false, 1), 0);
+    assert_int_equal(scd_outbox_append(o, 6, "b/win", buf, sizeof(buf), false, 1), 1);
+    assert_int_equal(scd_outbox_append(o, 7, "b/win", buf, sizeof(buf), false, 1), 1);
+    scd_outbox_get_stats(o, &st);
+    assert_int_equal(st.dropped_unstored, 2);
+    assert_int_equal(st.unstored, 3);
+    assert_int_equal(file_size("outbox.log"), 2 * 1029); /* nothing partial left */
+    swap_fd(o->log_fd, NULL, &saved);
+    assert_int_equal(scd_outbox_retry(o), 0);
+    scd_outbox_get_stats(o, &st);
+    assert_int_equal(st.error, 0);
+    assert_int_equal(st.unstored, 0);
+    assert_int_equal(st.pending, 5);
+    assert_int_equal(file_size("outbox.log"), 5 * 1029);
+    uint64_t want[] = {1, 2, 5, 6, 7}, after = 0;
+    for (size_t i = 0; i < 5; i++) {
+        assert_int_equal(scd_outbox_next_after(o, after, &rec), 0);
+        assert_int_equal(rec.id, want[i]);
+        after = rec.id;
+    }
+    scd_outbox_free(o);
+    o = open_ob(0, NULL);
+    assert_int_equal(scd_outbox_pending(o), 5);
+    assert_int_equal(scd_outbox_next_id(o), 8);
+    scd_outbox_free(o);
+}
+
+/* The outbox at its cap in a directory where no file can be made: the compaction that would
+ * make room fails, so the new record waits in memory; nothing acknowledged-but-kept or pending
+ * is dropped for it. With the directory back, the record is stored. */
+static void test_compaction_fails_kept_in_memory(void **state)
+{
+    (void)state;
+    struct scd_outbox *o = open_ob(4096, NULL);
+    struct scd_outbox_stats st;
+    int saved;
+    char buf[1000];
+
+    append_n(o, 3, 1000); /* 3087 bytes */
+    assert_int_equal(scd_outbox_ack(o, 1), 0);
+    swap_fd(o->dirfd, "/proc", &saved);
+    memset(buf, 'z', sizeof(buf));
+    assert_int_equal(scd_outbox_append(o, 4, "b/win", buf, sizeof(buf), false, 1), 0);
+    scd_outbox_get_stats(o, &st);
+    assert_true(st.error < 0 && st.error != -EIO);
+    assert_int_equal(st.unstored, 1);
+    assert_int_equal(st.dropped_full, 0);
+    assert_int_equal(st.pending, 3);
+    assert_int_equal(file_size("outbox.log"), 3 * 1029);
+    swap_fd(o->dirfd, NULL, &saved);
+    assert_int_equal(scd_outbox_flush(o), 0);
+    scd_outbox_get_stats(o, &st);
+    assert_int_equal(st.error, 0);
+    assert_int_equal(st.unstored, 0);
+    assert_int_equal(st.dropped_full, 0); /* compaction of id 1 made the room */
+    assert_int_equal(file_size("outbox.log"), 3 * 1029);
     scd_outbox_free(o);
 }
 
@@ -265,7 +415,8 @@ static void test_corrupt_meta_set_aside(void **state)
     scd_outbox_get_stats(o, &st);
     assert_int_equal(st.meta_corrupt, 1);
     assert_int_equal(count_files("outbox.meta.corrupt-"), 1);
-    assert_int_equal(file_size("outbox.meta"), -1); /* renamed, not read again */
+    /* renamed, not read again; a new one is written at once (it holds the slot id base) */
+    assert_true(file_size("outbox.meta") > 0);
     /* Not trusted: the head is taken as 0, so the 2 acknowledged records still in the log are
      * sent again (duplicates, not loss). */
     assert_int_equal(st.loaded, 4);
@@ -419,6 +570,9 @@ int main(void)
         cmocka_unit_test(test_crc32_check_value),
         cmocka_unit_test_setup_teardown(test_append_reopen_in_order, setup, teardown),
         cmocka_unit_test_setup_teardown(test_wrong_id_and_bad_args, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_slot_ids, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_disk_full_kept_in_memory, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_compaction_fails_kept_in_memory, setup, teardown),
         cmocka_unit_test_setup_teardown(test_ack_head_persisted, setup, teardown),
         cmocka_unit_test_setup_teardown(test_compaction_keeps_ids_unique, setup, teardown),
         cmocka_unit_test_setup_teardown(test_torn_tail_set_aside, setup, teardown),
