@@ -11,11 +11,17 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/uio.h>
 #include <unistd.h>
 
 #define STATE_FORMAT "scourd-state"
 #define CHUNK        65536
+#define DOCS_MAX     8 /* documents waiting for the disk (one per name) */
+
+struct waiting_doc {
+    char name[SCD_FILE_NAME_MAX];
+    char *text; /* the whole file */
+    size_t len;
+};
 
 struct scd_state {
     char *dir;
@@ -23,6 +29,13 @@ struct scd_state {
     int hist_fd; /* history.jsonl, O_APPEND */
     uint64_t hist_size;
     unsigned history_max;
+    uint64_t mem_max_bytes;
+    /* history lines (with their '\n') the disk refused, oldest first: q[q_first..q_n) */
+    char **q;
+    size_t q_first, q_n, q_cap;
+    uint64_t q_bytes;
+    struct waiting_doc docs[DOCS_MAX];
+    int hist_error, doc_error; /* latest outcome of writing the history / the documents */
     struct scd_state_stats st;
 };
 
@@ -31,6 +44,7 @@ void scd_state_params_default(struct scd_state_params *p)
     memset(p, 0, sizeof(*p));
     p->dir = "/var/lib/scourd";
     p->history_max = 100000;
+    p->mem_max_bytes = 1048576;
 }
 
 static void note_aside(struct scd_state *s, const char *name)
@@ -130,13 +144,15 @@ int scd_state_new(const struct scd_state_params *p, struct scd_state **ret)
     struct scd_state *s;
     int r;
 
-    if (!p || !ret || !p->dir || !*p->dir || p->history_max < 1 || p->history_max > 10000000)
+    if (!p || !ret || !p->dir || !*p->dir || p->history_max < 1 || p->history_max > 10000000 ||
+        p->mem_max_bytes < 4096)
         return -EINVAL;
     s = calloc(1, sizeof(*s));
     if (!s)
         return -ENOMEM;
     s->dirfd = s->hist_fd = -1;
     s->history_max = p->history_max;
+    s->mem_max_bytes = p->mem_max_bytes;
     s->dir = strdup(p->dir);
     if (!s->dir) {
         r = -ENOMEM;
@@ -170,6 +186,11 @@ struct scd_state *scd_state_free(struct scd_state *s)
         close(s->hist_fd);
     if (s->dirfd >= 0)
         close(s->dirfd);
+    for (size_t i = s->q_first; i < s->q_n; i++)
+        free(s->q[i]);
+    free(s->q);
+    for (size_t i = 0; i < DOCS_MAX; i++)
+        free(s->docs[i].text);
     free(s->dir);
     free(s);
     return NULL;
@@ -188,9 +209,63 @@ const char *scd_state_dir(const struct scd_state *s)
 void scd_state_get_stats(const struct scd_state *s, struct scd_state_stats *ret)
 {
     *ret = s->st;
+    ret->history_waiting = s->q_n - s->q_first;
+    ret->history_waiting_bytes = s->q_bytes;
+    ret->docs_waiting = 0;
+    ret->docs_waiting_bytes = 0;
+    for (size_t i = 0; i < DOCS_MAX; i++)
+        if (s->docs[i].text) {
+            ret->docs_waiting++;
+            ret->docs_waiting_bytes += s->docs[i].len;
+        }
+    ret->error = s->hist_error ? s->hist_error : ret->docs_waiting ? s->doc_error : 0;
 }
 
 /* ---- versioned JSON documents ------------------------------------------------------------ */
+
+static struct waiting_doc *doc_slot(struct scd_state *s, const char *name, bool make)
+{
+    struct waiting_doc *free_slot = NULL;
+
+    for (size_t i = 0; i < DOCS_MAX; i++) {
+        if (s->docs[i].text && strcmp(s->docs[i].name, name) == 0)
+            return &s->docs[i];
+        if (!s->docs[i].text && !free_slot)
+            free_slot = &s->docs[i];
+    }
+    if (make && free_slot)
+        snprintf(free_slot->name, sizeof(free_slot->name), "%s", name);
+    return make ? free_slot : NULL;
+}
+
+/* Writes text (malloc'ed, taken) as name. If the disk refuses it, it is kept (replacing an older
+ * waiting version of the same document) for scd_state_retry: 1. 0 written; -errno otherwise. */
+static int doc_store(struct scd_state *s, const char *name, char *text, size_t len)
+{
+    struct waiting_doc *d = doc_slot(s, name, false);
+    int r = scd_file_write_atomic(s->dirfd, name, text, len, 0600);
+
+    if (r == 0 || r == -EINVAL || r == -ENOMEM) { /* not the disk's doing: nothing to retry */
+        if (d && r == 0) {                        /* an older version is superseded */
+            free(d->text);
+            d->text = NULL;
+        }
+        free(text);
+        return r;
+    }
+    s->doc_error = r;
+    s->st.store_failures++;
+    if (!d)
+        d = doc_slot(s, name, true);
+    if (!d) { /* more names than slots: reported, not kept */
+        free(text);
+        return r;
+    }
+    free(d->text);
+    d->text = text;
+    d->len = len;
+    return 1;
+}
 
 int scd_state_save_json(struct scd_state *s, const char *name, const char *data_json, time_t now)
 {
@@ -198,7 +273,6 @@ int scd_state_save_json(struct scd_state *s, const char *name, const char *data_
     json_t *data, *env;
     char ts[32], *text;
     struct tm tm;
-    int r;
 
     if (!s || !name || !data_json)
         return -EINVAL;
@@ -224,9 +298,7 @@ int scd_state_save_json(struct scd_state *s, const char *name, const char *data_
     }
     line[len] = '\n';
     line[len + 1] = '\0';
-    r = scd_file_write_atomic(s->dirfd, name, line, len + 1, 0600);
-    free(line);
-    return r;
+    return doc_store(s, name, line, len + 1);
 }
 
 static int set_aside(struct scd_state *s, const char *name, time_t now)
@@ -320,18 +392,12 @@ static bool line_is_object(const char *line, size_t len)
     return ok;
 }
 
-int scd_state_history_append(struct scd_state *s, const char *json_line)
+/* Writes one line (with its '\n') durably; a short write is continued (scd_file_write_full), so
+ * the error is the disk's own (ENOSPC, not EIO). Never leaves half a line behind. */
+static int history_write(struct scd_state *s, const char *line, size_t len)
 {
-    struct iovec iov[2];
-    size_t len;
-    ssize_t w;
     int r;
 
-    if (!s || !json_line)
-        return -EINVAL;
-    len = strlen(json_line);
-    if (len > SCD_STATE_LINE_MAX || !line_is_object(json_line, len))
-        return -EINVAL;
     if (s->hist_fd < 0) { /* a failed rotation earlier: try again */
         r = history_open(s);
         if (r < 0)
@@ -342,23 +408,122 @@ int scd_state_history_append(struct scd_state *s, const char *json_line)
         if (r < 0)
             return r;
     }
-    iov[0].iov_base = (void *)json_line;
-    iov[0].iov_len = len;
-    iov[1].iov_base = "\n";
-    iov[1].iov_len = 1;
-    do {
-        w = writev(s->hist_fd, iov, 2);
-    } while (w < 0 && errno == EINTR);
-    if (w != (ssize_t)(len + 1) || fdatasync(s->hist_fd) < 0) {
-        r = w < 0 ? -errno : -EIO;
-        /* Never leave half a line behind: cut back to the last complete line. */
+    r = scd_file_write_full(s->hist_fd, line, len);
+    if (r == 0 && fdatasync(s->hist_fd) < 0)
+        r = -errno;
+    if (r < 0) {
+        /* cut back to the last complete line */
         if (ftruncate(s->hist_fd, (off_t)s->hist_size) == 0)
             (void)fdatasync(s->hist_fd);
-        return r == 0 ? -EIO : r;
+        return r;
     }
-    s->hist_size += len + 1;
+    s->hist_size += len;
     s->st.history_lines++;
     return 0;
+}
+
+/* Writes the waiting lines, oldest first, as far as the disk allows. 0 or -errno. */
+static int history_drain(struct scd_state *s)
+{
+    while (s->q_first < s->q_n) {
+        char *line = s->q[s->q_first];
+        size_t len = strlen(line);
+        int r = history_write(s, line, len);
+        s->hist_error = r;
+        if (r < 0) {
+            s->st.store_failures++;
+            return r;
+        }
+        free(line);
+        s->q_bytes -= len;
+        if (++s->q_first == s->q_n)
+            s->q_first = s->q_n = 0;
+    }
+    return 0;
+}
+
+static int history_queue(struct scd_state *s, const char *json_line, size_t len)
+{
+    char *copy = malloc(len + 2);
+
+    if (!copy)
+        return -ENOMEM;
+    if (s->q_n == s->q_cap) {
+        if (s->q_first > 0) {
+            memmove(s->q, s->q + s->q_first, (s->q_n - s->q_first) * sizeof(*s->q));
+            s->q_n -= s->q_first;
+            s->q_first = 0;
+        } else {
+            size_t cap = s->q_cap ? 2 * s->q_cap : 64;
+            char **nq = realloc(s->q, cap * sizeof(*nq));
+            if (!nq) {
+                free(copy);
+                return -ENOMEM;
+            }
+            s->q = nq;
+            s->q_cap = cap;
+        }
+    }
+    memcpy(copy, json_line, len);
+    copy[len] = '\n';
+    copy[len + 1] = '\0';
+    s->q[s->q_n++] = copy;
+    s->q_bytes += len + 1;
+    return 0;
+}
+
+/* Over the memory bound the oldest waiting lines are dropped (never the newest). */
+static void history_bound(struct scd_state *s)
+{
+    while (s->q_n - s->q_first > 1 && s->q_bytes > s->mem_max_bytes) {
+        s->q_bytes -= strlen(s->q[s->q_first]);
+        free(s->q[s->q_first++]);
+        s->st.history_dropped++;
+    }
+}
+
+int scd_state_history_append(struct scd_state *s, const char *json_line)
+{
+    size_t len;
+    int r;
+
+    if (!s || !json_line)
+        return -EINVAL;
+    len = strlen(json_line);
+    if (len > SCD_STATE_LINE_MAX || !line_is_object(json_line, len))
+        return -EINVAL;
+    r = history_queue(s, json_line, len); /* behind any line still waiting */
+    if (r < 0)
+        return r;
+    if (history_drain(s) == 0)
+        return 0;
+    history_bound(s);
+    return 1;
+}
+
+int scd_state_retry(struct scd_state *s)
+{
+    int r = history_drain(s);
+
+    if (r < 0) {
+        history_bound(s);
+        return r;
+    }
+    for (size_t i = 0; i < DOCS_MAX; i++) {
+        struct waiting_doc *d = &s->docs[i];
+        if (!d->text)
+            continue;
+        int w = scd_file_write_atomic(s->dirfd, d->name, d->text, d->len, 0600);
+        if (w < 0) {
+            s->doc_error = w;
+            s->st.store_failures++;
+            r = r ? r : w;
+            continue;
+        }
+        free(d->text);
+        d->text = NULL;
+    }
+    return r;
 }
 
 /* Walks the lines of one history file: skip the first `skip` lines, pass the others. */

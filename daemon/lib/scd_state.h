@@ -25,6 +25,16 @@
  * an unterminated last line (crash mid-append) is cut off when the state is opened, saved aside
  * as history.jsonl.torn-<UTC> and counted.
  *
+ * A disk that refuses a write (full: ENOSPC, EDQUOT; unwritable: EACCES, EROFS) loses nothing
+ * that fits in memory: a history line that cannot be appended waits in memory, in order, and
+ * the lines after it queue behind it (the history stays in window order); a document that
+ * cannot be saved is kept (only its latest version: a newer save of the same name replaces it);
+ * both are written by scd_state_retry() (call it every few seconds while stats.error is set)
+ * and by the next append. Waiting history lines are bounded by params.mem_max_bytes (default
+ * 1 MiB, about 700 windows); past it THE OLDEST are dropped and counted
+ * (stats.history_dropped): the newest windows matter most. A crash loses what waits in memory.
+ * Short writes are continued, so errors are the disk's own (ENOSPC rather than EIO).
+ *
  * Not thread-safe; one owner (the daemon's event loop). Functions return 0 (or a count) or a
  * negative errno and never log: the daemon logs from the return codes and scd_state_stats.
  */
@@ -47,9 +57,11 @@ struct scd_state;
 #define SCD_STATE_LINE_MAX     65536u    /* bytes (64 KiB): longest history line accepted */
 
 struct scd_state_params {
-    const char *dir;      /* state directory; must exist (it is not created: systemd's
-                             StateDirectory= or the caller makes it); default "/var/lib/scourd" */
-    unsigned history_max; /* lines per history file, 1..10000000; default 100000 */
+    const char *dir;        /* state directory; must exist (it is not created: systemd's
+                               StateDirectory= or the caller makes it); default "/var/lib/scourd" */
+    unsigned history_max;   /* lines per history file, 1..10000000; default 100000 */
+    uint64_t mem_max_bytes; /* history lines waiting in memory for the disk, bytes; >= 4096;
+                               default 1048576 */
 };
 
 struct scd_state_stats {
@@ -60,6 +72,13 @@ struct scd_state_stats {
     uint64_t history_torn_bytes; /* bytes cut from an unterminated last line at open */
     uint64_t stale_tmp_removed;  /* "<name>.tmp-<pid>" files of a crashed writer removed at open */
     char last_aside[SCD_FILE_NAME_MAX]; /* name of the latest file set aside, "" if none */
+    uint64_t history_waiting;           /* history lines waiting in memory for the disk */
+    uint64_t history_waiting_bytes;     /* their bytes, with the newlines */
+    uint64_t history_dropped;           /* waiting lines dropped over mem_max_bytes */
+    uint64_t docs_waiting;              /* documents waiting in memory for the disk */
+    uint64_t docs_waiting_bytes;
+    uint64_t store_failures; /* writes the disk refused (each attempt of each line/document) */
+    int error;               /* -errno of the disk while something waits in memory, else 0 */
 };
 
 void scd_state_params_default(struct scd_state_params *p);
@@ -75,7 +94,8 @@ const char *scd_state_dir(const struct scd_state *s); /* the path given */
 
 /* Saves data_json (a JSON value: checked with jansson, -EINVAL if it does not parse) under name
  * (e.g. SCD_STATE_BASELINE) in the versioned envelope, atomically. now: wall-clock time for
- * "saved_utc". */
+ * "saved_utc". 0 saved; 1 the disk refused it (stats.error): kept in memory and saved by
+ * scd_state_retry (a later save of the same name replaces it); -errno otherwise. */
 int scd_state_save_json(struct scd_state *s, const char *name, const char *data_json, time_t now);
 
 /* Loads name: *ret_data_json = malloc'ed compact JSON text of the envelope's "data" (free it).
@@ -86,8 +106,14 @@ int scd_state_load_json(struct scd_state *s, const char *name, time_t now, char 
 
 /* Appends one window record (a JSON object on one line, no '\n' inside; checked with jansson,
  * -EINVAL otherwise; at most SCD_STATE_LINE_MAX bytes) to history.jsonl and fdatasyncs it,
- * rotating first when the file already holds history_max lines. */
+ * rotating first when the file already holds history_max lines; lines still waiting in memory
+ * are written first. 0 written; 1 the disk refused it (stats.error): it waits in memory, in
+ * order; -EINVAL, -ENOMEM. */
 int scd_state_history_append(struct scd_state *s, const char *json_line);
+
+/* Writes what waits in memory: history lines (oldest first, as far as the disk allows), then
+ * the documents. 0 when nothing is left waiting, else -errno of the disk. */
+int scd_state_retry(struct scd_state *s);
 
 /* Calls fn for each of the newest max_lines valid history lines (history.jsonl.1 then
  * history.jsonl), oldest first; line is NUL-terminated, without the '\n'. fn returning non-zero

@@ -23,7 +23,9 @@
 #include <unistd.h>
 
 #include "daemon/lib/scd_file.h"
-#include "daemon/lib/scd_state.h"
+/* The module itself, to reach its descriptors: /dev/full in place of the history file is a full
+ * disk (ENOSPC), /proc in place of the directory one where no file can be made. */
+#include "daemon/lib/scd_state.c"
 
 #define TEST_TMPDIR_PREFIX "scd_state"
 #include "tests/unit/test_tmpdir.h"
@@ -64,7 +66,7 @@ static char *read_file(const char *name)
     return buf;
 }
 
-static int count_lines(const char *name)
+static int file_lines(const char *name)
 {
     char *t = read_file(name);
     int n = 0;
@@ -256,8 +258,8 @@ static void test_history_rotation(void **state)
     scd_state_get_stats(s, &st);
     assert_int_equal(st.history_rotations, 2);
     assert_int_equal(st.history_lines, 1);
-    assert_int_equal(count_lines(SCD_STATE_HISTORY_PREV), 3);
-    assert_int_equal(count_lines(SCD_STATE_HISTORY), 1);
+    assert_int_equal(file_lines(SCD_STATE_HISTORY_PREV), 3);
+    assert_int_equal(file_lines(SCD_STATE_HISTORY), 1);
     struct collect c = {0};
     assert_int_equal(scd_state_history_load(s, 10, collect_fn, &c), 4);
     assert_int_equal(c.n, 4);
@@ -274,6 +276,91 @@ static void test_history_rotation(void **state)
     s = open_state(3);
     scd_state_get_stats(s, &st);
     assert_int_equal(st.history_lines, 1);
+    scd_state_free(s);
+}
+
+/* Puts the file behind path in place of fd (saving the original in *saved; path NULL: restore). */
+static void swap_fd(int fd, const char *path, int *saved)
+{
+    if (path) {
+        int nfd = open(path, O_CLOEXEC | (strcmp(path, "/dev/full") ? O_RDONLY : O_WRONLY));
+        assert_true(nfd >= 0);
+        *saved = dup(fd);
+        assert_int_equal(dup2(nfd, fd), fd);
+        close(nfd);
+    } else {
+        assert_int_equal(dup2(*saved, fd), fd);
+        close(*saved);
+    }
+}
+
+/* A full disk: history lines wait in memory in order (ENOSPC, not EIO), the oldest dropped past
+ * the bound (4096 bytes: lines of 1500 bytes, 2 fit), written in order once space is back. */
+static void test_history_disk_full(void **state)
+{
+    (void)state;
+    struct scd_state_params p;
+    struct scd_state *s = NULL;
+    struct scd_state_stats st;
+    char line[1500];
+    int saved;
+
+    scd_state_params_default(&p);
+    p.dir = dir;
+    p.mem_max_bytes = 4096;
+    assert_int_equal(scd_state_new(&p, &s), 0);
+    for (int i = 1; i <= 5; i++) {
+        if (i == 2)
+            swap_fd(s->hist_fd, "/dev/full", &saved);
+        int n = snprintf(line, sizeof(line), "{\"seq\":%d,\"pad\":\"", i);
+        memset(line + n, 'x', sizeof(line) - (size_t)n - 3);
+        strcpy(line + sizeof(line) - 3, "\"}");
+        assert_int_equal(scd_state_history_append(s, line), i == 1 ? 0 : 1);
+    }
+    scd_state_get_stats(s, &st);
+    assert_int_equal(st.error, -ENOSPC);
+    assert_int_equal(st.history_waiting, 2); /* 4 and 5; 2 and 3 dropped */
+    assert_int_equal(st.history_dropped, 2);
+    assert_int_equal(file_lines(SCD_STATE_HISTORY), 1);
+    assert_int_equal(scd_state_retry(s), -ENOSPC);
+    swap_fd(s->hist_fd, NULL, &saved);
+    assert_int_equal(scd_state_retry(s), 0);
+    scd_state_get_stats(s, &st);
+    assert_int_equal(st.error, 0);
+    assert_int_equal(st.history_waiting, 0);
+    struct collect c = {0};
+    assert_int_equal(scd_state_history_load(s, 10, collect_fn, &c), 3);
+    assert_int_equal(c.ids[0], 1);
+    assert_int_equal(c.ids[1], 4);
+    assert_int_equal(c.ids[2], 5);
+    scd_state_free(s);
+}
+
+/* A directory where no file can be made: the latest version of a document waits and is saved
+ * by the retry; the error is the directory's own, as it is. */
+static void test_document_kept_until_saved(void **state)
+{
+    (void)state;
+    struct scd_state *s = open_state(0);
+    struct scd_state_stats st;
+    char *js = NULL;
+    int saved;
+
+    swap_fd(s->dirfd, "/proc", &saved);
+    assert_int_equal(scd_state_save_json(s, SCD_STATE_BASELINE, "{\"v\":1}", 0), 1);
+    assert_int_equal(scd_state_save_json(s, SCD_STATE_BASELINE, "{\"v\":2}", 0), 1);
+    scd_state_get_stats(s, &st);
+    assert_int_equal(st.docs_waiting, 1);
+    assert_true(st.error < 0 && st.error != -EIO);
+    assert_true(scd_state_retry(s) < 0);
+    swap_fd(s->dirfd, NULL, &saved);
+    assert_int_equal(scd_state_retry(s), 0);
+    scd_state_get_stats(s, &st);
+    assert_int_equal(st.docs_waiting, 0);
+    assert_int_equal(st.error, 0);
+    assert_int_equal(scd_state_load_json(s, SCD_STATE_BASELINE, 0, &js), 0);
+    assert_string_equal(js, "{\"v\":2}");
+    free(js);
     scd_state_free(s);
 }
 
@@ -332,6 +419,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_wrong_version_set_aside, setup, teardown),
         cmocka_unit_test_setup_teardown(test_wrong_name_set_aside, setup, teardown),
         cmocka_unit_test_setup_teardown(test_history_rotation, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_history_disk_full, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_document_kept_until_saved, setup, teardown),
         cmocka_unit_test_setup_teardown(test_history_torn_and_bad_lines, setup, teardown),
         cmocka_unit_test_setup_teardown(test_missing_dir_not_created, setup, teardown),
     };
