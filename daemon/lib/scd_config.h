@@ -184,6 +184,9 @@ struct scd_config {
                                                 default 100000 (about 3 years) */
         uint64_t outbox_max_bytes;           /* outbox size cap, bytes; 4096..1073741824;
                                                 default 16777216 */
+        uint64_t pending_max_bytes;          /* results waiting in memory for the disk, bytes
+                                                (outbox and history each); 4096..1073741824;
+                                                default 1048576 */
     } state;
     struct {
         enum scd_cfg_log_level level; /* err|warning|notice|info|debug; default info */

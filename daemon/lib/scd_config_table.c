@@ -310,6 +310,12 @@ const struct scd_config_key scd_config_keys[] = {
      .def = "16777216", .unit = "bytes", .sets = "scd_outbox_params.max_bytes",
      .doc = "Largest outbox of unsent messages (16 MiB are about 6 months of windows); when "
             "full, the oldest are dropped and counted."},
+    {K_NUM("state", "pending_max_bytes", SCD_KT_U64, state.pending_max_bytes, 4096, 1073741824),
+     .def = "1048576", .unit = "bytes",
+     .sets = "scd_outbox_params.mem_max_bytes, scd_state_params.mem_max_bytes",
+     .doc = "Results kept in memory while the disk refuses them (full or unwritable), for the "
+            "outbox and again for the history (1 MiB are about 700 windows, a week and more); "
+            "retried every 5 s; beyond it the oldest are dropped and counted (health.disk)."},
 
     /* [log] */
     {K_ENUM("log", "level", log.level, log_names, log_vals), .def = "info", .live = true,

@@ -10,7 +10,14 @@
  * Each finished window is, in this order: stored in the on-disk outbox for publication (window,
  * then its alert events, then the retained document of the active alerts when it changed, also
  * saved as alerts.json), appended to the history (fsync), its decision state saved atomically,
- * and logged; STATUS= says what the latest window was. */
+ * and logged; STATUS= says what the latest window was.
+ *
+ * A disk that refuses the writes (full, unwritable) loses nothing within [state]
+ * pending_max_bytes: the outbox and the history keep what they could not write in memory and
+ * write it later (every DISK_RETRY_USEC, and before each new result), and the decision state is
+ * saved only once everything before it is on disk: a crash then re-decides those windows (from
+ * a replay) rather than skipping them. The state of the disk is one journal warning when it
+ * starts failing, one notice when it is back, and health.disk (disk_check). */
 #include "daemon/scourd/scourd.h"
 
 #include <errno.h>
@@ -41,7 +48,14 @@
 #define RX_BATCH_MAX     1024
 #define BATCHES_PER_TURN 16 /* input batches per dispatch before other sources get a turn */
 
-#define TICK_USEC 1000000u /* loop tick period, us (shorter with a short watchdog) */
+#define TICK_USEC       1000000u /* loop tick period, us (shorter with a short watchdog) */
+#define DISK_RETRY_USEC 5000000u /* results waiting for the disk are written again this often */
+
+/* msg_ids of a window's messages (scd_outbox_slot_id): the window, its events, the document */
+#define SLOT_WINDOW 0u
+#define SLOT_EVENT  1u /* + the event's index */
+#define SLOT_ALERTS (SLOT_EVENT + SCD_DECISION_MAX_EVENTS)
+#define SLOT_START  (SCD_OUTBOX_SLOT / 2) /* start records, in the slot of the last window */
 
 struct loop {
     const struct scourd_opts *o;
@@ -75,8 +89,12 @@ struct loop {
     char status[160]; /* the latest STATUS= text, sent again when the bus is back */
     uint64_t windows, alerts;
     int exit_code;
-    json_t *alerts_doc;   /* the last document published on <base>/alerts (scd_alerts.h) */
-    uint64_t mq_connects; /* CONNACKs seen by health_on_connect */
+    json_t *alerts_doc;     /* the last document published on <base>/alerts (scd_alerts.h) */
+    uint64_t mq_connects;   /* CONNACKs seen by health_on_connect */
+    char *state_json;       /* decision state not saved yet: the outbox or the history wait */
+    const char *disk_state; /* "ok", "full", "unwritable", "error" (disk_check) */
+    int disk_error;
+    uint64_t disk_retry_usec;
 };
 
 static uint64_t now_mono(struct loop *l)
@@ -233,16 +251,157 @@ static char *dump(json_t *j)
     return s;
 }
 
+/* ---- the disk: results waiting in memory, the state of the disk ---------------------------- */
+
+struct disk_stats {
+    int error;              /* the outbox's, else the state directory's; 0 = all written */
+    uint64_t waiting;       /* outbox records + history lines + documents in memory */
+    uint64_t waiting_bytes; /* their bytes */
+    uint64_t dropped;       /* dropped from memory over pending_max_bytes */
+    uint64_t outbox_waiting, history_waiting;
+};
+
+static void disk_get(struct loop *l, struct disk_stats *d)
+{
+    struct scd_outbox_stats os;
+    struct scd_state_stats ss;
+    scd_outbox_get_stats(l->ob, &os);
+    scd_state_get_stats(l->st, &ss);
+    d->error = os.error ? os.error : ss.error;
+    d->outbox_waiting = os.unstored;
+    d->history_waiting = ss.history_waiting;
+    d->waiting = os.unstored + ss.history_waiting + ss.docs_waiting;
+    d->waiting_bytes = os.unstored_bytes + ss.history_waiting_bytes + ss.docs_waiting_bytes;
+    d->dropped = os.dropped_unstored + ss.history_dropped;
+}
+
+static const char *disk_state_name(int err)
+{
+    switch (err) {
+    case 0:
+        return "ok";
+    case -ENOSPC:
+    case -EDQUOT:
+    case -EFBIG:
+        return "full";
+    case -EACCES:
+    case -EPERM:
+    case -EROFS:
+        return "unwritable";
+    default:
+        return "error";
+    }
+}
+
+/* The decision state goes to disk only after the results of its windows: saved (or kept by
+ * scd_state for a retry) when the outbox and the history hold nothing in memory, else kept
+ * here, the latest only, until they do. */
+static void save_state(struct loop *l, char *state)
+{
+    struct disk_stats d;
+    if (state) {
+        free(l->state_json);
+        l->state_json = state;
+    }
+    disk_get(l, &d);
+    if (!l->state_json || d.outbox_waiting || d.history_waiting)
+        return;
+    int r = scd_state_save_json(l->st, SCD_STATE_BASELINE, l->state_json, time(NULL));
+    if (r < 0) /* not the disk's refusal (that is kept and retried: disk_check says it) */
+        scourd_log(LOG_ERR, "state: saving the baseline failed: %s", strerror(-r));
+    free(l->state_json);
+    l->state_json = NULL;
+}
+
+static void publish_health(struct loop *l);
+
+/* One warning when the disk starts refusing writes (or fails otherwise), one notice when all is
+ * written again; health says it in between. */
+static void disk_check(struct loop *l)
+{
+    struct disk_stats d;
+    disk_get(l, &d);
+    const char *state = disk_state_name(d.error);
+    if (!l->disk_state)
+        l->disk_state = "ok";
+    if (strcmp(state, l->disk_state) == 0)
+        return;
+    if (d.error)
+        scourd_log(LOG_WARNING,
+                   "disk: cannot write to the state directory %s: %s; %llu result(s) wait in "
+                   "memory (up to %llu bytes each for the outbox and the history), retried "
+                   "every %u s",
+                   l->cfg->state.directory, strerror(-d.error), (unsigned long long)d.waiting,
+                   (unsigned long long)l->cfg->state.pending_max_bytes, DISK_RETRY_USEC / 1000000u);
+    else
+        scourd_log(LOG_NOTICE,
+                   "disk: the state directory %s is written again; everything that waited is "
+                   "stored (%llu dropped over the memory bound since the start)",
+                   l->cfg->state.directory, (unsigned long long)d.dropped);
+    l->disk_state = state;
+    l->disk_error = d.error;
+    publish_health(l);
+}
+
+/* Writes what waits in memory: outbox first, then history and documents, then the decision
+ * state (save_state). */
+static void disk_retry(struct loop *l)
+{
+    (void)scd_outbox_retry(l->ob);
+    (void)scd_state_retry(l->st);
+    save_state(l, NULL);
+    disk_check(l);
+    mq_sync(l);
+}
+
+/* ---- msg_ids ------------------------------------------------------------------------------- */
+
+/* Stores the j-th message of window seq with its slot id (scd_outbox.h, "Slot ids"), so that a
+ * window decided again after a crash keeps its msg_ids and what was stored is not stored again.
+ * id 0 (from start_id: none free) is not published. Returns as scd_mqtt_publish_id: -EALREADY
+ * when it was stored already. */
+static int publish_as(struct loop *l, enum scd_mqtt_kind kind, const char *js, uint64_t id)
+{
+    if (!id)
+        return -EALREADY;
+    return scd_mqtt_publish_id(l->mq, kind, js, id);
+}
+
+static uint64_t window_id(struct loop *l, uint64_t seq, unsigned j)
+{
+    uint64_t id = scd_outbox_slot_id(l->ob, seq, j);
+    uint64_t next = scd_outbox_next_id(l->ob);
+    return id ? id : next; /* beyond the slot ids: the next id */
+}
+
+/* A start record's id (the alerts document, the removal of an old retained alert): the first
+ * free id of the upper half of the last decided window's slot, so that the next window's ids are
+ * above it. 0 when there is none: the outbox holds newer records (from windows stored before a
+ * crash whose decision state was not saved, which will be decided again), or 32 starts have
+ * published the same document since that window. */
+static uint64_t start_id(struct loop *l)
+{
+    uint64_t seq = scd_decision_last_seq(scd_pipeline_decision(l->pl));
+    uint64_t lo = scd_outbox_slot_id(l->ob, seq, SLOT_START);
+    uint64_t hi = scd_outbox_slot_id(l->ob, seq, SCD_OUTBOX_SLOT - 1);
+    uint64_t next = scd_outbox_next_id(l->ob);
+    if (!lo || !hi)
+        return next;
+    if (next > hi)
+        return 0;
+    return next > lo ? next : lo;
+}
+
 /* An alert event on <base>/alert: the event stream, not retained (the alert state is the
  * retained <base>/alerts document, publish_alerts). */
 static void publish_alert_event(struct loop *l, const struct scd_decision_event *ev,
-                                const struct scd_pipeline_window *w)
+                                const struct scd_pipeline_window *w, unsigned i)
 {
     char *js = dump(scd_report_alert(ev, w));
     if (!js)
         return;
-    int r = scd_mqtt_publish_alert(l->mq, js, NULL);
-    if (r < 0)
+    int r = publish_as(l, SCD_MQTT_ALERT, js, window_id(l, w->seq, SLOT_EVENT + i));
+    if (r < 0 && r != -EALREADY)
         scourd_log(LOG_ERR, "mqtt: alert %llu not stored: %s", (unsigned long long)ev->alert_id,
                    strerror(-r));
     free(js);
@@ -270,8 +429,8 @@ static void publish_alerts(struct loop *l, const struct scd_pipeline_window *w)
         free(js);
         return;
     }
-    int r = scd_mqtt_publish_alerts(l->mq, js, NULL);
-    if (r < 0)
+    int r = publish_as(l, SCD_MQTT_ALERTS, js, w ? window_id(l, w->seq, SLOT_ALERTS) : start_id(l));
+    if (r < 0 && r != -EALREADY)
         scourd_log(LOG_ERR, "mqtt: alerts document not stored: %s", strerror(-r));
     r = scd_state_save_json(l->st, SCD_ALERTS_STATE, js, time(NULL));
     if (r < 0)
@@ -293,8 +452,8 @@ static void alerts_start(struct loop *l)
         l->alerts_doc = json_loads(js, 0, NULL);
         free(js);
     } else if (r == -ENOENT) {
-        r = scd_mqtt_clear_retained_alert(l->mq);
-        if (r < 0)
+        r = publish_as(l, SCD_MQTT_ALERT_CLEAR, NULL, start_id(l));
+        if (r < 0 && r != -EALREADY)
             scourd_log(LOG_ERR, "mqtt: clearing the retained alert failed: %s", strerror(-r));
     } else {
         scourd_log(LOG_WARNING,
@@ -382,31 +541,29 @@ static void on_window(void *ctx, const struct scd_pipeline_window *w)
         return;
     }
     l->windows++;
-    time_t now = time(NULL);
     char *line = dump(scd_report_window(w, 1));
-    /* outbox first (at least once: a crash before the state save re-decides and re-sends this
-     * window, with the same seq), then the history, then the decision state */
+    /* outbox first (at least once: a crash before the state save re-decides this window from a
+     * replay, and its messages keep their msg_ids: the outbox says they are stored already),
+     * then the history, then the decision state (save_state: after everything before it) */
     if (line) {
-        int r = scd_mqtt_publish_window(l->mq, line, NULL);
-        if (r < 0)
+        int r = publish_as(l, SCD_MQTT_WINDOW, line, window_id(l, w->seq, SLOT_WINDOW));
+        if (r == -EALREADY)
+            scourd_log(LOG_INFO, "window %llu: stored before a restart, not stored again",
+                       (unsigned long long)w->seq);
+        else if (r < 0)
             scourd_log(LOG_ERR, "mqtt: window %llu not stored in the outbox: %s",
                        (unsigned long long)w->seq, strerror(-r));
         else if (r > 0)
-            scourd_log(LOG_WARNING, "outbox full: %d oldest undelivered message(s) dropped", r);
+            scourd_log(LOG_WARNING, "outbox: %d oldest undelivered message(s) dropped", r);
         r = scd_state_history_append(l->st, line);
         if (r < 0)
             scourd_log(LOG_ERR, "state: history append failed: %s", strerror(-r));
     }
     for (size_t i = 0; i < w->dec.n_events; i++)
-        publish_alert_event(l, &w->dec.events[i], w);
+        publish_alert_event(l, &w->dec.events[i], w, (unsigned)i);
     publish_alerts(l, w);
-    char *state = scd_decision_state_to_json(scd_pipeline_decision(l->pl));
-    if (state) {
-        int r = scd_state_save_json(l->st, SCD_STATE_BASELINE, state, now);
-        if (r < 0)
-            scourd_log(LOG_ERR, "state: saving the baseline failed: %s", strerror(-r));
-        free(state);
-    }
+    save_state(l, scd_decision_state_to_json(scd_pipeline_decision(l->pl)));
+    disk_check(l);
     free(line);
     const struct scd_decision_result *d = &w->dec;
     log_window(w);
@@ -672,6 +829,14 @@ static void publish_health(struct loop *l)
         json_object_set_new(h, "outbox_pending",
                             json_integer((json_int_t)scd_outbox_pending(l->ob)));
         json_object_set_new(h, "outbox_dropped", json_integer((json_int_t)os.dropped_full));
+        struct disk_stats d;
+        disk_get(l, &d);
+        json_object_set_new(
+            h, "disk",
+            json_pack("{s:s, s:s?, s:I, s:I, s:I}", "state", disk_state_name(d.error), "error",
+                      d.error ? strerror(-d.error) : NULL, "pending", (json_int_t)d.waiting,
+                      "pending_bytes", (json_int_t)d.waiting_bytes, "dropped",
+                      (json_int_t)d.dropped));
         struct scd_mqtt_stats ms;
         scd_mqtt_get_stats(l->mq, &ms);
         json_object_set_new(
@@ -745,6 +910,10 @@ static int on_tick(sd_event_source *s, uint64_t usec, void *ud)
     struct loop *l = ud;
     uint64_t now = mono_usec();
     check_bus(l, now);
+    if (now - l->disk_retry_usec >= DISK_RETRY_USEC) {
+        l->disk_retry_usec = now;
+        disk_retry(l);
+    }
     if (l->wd_usec) {
         uint64_t late = now > usec ? now - usec : 0;
         uint64_t held = late > l->tick_max_dispatch_usec ? late : l->tick_max_dispatch_usec;
@@ -863,6 +1032,7 @@ static int open_state(struct loop *l)
     scd_state_params_default(&sp);
     sp.dir = l->cfg->state.directory;
     sp.history_max = l->cfg->state.history_max;
+    sp.mem_max_bytes = l->cfg->state.pending_max_bytes;
     int r = scd_state_new(&sp, &l->st);
     if (r < 0) {
         scourd_log(LOG_ERR, "state: cannot open %s: %s", sp.dir, strerror(-r));
@@ -872,6 +1042,7 @@ static int open_state(struct loop *l)
     scd_outbox_params_default(&op);
     op.dir = l->cfg->state.directory;
     op.max_bytes = l->cfg->state.outbox_max_bytes;
+    op.mem_max_bytes = l->cfg->state.pending_max_bytes;
     r = scd_outbox_new(&op, &l->ob);
     if (r < 0) {
         scourd_log(LOG_ERR, "state: cannot open the outbox in %s: %s", op.dir, strerror(-r));
@@ -1183,11 +1354,21 @@ int scourd_run(const struct scourd_opts *o, struct scd_config *cfg)
     r = run_loop(&l);
     if (r < 0)
         scourd_log(LOG_ERR, "event loop: %s", strerror(-r));
-    char *state = scd_decision_state_to_json(scd_pipeline_decision(l.pl));
-    if (state) {
-        scd_state_save_json(l.st, SCD_STATE_BASELINE, state, time(NULL));
-        free(state);
-    }
+    /* the last chance for what waits in memory; the decision state is saved only past
+     * windows whose results are on disk (a replay decides the others again) */
+    save_state(&l, scd_decision_state_to_json(scd_pipeline_decision(l.pl)));
+    (void)scd_outbox_retry(l.ob);
+    (void)scd_state_retry(l.st);
+    save_state(&l, NULL);
+    struct disk_stats d;
+    disk_get(&l, &d);
+    if (d.waiting)
+        scourd_log(LOG_ERR,
+                   "disk: %llu result(s) still wait for the disk at the stop and are lost (%s)%s",
+                   (unsigned long long)d.waiting, strerror(-d.error),
+                   l.state_json ? "; the decision state is not saved past them" : "");
+    free(l.state_json);
+    l.state_json = NULL;
     scourd_log(LOG_NOTICE, "stopped after %llu window(s), %llu alert event(s)",
                (unsigned long long)l.windows, (unsigned long long)l.alerts);
     teardown(&l);

@@ -622,6 +622,7 @@ static const char NON_DEFAULT[] = "[can]\n"
                                   "directory = /srv/scourd\n"
                                   "history_max = 5000\n"
                                   "outbox_max_bytes = 1048576\n"
+                                  "pending_max_bytes = 65536\n"
                                   "[log]\n"
                                   "level = debug\n";
 
