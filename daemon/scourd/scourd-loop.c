@@ -254,10 +254,11 @@ static char *dump(json_t *j)
 /* ---- the disk: results waiting in memory, the state of the disk ---------------------------- */
 
 struct disk_stats {
-    int error;              /* the outbox's, else the state directory's; 0 = all written */
-    uint64_t waiting;       /* outbox records + history lines + documents in memory */
-    uint64_t waiting_bytes; /* their bytes */
-    uint64_t dropped;       /* dropped from memory over pending_max_bytes */
+    int error;                /* the outbox's, else the state directory's; 0 = all written */
+    uint64_t waiting;         /* outbox records + history lines + documents in memory */
+    uint64_t waiting_bytes;   /* their bytes */
+    uint64_t dropped;         /* outbox records dropped from memory over pending_max_bytes */
+    uint64_t history_dropped; /* history lines dropped from memory so */
     uint64_t outbox_waiting, history_waiting;
 };
 
@@ -272,7 +273,8 @@ static void disk_get(struct loop *l, struct disk_stats *d)
     d->history_waiting = ss.history_waiting;
     d->waiting = os.unstored + ss.history_waiting + ss.docs_waiting;
     d->waiting_bytes = os.unstored_bytes + ss.history_waiting_bytes + ss.docs_waiting_bytes;
-    d->dropped = os.dropped_unstored + ss.history_dropped;
+    d->dropped = os.dropped_unstored;
+    d->history_dropped = ss.history_dropped;
 }
 
 static const char *disk_state_name(int err)
@@ -336,8 +338,10 @@ static void disk_check(struct loop *l)
     else
         scourd_log(LOG_NOTICE,
                    "disk: the state directory %s is written again; everything that waited is "
-                   "stored (%llu dropped over the memory bound since the start)",
-                   l->cfg->state.directory, (unsigned long long)d.dropped);
+                   "stored (since the start, %llu message(s) and %llu history line(s) dropped "
+                   "over the memory bound)",
+                   l->cfg->state.directory, (unsigned long long)d.dropped,
+                   (unsigned long long)d.history_dropped);
     l->disk_state = state;
     l->disk_error = d.error;
     publish_health(l);
@@ -833,10 +837,10 @@ static void publish_health(struct loop *l)
         disk_get(l, &d);
         json_object_set_new(
             h, "disk",
-            json_pack("{s:s, s:s?, s:I, s:I, s:I}", "state", disk_state_name(d.error), "error",
+            json_pack("{s:s, s:s?, s:I, s:I, s:I, s:I}", "state", disk_state_name(d.error), "error",
                       d.error ? strerror(-d.error) : NULL, "pending", (json_int_t)d.waiting,
                       "pending_bytes", (json_int_t)d.waiting_bytes, "dropped",
-                      (json_int_t)d.dropped));
+                      (json_int_t)d.dropped, "history_dropped", (json_int_t)d.history_dropped));
         struct scd_mqtt_stats ms;
         scd_mqtt_get_stats(l->mq, &ms);
         json_object_set_new(
