@@ -89,6 +89,33 @@ journal_once() {
         { echo "warnings $w, notices $n:"; grep -E "disk|outbox|history|Input/output" "$log"; return 1; }
 }
 health_says() { grep "/health " "$1" | grep -q "\"disk\":{\"state\":\"$2\""; }
+# outage CASE PART LAST STATE BREAK MEND: the disk made to fail by BREAK while PART goes in (up
+# to window LAST; health says STATE, unless ""), then mended by MEND, until the notice
+outage() {
+    local c=$1 part=$2 last=$3 state=$4 brk=$5 mend=$6
+    eval "$brk"
+    feed "$part"
+    wait_for grep -q "window $last:" "$T/$c/log.txt"
+    [ -z "$state" ] || wait_for health_says "$T/$c/sub.txt" "$state"
+    sleep 1
+    eval "$mend"
+    wait_for grep -q "is written again" "$T/$c/log.txt"
+}
+# ended CASE TITLE: end of input; scourd exits 0, everything delivered (below)
+ended() {
+    local rc
+    finish; rc=$?
+    sub_stop "$T/$1/sub.txt" "status offline"
+    tap_check "$2: exit 0" test $rc -eq 0
+    delivered "$@"
+}
+# delivered CASE TITLE: all 12 windows on MQTT once, in order, and in history.jsonl
+delivered() {
+    tap_check "$2: all 12 windows on MQTT once, in order" \
+        $PY "$LIB/mqtt_check.py" "$T/$1/sub.txt" --windows 12
+    tap_check "$2: all 12 windows in history.jsonl, in order" \
+        history_is "$T/$1/st/history.jsonl" 1 12
+}
 
 mqtt_start "$T/broker"
 
@@ -98,21 +125,9 @@ rm -f "$T/a/sub.txt"; mqtt_sub "$T/a/sub.txt"
 start a
 feed "$T/partA"
 wait_for grep -q "window 4:" "$T/a/log.txt"
-fill "$T/a/st"
-feed "$T/partB"
-wait_for grep -q "window 8:" "$T/a/log.txt"
-wait_for health_says "$T/a/sub.txt" full
-sleep 1
-rm -f "$T/a/st/filler"
-wait_for grep -q "is written again" "$T/a/log.txt"
+outage a "$T/partB" 8 full 'fill "$T/a/st"' 'rm -f "$T/a/st/filler"'
 feed "$T/partC"
-finish; rc=$?
-sub_stop "$T/a/sub.txt" "status offline"
-tap_check "a. disk full, broker up: exit 0" test $rc -eq 0
-tap_check "a. disk full, broker up: all 12 windows on MQTT once, in order" \
-    $PY "$LIB/mqtt_check.py" "$T/a/sub.txt" --windows 12
-tap_check "a. disk full, broker up: all 12 windows in history.jsonl, in order" \
-    history_is "$T/a/st/history.jsonl" 1 12
+ended a "a. disk full, broker up"
 tap_check "a. health said disk full meanwhile, ok at the end" \
     bash -c "grep '/health ' '$T/a/sub.txt' | grep -q '\"state\":\"full\",\"error\":\"No space left on device\"' &&
              grep '/health ' '$T/a/sub.txt' | tail -n 1 | grep -q '\"disk\":{\"state\":\"ok\"'"
@@ -125,12 +140,7 @@ setup b
 DRAIN=1 start b
 feed "$T/partA"
 wait_for grep -q "window 4:" "$T/b/log.txt"
-fill "$T/b/st"
-feed "$T/partB"
-wait_for grep -q "window 8:" "$T/b/log.txt"
-sleep 1
-rm -f "$T/b/st/filler"
-wait_for grep -q "is written again" "$T/b/log.txt"
+outage b "$T/partB" 8 "" 'fill "$T/b/st"' 'rm -f "$T/b/st/filler"'
 feed "$T/partC"
 finish
 tap_check "b. broker down: the results wait in the outbox" grep -q "still in the outbox" "$T/b/log.txt"
@@ -138,10 +148,7 @@ mqtt_start "$T/broker"
 rm -f "$T/b/sub.txt"; mqtt_sub "$T/b/sub.txt"
 "$SCOURD" -c "$T/b/s.conf" --replay /dev/null --exit-on-eof 2>>"$T/b/log.txt"
 sub_stop "$T/b/sub.txt" "status offline"
-tap_check "b. disk full, broker down, then up: all 12 windows on MQTT once, in order" \
-    $PY "$LIB/mqtt_check.py" "$T/b/sub.txt" --windows 12
-tap_check "b. disk full, broker down: all 12 windows in history.jsonl" \
-    history_is "$T/b/st/history.jsonl" 1 12
+delivered b "b. disk full, broker down, then up"
 tap_check "b. journal: one warning, one notice" journal_once "$T/b/log.txt" "No space left on device"
 
 # ---- c. the directory unwritable for a while (the outbox at its cap cannot compact) ----------------
@@ -152,21 +159,9 @@ wait_for grep -q "mqtt: connected" "$T/c/log.txt" # (windows 1-4 at once fit und
 feed "$T/partA"
 wait_for grep -q "window 4:" "$T/c/log.txt"
 sleep 2 # acknowledged and compacted
-chmod 0500 "$T/c/st"
-feed "$T/partB10"
-wait_for grep -q "window 10:" "$T/c/log.txt"
-wait_for health_says "$T/c/sub.txt" unwritable
-sleep 1
-chmod 0700 "$T/c/st"
-wait_for grep -q "is written again" "$T/c/log.txt"
+outage c "$T/partB10" 10 unwritable 'chmod 0500 "$T/c/st"' 'chmod 0700 "$T/c/st"'
 feed "$T/partC10"
-finish; rc=$?
-sub_stop "$T/c/sub.txt" "status offline"
-tap_check "c. unwritable directory: exit 0" test $rc -eq 0
-tap_check "c. unwritable directory: all 12 windows on MQTT once, in order" \
-    $PY "$LIB/mqtt_check.py" "$T/c/sub.txt" --windows 12
-tap_check "c. unwritable directory: all 12 windows in history.jsonl" \
-    history_is "$T/c/st/history.jsonl" 1 12
+ended c "c. unwritable directory"
 tap_check "c. health said unwritable meanwhile" health_says "$T/c/sub.txt" unwritable
 tap_check "c. journal: one warning (Permission denied), one notice" \
     journal_once "$T/c/log.txt" "Permission denied"
@@ -177,13 +172,8 @@ rm -f "$T/d/sub.txt"; mqtt_sub "$T/d/sub.txt"
 start d
 feed "$T/partA"
 wait_for grep -q "window 4:" "$T/d/log.txt"
-fill "$T/d/st"
-feed "$T/partB"
-feed "$T/partC"
-wait_for grep -q "window 11:" "$T/d/log.txt"
-sleep 1
-rm -f "$T/d/st/filler"
-wait_for grep -q "is written again" "$T/d/log.txt"
+cat "$T/partB" "$T/partC" >"$T/partBC"
+outage d "$T/partBC" 11 full 'fill "$T/d/st"' 'rm -f "$T/d/st/filler"'
 finish
 sub_stop "$T/d/sub.txt" "status offline"
 dropped_published() {

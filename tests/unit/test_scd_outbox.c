@@ -29,6 +29,7 @@
 #include "daemon/lib/scd_outbox.c"
 
 #define TEST_TMPDIR_PREFIX "scd_outbox"
+#include "tests/unit/test_swap_fd.h"
 #include "tests/unit/test_tmpdir.h"
 
 static struct scd_outbox *open_ob(uint64_t max_bytes, int *ret_err)
@@ -168,22 +169,6 @@ static void test_slot_ids(void **state)
     o = open_ob(0, NULL);
     assert_int_equal(scd_outbox_slot_id(o, 0, 0), id + 1);
     scd_outbox_free(o);
-}
-
-/* Puts the file behind path in place of fd (saving the original in *saved, -1 = restore). */
-static void swap_fd(int fd, const char *path, int *saved)
-{
-    if (path) {
-        int nfd = open(path, O_RDONLY | O_CLOEXEC | (strcmp(path, "/dev/full") ? 0 : O_WRONLY));
-        assert_true(nfd >= 0);
-        *saved = dup(fd);
-        assert_true(*saved >= 0);
-        assert_int_equal(dup2(nfd, fd), fd);
-        close(nfd);
-    } else {
-        assert_int_equal(dup2(*saved, fd), fd);
-        close(*saved);
-    }
 }
 
 /* A full disk: the records are kept in memory, in order, not handed out, the error is ENOSPC

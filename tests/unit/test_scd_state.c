@@ -28,6 +28,7 @@
 #include "daemon/lib/scd_state.c"
 
 #define TEST_TMPDIR_PREFIX "scd_state"
+#include "tests/unit/test_swap_fd.h"
 #include "tests/unit/test_tmpdir.h"
 
 static struct scd_state *open_state(unsigned history_max)
@@ -277,21 +278,6 @@ static void test_history_rotation(void **state)
     scd_state_get_stats(s, &st);
     assert_int_equal(st.history_lines, 1);
     scd_state_free(s);
-}
-
-/* Puts the file behind path in place of fd (saving the original in *saved; path NULL: restore). */
-static void swap_fd(int fd, const char *path, int *saved)
-{
-    if (path) {
-        int nfd = open(path, O_CLOEXEC | (strcmp(path, "/dev/full") ? O_RDONLY : O_WRONLY));
-        assert_true(nfd >= 0);
-        *saved = dup(fd);
-        assert_int_equal(dup2(nfd, fd), fd);
-        close(nfd);
-    } else {
-        assert_int_equal(dup2(*saved, fd), fd);
-        close(*saved);
-    }
 }
 
 /* A full disk: history lines wait in memory in order (ENOSPC, not EIO), the oldest dropped past
