@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The broker's host name is looked up without ever stalling scourd (daemon/scd_resolve). scourd
 # runs in a private mount namespace (unshare -m, root) whose /etc/resolv.conf points at
-# tests/lib/dnsstub.py on 127.0.0.77:53, which swallows queries (a name server that does not
+# tests/lib/dnsstub.py on port 53 of a loopback address of this run's own, which swallows queries (a name server that does not
 # answer: glibc gives up after resolv.conf's "timeout:6 attempts:1", 6 s) or answers NXDOMAIN,
 # and whose /etc/hosts names the test broker. Input: tests/lib/tonelog.py's known tone, 1200 s
 # (4 windows of 3 x 100 s), replayed at 1000x (A) or as fast as possible.
@@ -13,30 +13,46 @@
 #   B. NXDOMAIN: logged as "Name or service not known", retried with the backoff (1 s, 2 s).
 #   C. a name from /etc/hosts: scourd connects to the real mosquitto on 127.0.0.1 and all 4
 #      windows reach a subscriber; the stub sees no query for it.
+# Test runs may share the machine (two checkouts' make check): the whole test runs in a network
+# namespace of its own (unshare -n, only lo) where it can, so its stub, broker and daemons meet
+# nothing of another run's; and the stub's address is chosen per run and bound before use
+# (dnsstub.py auto), which keeps runs apart where no namespace can be made.
 source "$(dirname "$0")/../lib/tap.sh"
 source "$(dirname "$0")/../lib/daemon.sh"
-PY=/usr/bin/python3
-LIB=$SCOURWATCH_TOP/tests/lib
-T=$(mktemp -d /tmp/test_mqtt_dns.XXXXXX)
-trap 'kill $(jobs -p) 2>/dev/null; wait 2>/dev/null; rm -rf "$T"' EXIT
-NS=127.0.0.77
-DNS_TIMEOUT=6
-
 if [ "$(id -u)" -ne 0 ] || ! unshare -m true 2>/dev/null; then
     tap_skip "host-name lookup tests" "needs root and unshare -m (a private /etc/resolv.conf)"
     tap_done
     exit
 fi
-printf 'nameserver %s\noptions timeout:%d attempts:1\n' $NS $DNS_TIMEOUT >"$T/resolv.conf"
-printf '127.0.0.1 localhost\n127.0.0.1 broker.scourwatch.test\n' >"$T/hosts"
-printf 'hosts: files dns\n' >"$T/nsswitch.conf"
+if [ -z "${SCOURWATCH_DNS_NETNS:-}" ] && unshare -n true 2>/dev/null; then
+    SCOURWATCH_DNS_NETNS=1 exec unshare -n -- bash "$0" "$@"
+fi
+if [ "${SCOURWATCH_DNS_NETNS:-}" = 1 ]; then
+    ip link set dev lo up || { tap_fail "lo up in the test's network namespace"; tap_done; exit; }
+    echo "# network: a namespace of this test's own (lo only)"
+else
+    echo "# network: the host's (no unshare -n); a loopback address of this run's own for the stub"
+fi
+PY=/usr/bin/python3
+LIB=$SCOURWATCH_TOP/tests/lib
+T=$(mktemp -d /tmp/test_mqtt_dns.XXXXXX)
+trap 'kill $(jobs -p) 2>/dev/null; wait 2>/dev/null; rm -rf "$T"' EXIT
+DNS_TIMEOUT=6
+
 : >"$T/queries"
-$PY "$LIB/dnsstub.py" $NS 53 "$T/queries" --nxdomain gone.scourwatch.test >"$T/stub.out" 2>&1 &
-wait_for grep -q ready "$T/stub.out" || {
-    tap_fail "the DNS stub listens on $NS:53" "$(cat "$T/stub.out")"
+$PY "$LIB/dnsstub.py" auto 53 "$T/queries" --nxdomain gone.scourwatch.test >"$T/stub.out" 2>&1 &
+# "ready ADDR" once bound ("^ready": a bind error says "already in use")
+wait_for grep -q '^ready ' "$T/stub.out"
+NS=$(sed -n 's/^ready //p' "$T/stub.out")
+if [ -z "$NS" ]; then
+    tap_fail "the DNS stub listens on a loopback address, port 53" "$(cat "$T/stub.out")"
     tap_done
     exit
-}
+fi
+echo "# DNS stub on $NS:53"
+printf 'nameserver %s\noptions timeout:%d attempts:1\n' "$NS" $DNS_TIMEOUT >"$T/resolv.conf"
+printf '127.0.0.1 localhost\n127.0.0.1 broker.scourwatch.test\n' >"$T/hosts"
+printf 'hosts: files dns\n' >"$T/nsswitch.conf"
 $PY "$LIB/tonelog.py" "$T/tone.log" 1200
 
 ns_scourd() { # NAME HOST [scourd options]: scourd -c NAME.conf in the namespace, stderr NAME.err;

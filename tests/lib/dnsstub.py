@@ -4,11 +4,19 @@ answered NXDOMAIN at once, every other query is swallowed (the client times out)
 server that is unreachable. Each query is logged as "QNAME QTYPE ANSWER" (one line, flushed) to
 LOG. Plain UDP on ADDR:PORT; written from RFC 1035 section 4.1 (header, question).
 
-usage: dnsstub.py ADDR PORT LOG [--nxdomain NAME ...]
+ADDR "auto" takes a loopback address of its own: a random one in 127.0.0.0/8 (not in 127.0.0.0/16,
+where the host's own services sit), tried until one can be bound, so that test runs sharing a
+machine never share a stub. Once bound, "ready ADDR" is printed; a bind that fails ends the stub
+with "error: ..." (status 1).
+
+usage: dnsstub.py ADDR|auto PORT LOG [--nxdomain NAME ...]
 """
 import argparse
+import errno
+import random
 import socket
 import struct
+import sys
 
 p = argparse.ArgumentParser()
 p.add_argument("addr")
@@ -19,9 +27,23 @@ a = p.parse_args()
 nx = {n.lower().rstrip(".") for n in a.nxdomain}
 
 s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-s.bind((a.addr, a.port))
+addr = a.addr
+for attempt in range(100):
+    if a.addr == "auto":
+        addr = "127.%d.%d.%d" % (random.randint(1, 254), random.randint(0, 255),
+                                 random.randint(1, 254))
+    try:
+        s.bind((addr, a.port))
+        break
+    except OSError as e:
+        if a.addr != "auto" or e.errno != errno.EADDRINUSE:
+            print("error: cannot bind %s:%d: %s" % (addr, a.port, e), flush=True)
+            sys.exit(1)
+else:
+    print("error: no free loopback address for port %d in 100 tries" % a.port, flush=True)
+    sys.exit(1)
 log = open(a.log, "a")
-print("ready", flush=True)
+print("ready %s" % addr, flush=True)
 while True:
     q, peer = s.recvfrom(4096)
     if len(q) < 12:
