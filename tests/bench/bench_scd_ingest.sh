@@ -30,7 +30,7 @@ read -r u1 s1 m1 e1 <"$T/t1"
 calc() { awk "BEGIN { printf \"%.6f\", $1 }"; }
 cpu1=$(calc "$u1 + $s1")
 
-MQTT_PORT=$(free_port)
+MQTT_PORT= # mqtt_start picks a free port
 mqtt_start "$T/broker"
 tone_conf "$T/c.conf" "$T/state"
 sed -i '/^\[analysis\]/,/^\[mqtt\]/{/^\[mqtt\]/!d}' "$T/c.conf" # shipped analysis/decision

@@ -40,6 +40,7 @@ msec_conf "$ETC/central.conf" "$T/central.conf" \
 CLOG=$T/central.conf.log
 # ---- gateway broker, bridge included
 GW=$(free_port)
+[ "$GW" != "$CP" ] || GW=$(free_port) # two distinct ports (nothing listens on either yet)
 mkdir -p "$T/gwdb"
 msec_passwd "$T/gw.passwd" scourd 'sc0urd-pw' operator 'op-pw' reader 'rd-pw'
 sed "s/bridge1/$BID/g" "$ETC/scourwatch.acl" >"$T/gw.acl"

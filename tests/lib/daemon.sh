@@ -1,15 +1,41 @@
 # Helpers for the daemon's integration tests (source after tap.sh).
 #   mqtt_start DIR [CONF-LINES]  start a private mosquitto on a free 127.0.0.1 port; sets
-#                                MQTT_PORT and MQTT_PID (persistence on, in DIR)
+#                                MQTT_PORT and MQTT_PID (persistence on, in DIR). A port already
+#                                in MQTT_PORT is kept (a restart); otherwise a new one is tried
+#                                when the broker could not have the one chosen
 #   mqtt_stop                    stop it (waits)
 #   mqtt_sub FILE [ARGS]         mosquitto_sub -v on scourwatch/# into FILE (QoS 1, persistent
 #                                session, a new client id per call), sets SUB_PID
 #   wait_for CMD... (up to 20 s) / free_port
+#   listens PID PORT / wait_listening PID PORT: process PID holds the listening socket on
+#                                127.0.0.1:PORT (now / within 20 s, failing at once if PID ends)
+# Other test runs may share this machine and its loopback (a second checkout's make check, a
+# benchmark): a port that answers is not proof that it is our broker that answers, so every
+# broker is checked to own its listening socket before it is used.
+
+# free_port: a random port on 127.0.0.1 where nothing listens, below the kernel's ephemeral range
+# (ip_local_port_range): the kernel never gives such a port to an outgoing connection, so a
+# broker restarted on it cannot find it taken by some client's socket.
 free_port() {
-    local p
+    local lo=10000 hi p
+    read -r hi _ </proc/sys/net/ipv4/ip_local_port_range 2>/dev/null || hi=32768
+    [ "$hi" -gt $((lo + 1000)) ] 2>/dev/null || { lo=20000 hi=50000; }
     for _ in $(seq 50); do
-        p=$((20000 + RANDOM % 30000))
+        p=$((lo + (RANDOM * 32768 + RANDOM) % (hi - lo)))
         if ! (exec 3<>"/dev/tcp/127.0.0.1/$p") 2>/dev/null; then echo "$p"; return 0; fi
+    done
+    return 1
+}
+
+listens() { # PID PORT
+    ss -Hltnp "sport = :$2" 2>/dev/null | grep -q "pid=$1,"
+}
+
+wait_listening() { # PID PORT
+    for _ in $(seq 200); do
+        listens "$1" "$2" && return 0
+        kill -0 "$1" 2>/dev/null || return 1
+        sleep 0.1
     done
     return 1
 }
@@ -20,23 +46,31 @@ wait_for() { # CMD...: poll for up to 20 s
 }
 
 mqtt_start() {
-    local dir=$1; shift
+    local dir=$1 keep=${MQTT_PORT:-} try
+    shift
     mkdir -p "$dir"
-    : "${MQTT_PORT:=$(free_port)}"
-    {
-        echo "listener $MQTT_PORT 127.0.0.1"
-        echo "allow_anonymous true"
-        echo "persistence true"
-        echo "persistence_location $dir/"
-        echo "autosave_interval 1"
-        # started as root, mosquitto would switch to user "mosquitto", which cannot write the
-        # persistence file into our 0700 directory (and a restart would then lose the sessions)
-        echo "user $(id -un)"
-        for l in "$@"; do echo "$l"; done
-    } >"$dir/mosquitto.conf"
-    mosquitto -c "$dir/mosquitto.conf" >>"$dir/mosquitto.log" 2>&1 &
-    MQTT_PID=$!
-    wait_for bash -c "exec 3<>/dev/tcp/127.0.0.1/$MQTT_PORT"
+    for try in 1 2 3; do
+        [ -n "$keep" ] || MQTT_PORT=$(free_port)
+        {
+            echo "listener $MQTT_PORT 127.0.0.1"
+            echo "allow_anonymous true"
+            echo "persistence true"
+            echo "persistence_location $dir/"
+            echo "autosave_interval 1"
+            # started as root, mosquitto would switch to user "mosquitto", which cannot write the
+            # persistence file into our 0700 directory (and a restart would then lose the sessions)
+            echo "user $(id -un)"
+            for l in "$@"; do echo "$l"; done
+        } >"$dir/mosquitto.conf"
+        mosquitto -c "$dir/mosquitto.conf" >>"$dir/mosquitto.log" 2>&1 &
+        MQTT_PID=$!
+        wait_listening "$MQTT_PID" "$MQTT_PORT" && return 0
+        echo "mqtt_start: mosquitto (try $try) does not listen on 127.0.0.1:$MQTT_PORT:" \
+            "$(tail -n 2 "$dir/mosquitto.log" | tr '\n' ' ')" >&2
+        mqtt_stop
+        [ -z "$keep" ] || return 1 # the port was given: no other will do
+    done
+    return 1
 }
 
 mqtt_stop() {

@@ -8,7 +8,8 @@
 #   msec_conf SRC DST SED-EXPR...   DST = the shipped broker config SRC with the deployment
 #                               paths and ports replaced (sed -e each expression), plus a log file
 #                               with subscribe events (DST.log) for msec_wait_sub
-#   msec_start CONF PORT        start mosquitto -c CONF; sets MSEC_PID; waits for the port
+#   msec_start CONF PORT        start mosquitto -c CONF; sets MSEC_PID; waits until it listens
+#                               on PORT (fails if it cannot have the port)
 #   msec_stop PID               SIGTERM and wait (persistence is written at exit)
 #   msec_sub FILE PORT USER PASS CLIENT_ID LOG [ARGS]   TLS subscriber on scourwatch/# (-v, QoS 1,
 #                               persistent session); waits until LOG shows its subscription;
@@ -65,7 +66,8 @@ msec_start() {
     local conf=$1 port=$2
     mosquitto -c "$conf" >>"$conf.stderr" 2>&1 &
     MSEC_PID=$!
-    wait_for bash -c "exec 3<>/dev/tcp/127.0.0.1/$port"
+    # our broker's own listening socket, not one that another run's broker holds on this port
+    wait_listening "$MSEC_PID" "$port"
 }
 
 msec_stop() {
