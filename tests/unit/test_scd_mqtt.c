@@ -11,7 +11,11 @@
  * session (clean_session = false), and the broker must remember it across its restart to queue
  * the messages that arrive before the subscriber has reconnected. For the PUBLISHER, persistence
  * changes nothing: its unacknowledged messages are re-sent by libmosquitto or, after a restart,
- * from the outbox. If mosquitto is not installed the tests are skipped (it is in DEB_PACKAGES). */
+ * from the outbox. If mosquitto is not installed the tests are skipped (it is in DEB_PACKAGES).
+ *
+ * Other test runs may share the machine and its loopback (a second checkout's make check): a
+ * broker counts as started only once ITS pid holds the listening socket (ss -ltnp), never because
+ * something answers on the port, and a port meant to be dead is held bound here, unlistened. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -30,6 +34,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/random.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -62,19 +67,6 @@ static uint64_t now_ms(void)
     return (uint64_t)ts.tv_sec * 1000u + (uint64_t)ts.tv_nsec / 1000000u;
 }
 
-static int free_port(void)
-{
-    struct sockaddr_in a = {.sin_family = AF_INET, .sin_addr.s_addr = htonl(INADDR_LOOPBACK)};
-    socklen_t len = sizeof(a);
-    int fd = socket(AF_INET, SOCK_STREAM, 0), p;
-    if (fd < 0 || bind(fd, (struct sockaddr *)&a, sizeof(a)) < 0 ||
-        getsockname(fd, (struct sockaddr *)&a, &len) < 0)
-        return -1;
-    p = ntohs(a.sin_port);
-    close(fd);
-    return p;
-}
-
 static bool port_open(int p)
 {
     struct sockaddr_in a = {.sin_family = AF_INET,
@@ -84,6 +76,89 @@ static bool port_open(int p)
     bool ok = connect(fd, (struct sockaddr *)&a, sizeof(a)) == 0;
     close(fd);
     return ok;
+}
+
+/* A random port on 127.0.0.1 where nothing listens, below the kernel's ephemeral range: no
+ * outgoing connection is ever given such a port, so a broker restarted on it finds it free. */
+static int free_port(void)
+{
+    int lo = 10000, hi = 32768;
+    FILE *f = fopen("/proc/sys/net/ipv4/ip_local_port_range", "r");
+    if (f) {
+        if (fscanf(f, "%d", &hi) != 1)
+            hi = 32768;
+        fclose(f);
+    }
+    if (hi < lo + 1000) {
+        lo = 20000;
+        hi = 50000;
+    }
+    for (int i = 0; i < 50; i++) {
+        unsigned r = 0;
+        if (getrandom(&r, sizeof(r), 0) != (ssize_t)sizeof(r))
+            r = (unsigned)getpid() * 2654435761u + (unsigned)i;
+        int p = lo + (int)(r % (unsigned)(hi - lo));
+        if (!port_open(p))
+            return p;
+    }
+    return -1;
+}
+
+/* A port where nothing can listen while *ret_fd stays open: bound here (no SO_REUSEADDR, never
+ * listen()ed), so a connect is refused and no broker of any run can bind it. */
+static int dead_port(int *ret_fd)
+{
+    struct sockaddr_in a = {.sin_family = AF_INET, .sin_addr.s_addr = htonl(INADDR_LOOPBACK)};
+    socklen_t len = sizeof(a);
+    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    if (fd < 0)
+        return -1;
+    if (bind(fd, (struct sockaddr *)&a, sizeof(a)) < 0 ||
+        getsockname(fd, (struct sockaddr *)&a, &len) < 0) {
+        close(fd);
+        return -1;
+    }
+    *ret_fd = fd;
+    return ntohs(a.sin_port);
+}
+
+/* Process pid holds the listening TCP socket on 127.0.0.1:p (ss, from iproute2). */
+static bool pid_listens(pid_t pid, int p)
+{
+    char cmd[96], want[32], line[512];
+    bool found = false;
+    snprintf(cmd, sizeof(cmd), "ss -Hltnp 'sport = :%d' 2>/dev/null", p);
+    snprintf(want, sizeof(want), "pid=%d,", (int)pid);
+    FILE *f = popen(cmd, "r");
+    if (!f)
+        return false;
+    while (fgets(line, sizeof(line), f))
+        if (strstr(line, want))
+            found = true;
+    pclose(f);
+    return found;
+}
+
+/* Waits up to 5 s until pid listens on p; false at once when pid has exited (then reaped). */
+static bool wait_listening(pid_t pid, int p)
+{
+    for (uint64_t t0 = now_ms(); now_ms() - t0 < 5000; usleep(20000)) {
+        if (pid_listens(pid, p))
+            return true;
+        if (waitpid(pid, NULL, WNOHANG) == pid)
+            return false;
+    }
+    return false;
+}
+
+/* The last n lines of a log file as "# " lines of the TAP output (a failure's diagnosis). */
+static void print_tail(const char *path, int n)
+{
+    char cmd[600];
+    snprintf(cmd, sizeof(cmd), "tail -n %d '%s' 2>&1 | sed 's/^/# /'", n, path);
+    fflush(stdout);
+    if (system(cmd)) {
+    }
 }
 
 static int broker_start(void)
@@ -116,15 +191,14 @@ static int broker_start(void)
         execl(mosq_bin, "mosquitto", "-c", conf, (char *)NULL);
         _exit(127);
     }
-    for (uint64_t t0 = now_ms(); now_ms() - t0 < 5000;) {
-        if (port_open(port))
-            return 0;
-        if (waitpid(broker, NULL, WNOHANG) == broker) {
-            broker = -1;
-            return -1;
-        }
-        usleep(20000);
-    }
+    if (wait_listening(broker, port))
+        return 0;
+    print_message("# mosquitto does not listen on 127.0.0.1:%d:\n", port);
+    snprintf(conf, sizeof(conf), "%s/mosquitto.log", top);
+    print_tail(conf, 5);
+    kill(broker, SIGKILL);
+    waitpid(broker, NULL, 0);
+    broker = -1;
     return -1;
 }
 
@@ -157,11 +231,10 @@ static int group_setup(void **state)
     signal(SIGPIPE, SIG_IGN);
     if (!*mosq_bin)
         return 0; /* have_broker stays false: broker tests skip */
-    port = free_port();
-    if (port < 0 || broker_start() < 0)
-        return -1;
-    have_broker = true;
-    return 0;
+    /* up to 3 ports: another run may take the one chosen first */
+    for (int i = 0; i < 3 && !have_broker; i++)
+        have_broker = (port = free_port()) > 0 && broker_start() == 0;
+    return have_broker ? 0 : -1;
 }
 
 static int group_teardown(void **state)
@@ -781,10 +854,9 @@ static void test_broker_outage_no_loss(void **state)
         n = sub_get(s, "test/w8/window", got, SUB_MAX);
         for (int i = 0; i < n; i++)
             print_message("# got %s\n", got[i].payload);
-        char cmd[600];
-        snprintf(cmd, sizeof(cmd), "cp %s/mosquitto.log /tmp/pub-mosq.log", top);
-        if (system(cmd)) {
-        }
+        char log[400];
+        snprintf(log, sizeof(log), "%s/mosquitto.log", top);
+        print_tail(log, 40);
     }
     assert_true(n >= 20);
     usleep(300000); /* late duplicates, if any, are counted too */
@@ -816,16 +888,18 @@ static void sigkill_case(const char *name, bool child_online, int kill_after)
     char topic[64];
     snprintf(topic, sizeof(topic), "test/%s/window", name);
     struct sub *s = sub_start(NULL, topic);
-    int pfd[2];
+    int pfd[2], dead_fd = -1;
+    /* Offline child: a port where nothing can listen (held here until the child is gone), so
+     * everything must come from the outbox after the restart. */
+    int dead = child_online ? port : dead_port(&dead_fd);
+    assert_true(dead > 0);
     assert_int_equal(pipe(pfd), 0);
     pid_t pid = fork();
     assert_true(pid >= 0);
     if (pid == 0) {
         struct pub p;
         close(pfd[0]);
-        /* Offline child: a port where nothing listens, so everything must come from the
-         * outbox after the restart. */
-        pub_open(&p, name, child_online ? port : free_port(), NULL, NULL);
+        pub_open(&p, name, dead, NULL, NULL);
         for (int seq = 0;; seq++) {
             uint64_t id;
             char json[64];
@@ -848,6 +922,8 @@ static void sigkill_case(const char *name, bool child_online, int kill_after)
     }
     kill(pid, SIGKILL);
     waitpid(pid, NULL, 0);
+    if (dead_fd >= 0)
+        close(dead_fd);
     while (read(pfd[0], &id, sizeof(id)) == sizeof(id))
         last = id;
     close(pfd[0]);
@@ -949,11 +1025,11 @@ static pid_t tls_broker_start(const char *d, int p)
         execl(mosq_bin, "mosquitto", "-c", conf, (char *)NULL);
         _exit(127);
     }
-    for (uint64_t t0 = now_ms(); pid > 0 && now_ms() - t0 < 5000; usleep(20000)) {
-        if (port_open(p))
-            return pid;
-        if (waitpid(pid, NULL, WNOHANG) == pid)
-            return -1;
+    if (pid > 0 && wait_listening(pid, p))
+        return pid;
+    if (pid > 0) {
+        kill(pid, SIGKILL);
+        waitpid(pid, NULL, 0);
     }
     return -1;
 }
@@ -1011,8 +1087,10 @@ static void test_tls_and_password(void **state)
     snprintf(d, sizeof(d), "%s/tls", top);
     mkdir(d, 0700);
     assert_int_equal(make_pki(d), 0);
-    int p = free_port();
-    pid_t b = tls_broker_start(d, p);
+    int p = -1;
+    pid_t b = -1;
+    for (int i = 0; i < 3 && b <= 0; i++) /* another run may take the port first */
+        b = (p = free_port()) > 0 ? tls_broker_start(d, p) : -1;
     assert_true(b > 0);
 
     struct tls_client good, badpw, anon, badca;
