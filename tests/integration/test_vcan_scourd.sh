@@ -58,11 +58,13 @@ conf() { # NAME STATE [extra lines appended]
     printf '[can]\ninterface = vcan0\n' >>"$out/$n.conf"
     for l in "$@"; do echo "$l" >>"$out/$n.conf"; done
 }
-conf a /tmp/st-a
-conf b /tmp/st-b
-conf c /tmp/st-c
-conf c2 /tmp/st-c2 "rcvbuf_bytes = 4096"
-conf d /tmp/st-d "reopen_s = 0.2" "[analysis]" "segment_s = 20" "welch_nperseg = 1024"
+# state directories under $T: in the guest that is its own tmpfs (only $T/out is the host's), on
+# the host path this run's own directory, never a path another run could share
+conf a "$T/st-a"
+conf b "$T/st-b"
+conf c "$T/st-c"
+conf c2 "$T/st-c2" "rcvbuf_bytes = 4096"
+conf d "$T/st-d" "reopen_s = 0.2" "[analysis]" "segment_s = 20" "welch_nperseg = 1024"
 for n in a c2 d; do
     tap_check "config $n.conf is valid" "$BIN/scourd" --check-config "$out/$n.conf"
 done

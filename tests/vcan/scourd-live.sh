@@ -4,7 +4,7 @@
 # mosquitto on 127.0.0.1 inside. It only records; the host test judges. DIR (VCAN_OUT) holds the
 # inputs the host prepared and receives the results:
 #   in:  bin (path of the build's bin/), port (for the broker started here), a.conf b.conf c.conf
-#        c2.conf d.conf (scourd configs, state under /tmp), h.log (the scenario's candump log,
+#        c2.conf d.conf (scourd configs, state under the test's own directory), h.log (the scenario's candump log,
 #        from bridge-sim on the host), ladder.txt (lines "NAME FILE PROBE CANPLAYER-OPTIONS..."
 #        of the speed ladder), tone.bin (feeder records), outage.txt (feeder --at arguments, one
 #        "T CMD" a line), bs.args (bridge-sim run options)
@@ -20,6 +20,10 @@ B=$(cat bin)
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 exec 3>>log
 PORT=$(cat port)
+# scratch files (the broker's config, candump recordings before they are copied out): a directory
+# of this run's own, on the guest's tmpfs there, and never a fixed /tmp path on the host path
+scratch=$(mktemp -d "${TMPDIR:-/tmp}/scourd-live.XXXXXX") || exit 2
+trap 'rm -rf "$scratch"' EXIT
 # fork-free helpers where they run in loops (every fork+exec costs ~0.1-0.3 s under TCG)
 log() {
     local up _
@@ -106,8 +110,8 @@ tm() { # NAME CMD...: runs CMD, appends "NAME wall_s status" to times.txt
 : >times.txt
 want() { [[ " ${SCOURWATCH_VCAN_PARTS:-0 1 2 3 4} " == *" $1 "* ]]; }
 
-printf 'listener %s 127.0.0.1\nallow_anonymous true\npersistence false\n' $PORT >/tmp/mosq.conf
-mosquitto -c /tmp/mosq.conf >>log 2>&1 &
+printf 'listener %s 127.0.0.1\nallow_anonymous true\npersistence false\n' $PORT >"$scratch/mosq.conf"
+mosquitto -c "$scratch/mosq.conf" >>log 2>&1 &
 broker=$!
 for ((i = 0; i < 100; i++)); do
     (exec 5<>/dev/tcp/127.0.0.1/$PORT) 2>/dev/null && break
@@ -120,7 +124,7 @@ if want 0; then
     log "part 0"
     rcv_count
     before=$n
-    candump -L -d -r 16777216 vcan0 >/tmp/bs.log 2>>log &
+    candump -L -d -r 16777216 vcan0 >"$scratch/bs.log" 2>>log &
     dump=$!
     wait_rcv "$before"
     read -r -a bsargs <bs.args
@@ -128,7 +132,7 @@ if want 0; then
     sleep 0.5
     kill -INT "$dump"
     wait "$dump"
-    cp /tmp/bs.log bs.log
+    cp "$scratch/bs.log" bs.log
     log "bridge-sim --can done"
 fi
 
@@ -140,7 +144,7 @@ if want 1; then
     start_daemon a
     rcv_count
     before=$n
-    candump -L -d -r 16777216 vcan0 >/tmp/rec.log 2>>log &
+    candump -L -d -r 16777216 vcan0 >"$scratch/rec.log" 2>>log &
     dump=$!
     wait_rcv "$before"
     tm canplayer-a canplayer -I h20.log
@@ -148,7 +152,7 @@ if want 1; then
     kill -INT "$dump"
     wait "$dump"
     stop_daemon a
-    cp /tmp/rec.log rec.log
+    cp "$scratch/rec.log" rec.log
 fi
 
 # ---- 2. the recorded log by canplayer into a fresh scourd --------------------------------------
