@@ -193,7 +193,8 @@ echo "modprobe $*" >>"$(dirname "$0")/calls"
 FAKE
 chmod +x "$fake/ip" "$fake/modprobe"
 : >"$fake/calls"
-PATH=$fake:$PATH "$run" --force-host -- bash -c 'echo "ran guest=$VCAN_GUEST"; exit 4' \
+# (VCAN_NETNS=0: the host's own namespace; the private one is checked after these)
+VCAN_NETNS=0 PATH=$fake:$PATH "$run" --force-host -- bash -c 'echo "ran guest=$VCAN_GUEST"; exit 4' \
     >"$tmp/stdout6" 2>"$tmp/stderr6"
 rc=$?
 want="modprobe vcan
@@ -213,7 +214,7 @@ else
 fi
 echo 16 >"$fake/state/vcan0"
 : >"$fake/calls"
-VCAN_FD=1 PATH=$fake:$PATH "$run" --force-host -- true >/dev/null 2>"$tmp/stderr7"
+VCAN_NETNS=0 VCAN_FD=1 PATH=$fake:$PATH "$run" --force-host -- true >/dev/null 2>"$tmp/stderr7"
 rc=$?
 want="ip link set dev vcan0 down
 ip link set dev vcan0 mtu 72
@@ -228,6 +229,63 @@ if [ "$rc" -eq 0 ] && [ "$(head -1 "$tmp/stderr7")" = "vcan-run: host vcan0" ] &
 else
     tap_fail "host path: existing vcan0 set to MTU 72 for VCAN_FD=1, then its MTU 16 restored, kept" \
         "status $rc; stderr: $(cat "$tmp/stderr7"); calls: $got"
+fi
+
+# The host path in a network namespace of its own (root): a stand-in ip whose interfaces live in
+# the namespace it runs in (state per /proc/self/ns/net, as the kernel keeps them), with an
+# existing vcan0 in this test's namespace that must stay untouched. Expected: the command runs in
+# another network namespace than this test's, with its own vcan0 created there; this one's vcan0
+# keeps its MTU; stderr says so.
+if [ "$(id -u)" -eq 0 ] && unshare -n true 2>/dev/null; then
+    nsfake=$tmp/nsfake
+    mkdir -p "$nsfake"
+    cat >"$nsfake/ip" <<'FAKE'
+#!/bin/bash
+st=$(dirname "$0")/state-$(readlink /proc/self/ns/net | tr -cd 0-9)
+mkdir -p "$st"
+echo "$(basename "$st") ip $*" >>"$(dirname "$0")/calls"
+[ "$1" = -d ] && shift
+[ "$4" = lo ] && exit 0
+case "$1 $2" in
+"link show")
+    [ -f "$st/$4" ] || exit 1
+    echo "2: $4: <NOARP,UP,LOWER_UP> mtu $(cat "$st/$4") qdisc noqueue state UNKNOWN"
+    echo "    vcan numtxqueues 1 numrxqueues 1"
+    ;;
+"link add")
+    [ -f "$st/$4" ] && exit 2
+    # vcan-run's probe: its namespace vanishes with it, which a stand-in cannot see (and the
+    # kernel reuses namespace inode numbers), so its interfaces leave no state
+    tr '\0' '\n' <"/proc/$PPID/cmdline" | grep -qx probe || echo 72 >"$st/$4"
+    ;;
+"link set") [ -f "$st/$4" ] || exit 1; if [ "$5" = mtu ]; then echo "$6" >"$st/$4"; fi ;;
+"link del") rm "$st/$4" ;;
+*) exit 1 ;;
+esac
+FAKE
+    printf '#!/bin/sh\n' >"$nsfake/modprobe"
+    chmod +x "$nsfake/ip" "$nsfake/modprobe"
+    myns=$(readlink /proc/self/ns/net | tr -cd 0-9)
+    mkdir -p "$nsfake/state-$myns"
+    echo 16 >"$nsfake/state-$myns/vcan0"
+    : >"$nsfake/calls"
+    PATH=$nsfake:$PATH "$run" --force-host -- bash -c \
+        'echo "ns=$(readlink /proc/self/ns/net | tr -cd 0-9) guest=$VCAN_GUEST"; exit 5' \
+        >"$tmp/stdout8" 2>"$tmp/stderr8"
+    rc=$?
+    ns8=$(sed -n 's/^ns=\([0-9]*\) guest=0$/\1/p' "$tmp/stdout8")
+    if [ "$rc" -eq 5 ] && [ -n "$ns8" ] && [ "$ns8" != "$myns" ] &&
+        [ "$(head -1 "$tmp/stderr8")" = "vcan-run: host vcan0 (created here, in a network namespace of its own)" ] &&
+        grep -q "^state-$ns8 ip link add dev vcan0 type vcan\$" "$nsfake/calls" &&
+        ! grep -q "^state-$myns ip link \(add\|set\|del\)" "$nsfake/calls" &&
+        [ "$(cat "$nsfake/state-$myns/vcan0")" = 16 ]; then
+        tap_ok "host path: the command in a network namespace of its own, vcan0 made there, this one's untouched"
+    else
+        tap_fail "host path: the command in a network namespace of its own, vcan0 made there, this one's untouched" \
+            "status $rc (want 5); stdout: $(cat "$tmp/stdout8"); this namespace $myns; stderr: $(cat "$tmp/stderr8"); calls: $(cat "$nsfake/calls")"
+    fi
+else
+    tap_skip "host path in a network namespace of its own" "needs root and unshare -n"
 fi
 
 # ---- 6. the initramfs cache ----------------------------------------------------------------------

@@ -3,7 +3,10 @@
 #
 # Runs CMD where a real vcan0 exists and exits with CMD's exit status:
 #   - on the host, when vcan0 already exists there or can be created (modprobe vcan; ip link add);
-#     an interface created here is deleted afterwards;
+#     an interface created here is deleted afterwards. Where a network namespace can be made
+#     (root, unshare -n) and the interfaces can be created in it, CMD runs in one of its own
+#     instead (lo up, fresh vcan interfaces): then no other run on this machine shares its vcan0
+#     or its loopback ports;
 #   - otherwise inside a qemu guest (TCG): Debian kernel + busybox initramfs (tests/vcan/
 #     vcan-image.sh), the host's root read-only over 9p, chroot into it, lo and vcan0 up, CMD run
 #     with the host's binaries in the same working directory and the passed-through environment.
@@ -27,6 +30,8 @@
 #   line), VCAN_9P_CACHE (cache mode of the host root mount, default loose), VCAN_BZIMAGE=1 (boot
 #   the compressed bzImage instead of the PVH vmlinux).
 #   VCAN_IP=busybox: the guest brings interfaces up with busybox ip, not the host's iproute2.
+#   VCAN_NETNS=0: the host path stays in the host's network namespace (an existing vcan0 there
+#   is used, shared with whatever else uses it).
 # The command sees VCAN_GUEST=1 in the guest, VCAN_GUEST=0 on the host, and in the guest
 # VCAN_IP_TOOL=iproute2|busybox.
 # Passed into the guest: PATH HOME LANG LC_* TZ USER LOGNAME TERM BUILD CMOCKA_* *SAN_OPTIONS
@@ -60,6 +65,19 @@ timeout_s=${VCAN_TIMEOUT:-300}
 case $timeout_s in '' | *[!0-9]* | 0) die "VCAN_TIMEOUT must be whole seconds > 0, not '$timeout_s'" ;; esac
 
 # ---- host path ------------------------------------------------------------------------------------
+# Two runs on one CAN-capable machine would share the host's vcan0 (each seeing the other's
+# frames, one deleting it under the other) and its loopback: where it can, the host path runs in
+# a network namespace of its own. Probed first: a namespace where the interfaces can be created
+# (it vanishes with the probe). Inside, VCAN_IN_NETNS=1 and lo is brought up.
+if [ "$mode" != guest ] && [ "${VCAN_NETNS:-1}" = 1 ] && [ -z "${VCAN_IN_NETNS:-}" ] &&
+    unshare -n -- bash -c 'modprobe vcan 2>/dev/null
+        for i in $1; do ip link add dev "$i" type vcan || exit 1; done' probe "$ifaces" \
+        >/dev/null 2>&1; then
+    VCAN_IN_NETNS=1 exec unshare -n -- bash "$0" --force-host -- "$@"
+fi
+if [ -n "${VCAN_IN_NETNS:-}" ]; then
+    ip link set dev lo up || die "cannot bring lo up in the private network namespace"
+fi
 created=()  # interfaces created here: deleted afterwards
 restore=()  # "iface mtu" of existing interfaces whose MTU was changed here: restored afterwards
 host_cleanup() {
@@ -98,7 +116,7 @@ if [ "$mode" != guest ]; then
     if host_prepare; then
         trap host_cleanup EXIT
         trap 'exit 130' INT TERM
-        say "host $ifaces${created[*]:+ (created here)}"
+        say "host $ifaces${created[*]:+ (created here${VCAN_IN_NETNS:+, in a network namespace of its own})}"
         export VCAN_GUEST=0
         # On a terminal, --foreground keeps the command in the terminal's process group (it may
         # read from it); without a terminal, timeout's own group also catches its children.
