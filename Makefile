@@ -5,8 +5,9 @@
 # the libraries directly. Every library comes from pkg-config; the Debian packages the project
 # needs are listed once, in DEB_PACKAGES below, and installed by `make deps`.
 #
-# Targets: all, deps, check, check-asan, check-ubsan, fuzz, bench, format, format-check, lint,
-# demo, install, clean.  Build directory: BUILD (default build/); sanitizer builds use their own.
+# Targets: all, deps, check, check-parallel, check-asan, check-ubsan, fuzz, bench, format,
+# format-check, lint, demo, install, clean.  Build directory: BUILD (default build/); sanitizer
+# builds use their own.
 
 BUILD      ?= build
 PREFIX     ?= /usr/local
@@ -85,7 +86,7 @@ ALL_SRCS := $(foreach d,$(LIB_DIRS),$(wildcard $(d)/*.c)) $(UNIT_SRCS) $(BENCH_S
 	$(FUZZ_SRCS)
 ALL_HDRS := $(foreach d,$(LIB_DIRS),$(wildcard $(d)/*.h)) $(wildcard tests/*/*.h)
 
-.PHONY: all deps check check-unit check-asan check-ubsan fuzz fuzz-build bench format \
+.PHONY: all deps check check-parallel check-unit check-asan check-ubsan fuzz fuzz-build bench format \
 	format-check lint demo install clean
 .DELETE_ON_ERROR:
 
@@ -141,6 +142,12 @@ deps:
 # TAP output and ends with the line "N passed, N failed[, N skipped]".
 check: all
 	@BUILD=$(BUILD) tests/run-tests.sh
+
+# Two whole suites at once, each in a fresh clone of this checkout (tests/run-parallel.sh): no
+# test may collide with another run on the same machine. PARALLEL_COPIES (default 2).
+PARALLEL_COPIES ?= 2
+check-parallel:
+	@BUILD=$(BUILD) tests/run-parallel.sh $(PARALLEL_COPIES)
 
 check-asan:
 	$(MAKE) BUILD=build-asan EXTRA_CFLAGS="-fsanitize=address -fno-omit-frame-pointer" \
