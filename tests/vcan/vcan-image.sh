@@ -10,7 +10,10 @@
 #
 # Cache: $SCOURWATCH_VCAN_CACHE (default /var/cache/scourwatch-vcan, or ~/.cache/scourwatch-vcan
 # when that is not writable), kept between CI runs;
-# concurrent callers serialise on a lock file there. Without apt (no lists, no network) the newest
+# concurrent callers serialise on a lock file there (every write happens under it, each file is
+# published whole by mv). The caller boots the printed files after the lock is released, so
+# nothing used in the last 15 minutes is deleted (an older kernel, surplus initramfs images):
+# another run may be about to boot it. Without apt (no lists, no network) the newest
 # kernel already in the cache is used. Exit status non-zero, with a message, when nothing usable
 # can be produced.
 set -euo pipefail
@@ -29,6 +32,8 @@ WANT_MODULES="virtio_pci 9pnet_virtio 9p can-raw can-bcm vcan virtio-rng"
 
 die() { echo "vcan-image: $*" >&2; exit 1; }
 log() { echo "vcan-image: $*" >&2; }
+
+recent() { [ -n "$(find "$1" -maxdepth 0 -mmin -15 2>/dev/null)" ]; } # FILE: modified < 15 min ago
 
 mkdir -p "$cache" || die "cannot create cache directory $cache"
 exec 9>"$cache/.lock"
@@ -117,9 +122,11 @@ if [ ! -f "$kdir/.complete" ]; then
     touch "$kdir.new/.complete"
     rm -rf "$kdir"
     mv "$kdir.new" "$kdir"
-    # Older kernels (and their initramfs images) are no longer wanted.
+    # Older kernels (and their initramfs images) are no longer wanted, unless recently used.
     for old in "$cache"/kernel-*; do
-        [ "$old" = "$kdir" ] || rm -rf "$old" "$cache/initramfs-${old##*/kernel-}"-*.cpio
+        [ "$old" = "$kdir" ] && continue
+        recent "$old/.used" && continue
+        rm -rf "$old" "$cache/initramfs-${old##*/kernel-}"-*.cpio
     done
     rm -rf "$tmp"
     trap - EXIT
@@ -195,12 +202,15 @@ if [ ! -f "$initrd" ]; then
     (cd "$tmp/root" && find . | LC_ALL=C sort | "$busybox" cpio -o -H newc -R 0:0 2>/dev/null) \
         >"$tmp/initrd.cpio"
     mv "$tmp/initrd.cpio" "$initrd"
-    # Keep the four most recently used images of this kernel (other checkouts on the same machine
-    # may use other versions of the init script; a run about to boot one must still find it).
-    ls -1t "$cache/initramfs-$kver"-*.cpio | tail -n +5 | while read -r old; do rm -f "$old"; done
+    # Keep the four most recently used images of this kernel, and any used in the last 15 minutes
+    # (other checkouts on the same machine may use other versions of the init script; a run
+    # about to boot one must still find it).
+    ls -1t "$cache/initramfs-$kver"-*.cpio | tail -n +5 | while read -r old; do
+        recent "$old" || rm -f "$old"
+    done
     rm -rf "$tmp"
     trap - EXIT
 fi
 
-touch "$initrd" # most recently used
+touch "$initrd" "$kdir/.used" # most recently used
 printf 'VCAN_KVER=%q\nVCAN_KERNEL=%q\nVCAN_INITRD=%q\n' "$kver" "$kernel" "$initrd"
