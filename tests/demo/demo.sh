@@ -29,16 +29,18 @@ mkdir -p "$out"
 rm -f "$out/messages.txt" "$out/scourwatch-demo.png"
 start=$(date +%s)
 
-# a private broker on a free loopback port
+# a private broker on a free loopback port; started only once it holds the port itself (another
+# run's broker may answer on a port ours could not have: then another port)
+source "$top/tests/lib/daemon.sh" # free_port, wait_listening
 port=
-for _ in $(seq 50); do
-    p=$((20000 + RANDOM % 30000))
-    (exec 3<>"/dev/tcp/127.0.0.1/$p") 2>/dev/null || { port=$p; break; }
+for _ in 1 2 3; do
+    p=$(free_port) || break
+    printf 'listener %s 127.0.0.1\nallow_anonymous true\n' "$p" >"$tmp/mosquitto.conf"
+    mosquitto -c "$tmp/mosquitto.conf" >>"$tmp/mosquitto.log" 2>&1 &
+    pids+=($!)
+    if wait_listening "$!" "$p"; then port=$p; break; fi
 done
-printf 'listener %s 127.0.0.1\nallow_anonymous true\n' "$port" >"$tmp/mosquitto.conf"
-mosquitto -c "$tmp/mosquitto.conf" >"$tmp/mosquitto.log" 2>&1 &
-pids+=($!)
-for _ in $(seq 50); do (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null && break; sleep 0.1; done
+[ -n "$port" ] || { echo "demo: mosquitto could not listen: $(tail -n 3 "$tmp/mosquitto.log")" >&2; exit 1; }
 
 # the daemon's configuration: the shipped one, with the broker and the state directory
 {
