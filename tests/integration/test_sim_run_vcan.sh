@@ -5,7 +5,12 @@
 #      frames, and their IDs and payloads are identical, in order, to the candump log the same
 #      run (same seed) writes with --candump: the live path and the log path share one framer.
 #   2. `--speed 1` (real time) for 2 s of samples takes at least 1.9 s of wall time (pacing);
-#      `--speed 4` for 4 s of samples takes about 1 s (0.9 .. 3 s under the guest's TCG).
+#      `--speed 4` for 4 s of samples takes at least 0.9 s of wall time, and its frames go out
+#      within about 1 s: the kernel's receive timestamps (candump -L) of its first and last frame,
+#      nominally 0.995 s apart (its --candump log's first and last times / 4), are at most 3 s
+#      apart (the guest's TCG on a loaded host delays frames, never advances them). The wall time
+#      is not bounded above: it includes starting bridge-sim and building the model, which a
+#      loaded host can stretch to seconds under TCG (3.07 s seen once, two suites at once).
 source "$(dirname "$0")/../lib/tap.sh"
 SIM=$BIN/bridge-sim
 run=$SCOURWATCH_TOP/tests/vcan/vcan-run.sh
@@ -36,11 +41,24 @@ t0=$(date +%s.%N)
 "$sim" run --duration 2 --seed 5 --can vcan0 --speed 1 2>"$out/run3.err"
 echo "run3 $?" >>"$out/status"
 t1=$(date +%s.%N)
+# the frames of the --speed 4 run as received (kernel timestamps), once candump is registered
+timeout 60 candump -L -n "$(cat "$out/n4")" -r 4194304 vcan0 >"$out/live4.log" 2>>"$out/candump.err" &
+cpid=$!
+for ((i = 0; i < 200; i++)); do
+    while read -r l; do [[ $l == vcan0\ * ]] && break 2; done </proc/net/can/rcvlist_all
+    sleep 0.1
+done
+t3=$(date +%s.%N)
 "$sim" run --duration 4 --seed 5 --can vcan0 --speed 4 2>"$out/run4.err"
 echo "run4 $?" >>"$out/status"
 t2=$(date +%s.%N)
-echo "$t0 $t1 $t2" >"$out/times"
+echo "$t0 $t1 $t3 $t2" >"$out/times"
+wait "$cpid" 2>/dev/null
 GUEST
+# the --speed 4 run's frames, from the log path on the host: their count (for candump -n) and
+# the nominal span of their times at 4x
+"$SIM" run --duration 4 --seed 5 --candump "$tmp/file4.log" 2>/dev/null
+wc -l <"$tmp/file4.log" >"$tmp/n4"
 VCAN_OUT=$tmp VCAN_TIMEOUT=240 "$run" -- bash "$tmp/guest.sh" "$SIM" "$tmp" >"$tmp/stdout" 2>"$tmp/stderr"
 rc=$?
 path=$(grep -m1 -E '^vcan-run: (host vcan0|qemu guest, kernel [^ ]+)' "$tmp/stderr")
@@ -63,9 +81,16 @@ else
     tap_fail "live frames identical to the --candump log of the same run" \
         "$(diff <(cut -d' ' -f3 "$tmp/live.log") <(cut -d' ' -f3 "$tmp/file.log") | head -5)"
 fi
-read -r t0 t1 t2 <"$tmp/times"
+read -r t0 t1 t3 t2 <"$tmp/times"
 tap_check "--speed 1: 2 s of samples take >= 1.9 s (got $(echo "$t1 - $t0" | bc) s)" \
     /usr/bin/python3 -c "import sys; d = float(sys.argv[2]) - float(sys.argv[1]); assert d >= 1.9, d" "$t0" "$t1"
-tap_check "--speed 4: 4 s of samples take 0.9 .. 3 s (got $(echo "$t2 - $t1" | bc) s)" \
-    /usr/bin/python3 -c "import sys; d = float(sys.argv[2]) - float(sys.argv[1]); assert 0.9 <= d <= 3, d" "$t1" "$t2"
+tap_check "--speed 4: 4 s of samples take >= 0.9 s (got $(echo "$t2 - $t3" | bc) s)" \
+    /usr/bin/python3 -c "import sys; d = float(sys.argv[2]) - float(sys.argv[1]); assert d >= 0.9, d" "$t3" "$t2"
+span() { # candump -L FILE: last time - first time, s
+    awk -F'[()]' 'NR == 1 { a = $2 } { b = $2 } END { printf "%.3f", b - a }' "$1"
+}
+nominal=$(awk -v s="$(span "$tmp/file4.log")" 'BEGIN { printf "%.3f", s / 4 }')
+got=$(span "$tmp/live4.log")
+tap_check "--speed 4: its $(cat "$tmp/n4") frames go out in <= 3 s (got $got s on the wire, nominal $nominal s)" \
+    bash -c "[ \$(wc -l <'$tmp/live4.log') -eq $(cat "$tmp/n4") ] && awk 'BEGIN { exit !($got <= 3 && $got > 0) }'"
 tap_done
