@@ -51,18 +51,20 @@ echo "$BIN" >"$out/bin"
 # the broker of scourd-live.sh: any port is free in the guest; on the host path it must be free here
 MQTT_PORT=$(free_port)
 echo "$MQTT_PORT" >"$out/port"
-conf() { # NAME [extra lines appended]; the guest runs it with --state-dir /tmp/st-NAME
-    local n=$1
-    shift
-    tone_conf "$out/$n.conf" "$T/st-$n" "test = ksigma"
+conf() { # NAME STATE [extra lines appended]; scourd-live.sh runs it with a --state-dir of its own
+    local n=$1 st=$2
+    shift 2
+    tone_conf "$out/$n.conf" "$st" "test = ksigma"
     printf '[can]\ninterface = vcan0\n' >>"$out/$n.conf"
     for l in "$@"; do echo "$l" >>"$out/$n.conf"; done
 }
-conf a
-conf b
-conf c
-conf c2 "rcvbuf_bytes = 4096"
-conf d "reopen_s = 0.2" "[analysis]" "segment_s = 20" "welch_nperseg = 1024"
+# state directories under $T: in the guest that is its own tmpfs (only $T/out is the host's), on
+# the host path this run's own directory, never a path another run could share
+conf a "$T/st-a"
+conf b "$T/st-b"
+conf c "$T/st-c"
+conf c2 "$T/st-c2" "rcvbuf_bytes = 4096"
+conf d "$T/st-d" "reopen_s = 0.2" "[analysis]" "segment_s = 20" "welch_nperseg = 1024"
 for n in a c2 d; do
     tap_check "config $n.conf is valid" "$BIN/scourd" --check-config "$out/$n.conf"
 done
