@@ -69,13 +69,13 @@ lines() { # FILE: sets c to the number of lines starting with '(' (frames of a c
     c=$(grep -c '^(' "$1")
 }
 # scourd's state directories: in the run's own scratch directory
-ST=$scratch/state
-start_daemon() { # NAME: subscriber NAME.sub, scourd -c NAME.conf (state $ST/NAME); sets D, SUB
+ST=$scratch
+start_daemon() { # NAME: subscriber NAME.sub, scourd -c NAME.conf (state $ST/st-NAME); sets D, SUB
     rcv_count
     local before=$n
     mosquitto_sub -h 127.0.0.1 -p $PORT -t 'scourwatch/#' -v -q 1 >"$1.sub" 2>>log &
     SUB=$!
-    "$B/scourd" -c "$1.conf" --state-dir "$ST/$1" 2>"$1.scourd" &
+    "$B/scourd" -c "$1.conf" --state-dir "$ST/st-$1" 2>"$1.scourd" &
     D=$!
     wait_rcv "$before"
     log "$1: scourd $D listening"
