@@ -88,8 +88,8 @@ ALL_SRCS := $(foreach d,$(SRC_DIRS),$(wildcard $(d)/*.c)) $(UNIT_SRCS) $(BENCH_S
 	$(FUZZ_SRCS)
 ALL_HDRS := $(foreach d,$(SRC_DIRS),$(wildcard $(d)/*.h)) $(wildcard tests/*/*.h)
 
-.PHONY: all deps check check-parallel check-unit check-asan check-ubsan fuzz fuzz-build gen-config \
-	bench format \
+.PHONY: all deps check check-parallel check-unit check-asan check-ubsan check-sanitizers fuzz \
+	fuzz-build gen-config bench format \
 	format-check lint demo install clean
 .DELETE_ON_ERROR:
 
@@ -161,6 +161,13 @@ check-ubsan:
 		EXTRA_CFLAGS="-fsanitize=undefined -fno-sanitize-recover=undefined" \
 		EXTRA_LDFLAGS="-fsanitize=undefined" SCOURWATCH_SANITIZER=undefined check
 
+# Both sanitizers in one build and one suite run (what CI runs: half the time of the two
+# above, the same checks; ASan's leak checker reads tests/lsan.supp).
+check-sanitizers:
+	$(MAKE) BUILD=build-san \
+		EXTRA_CFLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
+		EXTRA_LDFLAGS="-fsanitize=address,undefined" SCOURWATCH_SANITIZER=address check
+
 # libFuzzer targets (clang): tests/fuzz/fuzz_*.c, each run for FUZZ_TIME seconds.
 FUZZ_BUILD := build-fuzz
 fuzz:
@@ -198,7 +205,7 @@ demo: deps
 	@BUILD=$(BUILD) tests/demo/demo.sh
 
 clean:
-	rm -rf build build-asan build-ubsan build-fuzz
+	rm -rf build build-asan build-ubsan build-san build-fuzz
 
 # ---- install -------------------------------------------------------------------------------
 # make install [PREFIX=/usr/local] [DESTDIR=]: the three programs, the shipped config, the systemd
