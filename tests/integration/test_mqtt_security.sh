@@ -5,9 +5,10 @@
 # openssl and a password file made by mosquitto_passwd. Checks: TLS and login (scourd delivers
 # its windows; anonymous, wrong password, plain TCP and an untrusted CA are refused; scourd with
 # a wrong password keeps its results in the outbox and says so), the ACL (scourd cannot publish
-# outside its base nor command itself; a reader cannot command), and commands (a rebaseline from
+# outside its base nor command itself; a reader cannot command), commands (a rebaseline from
 # the operator takes effect: the next windows become the baseline; malformed bodies are rejected
-# and have no effect). The input is tests/lib/tonelog.py's known tone: 6 windows of 300 s, f -3 %
+# and have no effect) and sessions (another account connecting with scourd's client id neither
+# disconnects scourd nor takes its persistent session and the command queued in it). The input is tests/lib/tonelog.py's known tone: 6 windows of 300 s, f -3 %
 # and MSR -10 % from 900 s on, so without a rebaseline the classes are baseline x2, normal,
 # scour x3 (test_scourd.sh checks that); here the command's effect changes them.
 source "$(dirname "$0")/../lib/tap.sh"
@@ -129,6 +130,7 @@ tap_check "scourd trusting another CA: cannot connect, says so, keeps the outbox
 rm -f "$T/sub3.txt"; msec_sub "$T/sub3.txt" "$GW" reader rd-pw "rsub3-$$" "$BLOG"
 msec_pub "$GW" scourd sc0urd-pw -q 1 -t scourwatch/other/window -m '{"msg_id":1,"seq":1}'
 out=$(msec_pub "$GW" scourd sc0urd-pw -q 1 -V 5 -t scourwatch/other/alert -m '{"x":1}' 2>&1)
+msec_pub "$GW" scourd sc0urd-pw -q 1 -t "scourwatch/$BID/cmd/rebaseline" -m '{"reason":"self"}'
 msec_pub "$GW" scourd sc0urd-pw -q 1 -t "scourwatch/$BID/health" -m "probe-$$"
 sub_stop "$T/sub3.txt" "probe-$$"
 tap_check "the probe published after them arrives" grep -q "probe-$$" "$T/sub3.txt"
@@ -150,17 +152,16 @@ cat "$T/partA" >&3
 wait_for grep -q "window 3:" "$T/log4.txt"
 wait_for grep -q "mqtt: connected" "$T/log4.txt"
 CMD=scourwatch/$BID/cmd
-# not allowed to write cmd/: scourd's own account and the reader (dropped by the broker)
-msec_pub "$GW" scourd sc0urd-pw -q 1 -t "$CMD/rebaseline" -m '{"reason":"self"}'
-msec_pub "$GW" reader rd-pw -q 1 -t "$CMD/rebaseline" -m '{"reason":"reader"}'
+# scourd's own account and the reader may not write cmd/: tried in 3 and 5, while no other client
+# of that account runs (a second connection of an account takes over its session, see 5)
 # the operator, with bodies that are not a JSON object (rejected and counted by scourd)
 msec_pub "$GW" operator op-pw -q 1 -t "$CMD/rebaseline" -m 'rebaseline please'
 msec_pub "$GW" operator op-pw -q 1 -t "$CMD/rebaseline" -m '["reason","array"]'
 # marker: an unknown command (valid body) is logged; the ones before it have been handled
 msec_pub "$GW" operator op-pw -q 1 -t "$CMD/ping" -m '{"marker":1}'
 wait_for grep -q "command 'ping' unknown" "$T/log4.txt"
-tap_check "broker log: cmd/rebaseline from scourd's own account and from the reader denied" \
-    test "$(grep -c "Denied PUBLISH .*'$CMD/rebaseline'" "$BLOG")" -eq 2
+tap_check "broker log: cmd/rebaseline from scourd's own account denied" \
+    test "$(grep -c "Denied PUBLISH .*'$CMD/rebaseline'" "$BLOG")" -eq 1
 tap_check "marker command handled (so the earlier ones were too)" \
     grep -q "command 'ping' unknown" "$T/log4.txt"
 tap_check "unauthorised and malformed commands: no rebaseline" \
@@ -209,6 +210,50 @@ print("" if last is None else last)
 PYEOF
 )
 tap_check "health counts the 2 rejected commands (cmd_rejected = ${rej:-absent})" test "${rej:-x}" = 2
+
+# ---- 5. session takeover: another account connecting with scourd's client id (scourd-<bridge_id>,
+# the default) must neither disconnect scourd nor take its persistent session, where the QoS 1
+# commands sent while scourd is away wait for it
+msec_steal() { # USER PASS OUT: a persistent-session subscriber with scourd's client id, 2 s
+    mosquitto_sub -h 127.0.0.1 -p "$GW" --cafile "$MSEC_CA" -u "$1" -P "$2" -i "scourd-$BID" -c \
+        -q 1 -v -t "scourwatch/$BID/cmd/#" -W 2 >>"$3" 2>&1
+}
+sconf "$T/s5.conf" "$T/st5" "$T/scourd.pw"
+mkfifo "$T/fifo5"
+"$SCOURD" -c "$T/s5.conf" --replay "$T/fifo5" --exit-on-eof --drain-timeout 10 2>"$T/log5.txt" &
+D=$!
+exec 3>"$T/fifo5"
+wait_for grep -q "mqtt: connected" "$T/log5.txt"
+kicks0=$(grep -c "already connected, closing old connection" "$BLOG")
+msec_steal reader rd-pw "$T/steal5.txt"
+msec_steal operator op-pw "$T/steal5.txt"
+msec_pub "$GW" reader rd-pw -q 1 -t "$CMD/rebaseline" -m '{"reason":"reader"}'
+msec_pub "$GW" operator op-pw -q 1 -t "$CMD/ping" -m '{"marker":5}'
+wait_for grep -q "command 'ping' unknown" "$T/log5.txt"
+tap_check "broker log: cmd/rebaseline from the reader denied; scourd did not rebaseline" bash -c \
+    "[ \$(grep -c \"Denied PUBLISH .*'$CMD/rebaseline'\" '$BLOG') -eq 2 ] && ! grep -q 'command rebaseline' '$T/log5.txt'"
+kicks=$(grep -c "already connected, closing old connection" "$BLOG")
+tap_check "the reader and the operator connecting with scourd's client id do not disconnect it" \
+    bash -c "[ $kicks -eq $kicks0 ] && ! grep -q 'connection to the broker lost' '$T/log5.txt'"
+exec 3>&-
+wait $D
+# scourd away (its session kept by the broker): a command for it is queued; then the reader
+# connects with scourd's client id and a persistent session
+msec_pub "$GW" operator op-pw -q 1 -t "$CMD/ping" -m '{"queued":1}'
+: >"$T/steal5b.txt"
+msec_steal reader rd-pw "$T/steal5b.txt"
+# (the reader may read cmd/ through its own session: what it must not get is scourd's)
+tap_check "the broker names no connection scourd-$BID: each is its account's session" \
+    bash -c "! grep -q 'as scourd-$BID ' '$BLOG' && grep -q \"as reader (p2, c0, .*u'reader')\" '$BLOG'"
+rm -f "$T/fifo5"; mkfifo "$T/fifo5"
+"$SCOURD" -c "$T/s5.conf" --replay "$T/fifo5" --exit-on-eof --drain-timeout 10 2>"$T/log5b.txt" &
+D=$!
+exec 3>"$T/fifo5"
+wait_for grep -q "command 'ping' unknown" "$T/log5b.txt"
+exec 3>&-
+wait $D
+tap_check "scourd back: the command queued while it was away reaches it (its session is its own)" \
+    grep -q "command 'ping' unknown" "$T/log5b.txt"
 
 msec_stop "$GW_PID"
 tap_done

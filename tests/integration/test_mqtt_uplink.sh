@@ -9,7 +9,10 @@
 # every window must reach the dashboard, in order, none lost (duplicates removed by msg_id).
 # The time from the central broker's return to the backlog's arrival is printed. Then the
 # gateway broker itself is restarted while the uplink is down (its persistence must keep the
-# bridge's queue), and a command sent on the central broker travels down to scourd.
+# bridge's queue), and a command sent on the central broker travels down to scourd. Before
+# that, the central broker's accounts: dashboard and operator cannot publish a bridge's topics,
+# a bridge cannot publish as another, and no account takes a bridge's session (and the command
+# queued in it) by connecting with its uplink client id.
 # Input: tests/lib/tonelog.py's known tone, 8 windows of 300 s, f -3 % and MSR -10 % from 900 s.
 source "$(dirname "$0")/../lib/tap.sh"
 source "$(dirname "$0")/../lib/daemon.sh"
@@ -31,8 +34,11 @@ MSEC_CA=$T/certs/ca.crt # one test CA signs both brokers (central-ca.crt is the 
 # ---- central broker
 CP=$(free_port)
 mkdir -p "$T/cdb"
-msec_passwd "$T/central.passwd" "$BID" 'bridge-pw' dashboard 'db-pw' operator 'op-pw'
+msec_passwd "$T/central.passwd" "$BID" 'bridge-pw' dashboard 'db-pw' operator 'op-pw' \
+    bridge2 'b2-pw' bridge3 'b3-pw'
+# the shipped ACL plus one section per bridge, made as etc/mosquitto/README.md says
 cp "$ETC/central.acl" "$T/central.acl"
+for b in "$BID" bridge2 bridge3; do sed "s/bridge1/$b/g" "$ETC/central-bridge.acl" >>"$T/central.acl"; done
 msec_conf "$ETC/central.conf" "$T/central.conf" \
     "s|/etc/mosquitto/certs/|$T/certs/|" "s|/etc/mosquitto/central.passwd|$T/central.passwd|" \
     "s|/etc/mosquitto/central.acl|$T/central.acl|" "s|/var/lib/mosquitto/|$T/cdb/|" \
@@ -63,16 +69,52 @@ C_PID=$MSEC_PID
 msec_start "$T/gw.conf" "$GW" || { tap_fail "gateway broker starts" "$(cat "$T/gw.conf.stderr")"; tap_done; exit; }
 G_PID=$MSEC_PID
 tap_check "the bridge connects to the central broker over TLS with its account" \
-    wait_for grep -q "New bridge connected from .* as scourwatch-gw-$BID (p2, c0, .*u'$BID')" "$CLOG"
+    wait_for grep -q "New bridge connected from .* as $BID (p2, c0, .*u'$BID')" "$CLOG"
+
+# ---- impersonation on the central broker: the consumers' accounts may not publish a bridge's
+# topics, not even below a base named after themselves (retained: a dashboard subscribing later
+# would show them)
+CPUB() { mosquitto_pub -h 127.0.0.1 -p "$CP" --cafile "$MSEC_CA" "$@"; }
+CPUB -u dashboard -P db-pw -q 1 -r -t scourwatch/dashboard/window -m '{"msg_id":1,"seq":1,"fake":1}'
+CPUB -u dashboard -P db-pw -q 1 -r -t scourwatch/dashboard/status -m online
+CPUB -u operator -P op-pw -q 1 -r -t scourwatch/operator/alerts -m '{"msg_id":1,"count":1,"fake":1}'
+CPUB -u operator -P op-pw -q 1 -t scourwatch/operator/alert -m '{"msg_id":2,"event":"raised","fake":1}'
+tap_check "central ACL: dashboard and operator may not publish windows, status or alerts (4 denied)" \
+    test "$(grep -c "Denied PUBLISH from \(dashboard\|operator\) .*'scourwatch/\(dashboard\|operator\)/" "$CLOG")" -eq 4
+
+# ---- session takeover on the central broker: another bridge's account connecting with a
+# bridge's uplink client id (remote_clientid scourwatch-gw-<bridge_id>) must not take its
+# session, nor the command queued in it while that bridge is away. bridge2: a session of its
+# own (subscribed to its commands), then away; the operator sends it a command; bridge3 connects
+# with bridge2's client id; bridge2 comes back.
+CSUB() { mosquitto_sub -h 127.0.0.1 -p "$CP" --cafile "$MSEC_CA" -c -q 1 -v "$@"; }
+CSUB -u bridge2 -P b2-pw -i scourwatch-gw-bridge2 -t 'scourwatch/bridge2/cmd/#' -E
+CPUB -u operator -P op-pw -q 1 -t scourwatch/bridge2/cmd/ping -m '{"for":"bridge2"}'
+kicks0=$(grep -c "already connected, closing old connection" "$CLOG")
+CSUB -u bridge3 -P b3-pw -i scourwatch-gw-bridge2 -t 'scourwatch/bridge2/cmd/#' -W 2 >"$T/steal.txt" 2>&1
+# and the operator with the live gateway's own uplink client id
+CSUB -u operator -P op-pw -i "scourwatch-gw-$BID" -t "scourwatch/$BID/cmd/#" -W 2 >>"$T/steal.txt" 2>&1
+CSUB -u bridge2 -P b2-pw -i scourwatch-gw-bridge2 -t 'scourwatch/bridge2/cmd/#' -C 1 -W 5 >"$T/b2.txt" 2>&1
+tap_check "central: bridge2 back gets the command queued for it (bridge3 with its client id took nothing)" \
+    grep -q '^scourwatch/bridge2/cmd/ping {"for":"bridge2"}' "$T/b2.txt"
+tap_check "central: connecting with another's client id disconnects nobody (the live bridge stays)" \
+    test "$(grep -c "already connected, closing old connection" "$CLOG")" -eq "$kicks0"
 
 # the dashboard: persistent session on the central broker (it reconnects by itself)
 DASH=dash-$$
 msec_sub "$T/dash.txt" "$CP" dashboard db-pw "$DASH" "$CLOG"
 
 # ---- fleet ACL on the central broker: a gateway's account cannot publish as another bridge
-msec_pub "$CP" "$BID" bridge-pw -q 1 -t scourwatch/other/window -m '{"msg_id":1,"seq":1}'
-tap_check "central ACL: bridge '$BID' may not publish below scourwatch/other/ (denied, dropped)" \
-    bash -c "grep -q \"Denied PUBLISH .*'scourwatch/other/window'\" '$CLOG' && ! grep -q '^scourwatch/other/' '$T/dash.txt'"
+# (bridge2's account: a second client of the account $BID would take over the live bridge's
+# session); then a probe of bridge2's own, which arrives after the denied ones would have
+msec_pub "$CP" bridge2 b2-pw -q 1 -t "scourwatch/$BID/window" -m '{"msg_id":1,"seq":1,"fake":1}'
+msec_pub "$CP" bridge2 b2-pw -q 1 -t "scourwatch/$BID/cmd/rebaseline" -m '{"fake":1}'
+msec_pub "$CP" bridge2 b2-pw -q 1 -t scourwatch/bridge2/health -m "probe-$$"
+wait_for grep -q "probe-$$" "$T/dash.txt"
+tap_check "central ACL: bridge2 may not publish below scourwatch/$BID/ nor command it (denied, dropped)" \
+    bash -c "[ \$(grep -c \"Denied PUBLISH from bridge2 .*'scourwatch/$BID/\" '$CLOG') -eq 2 ] && ! grep -q fake '$T/dash.txt'"
+tap_check "the dashboard shows nothing retained by the dashboard or operator accounts" \
+    bash -c "! grep -q '^scourwatch/\(dashboard\|operator\)/' '$T/dash.txt'"
 
 # ---- scourd on the gateway: paced replay, 2400 s at 150x = 16 s, a window every 2 s
 $PY "$LIB/tonelog.py" "$T/tone.log" 2400 --change-at 900 --f-factor 0.97 --msr-factor 0.9
@@ -111,7 +153,7 @@ msec_stop "$C_PID"
 wait_for grep -q "window 7:" "$T/scourd.log"
 # window 7 received by the gateway broker (and acknowledged: it leaves scourd's outbox), so after
 # the restart the gateway's persistence holds its only copy
-wait_for bash -c "[ \$(grep -c \"Received PUBLISH from scourd-$BID (d0, q1, r0, m[0-9]*, 'scourwatch/$BID/window'\" '$GLOG') -ge 7 ]"
+wait_for bash -c "[ \$(grep -c \"Received PUBLISH from scourd (d0, q1, r0, m[0-9]*, 'scourwatch/$BID/window'\" '$GLOG') -ge 7 ]"
 sleep 0.3
 msec_stop "$G_PID"
 msec_start "$T/gw.conf" "$GW"
@@ -137,8 +179,8 @@ wait $D
 tap_check "a command published on the central broker reaches scourd through the bridge" \
     grep -q "command 'ping' unknown" "$T/scourd2.log"
 tap_check "no loop: the command is not sent back up the bridge (central log)" \
-    bash -c "grep -q \"Sending PUBLISH to scourwatch-gw-$BID .*'scourwatch/$BID/cmd/ping'\" '$CLOG' &&
-        ! grep -q \"Received PUBLISH from scourwatch-gw-$BID .*'scourwatch/$BID/cmd/ping'\" '$CLOG'"
+    bash -c "grep -q \"Sending PUBLISH to $BID .*'scourwatch/$BID/cmd/ping'\" '$CLOG' &&
+        ! grep -q \"Received PUBLISH from $BID .*'scourwatch/$BID/cmd/ping'\" '$CLOG'"
 
 kill "$SUB_PID" 2>/dev/null; wait "$SUB_PID" 2>/dev/null
 grep -v ' (null)$' "$T/dash.txt" >"$T/dashf.txt"

@@ -94,6 +94,7 @@ if ! $PY "$top/tests/lib/readme_sh.py" "$C" \
     --set reader_password="$RD_PW" \
     --skip '^systemctl (restart|start) mosquitto' "$SYSTEMD: the test starts the ExecStart= of mosquitto.service" \
     --skip '^systemctl ' "$SYSTEMD: the test starts the ExecStart= of scourd@.service; test_systemd_units.sh verifies the units" \
+    --skip '/etc/mosquitto/central\.|^systemctl reload mosquitto' "the central broker's host (test_mqtt_uplink.sh makes its ACL from the shipped files so)" \
     --skip '^journalctl ' "$SYSTEMD: the unit's journal (test_scourd_logs.sh checks scourd's journal fields)" \
     --skip '^make check( |$)' "the test suite itself, which runs this test" \
     --skip '^make demo( |$)' "tests/integration/test_demo.sh runs the demo" \

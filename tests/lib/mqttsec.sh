@@ -78,12 +78,14 @@ msec_stop() {
 msec_sub() {
     local file=$1 port=$2 user=$3 pass=$4 id=$5 log=$6; shift 6
     local n0
-    n0=$(grep -c " $id 1 scourwatch/#" "$log" 2>/dev/null)
+    # the broker names the client by its id, or by its user name (use_username_as_clientid)
+    local pat=" \\($id\\|$user\\) 1 scourwatch/#"
+    n0=$(grep -c "$pat" "$log" 2>/dev/null)
     mosquitto_sub -h 127.0.0.1 -p "$port" --cafile "$MSEC_CA" -u "$user" -P "$pass" -i "$id" -c \
         -q 1 -v -t 'scourwatch/#' "$@" >>"$file" 2>>"$file.err" &
     SUB_PID=$!
     # subscribed once the broker logged the SUBSCRIBE of this client (log_type all)
-    wait_for bash -c "[ \"\$(grep -c ' $id 1 scourwatch/#' '$log')\" -gt ${n0:-0} ]"
+    wait_for bash -c "[ \"\$(grep -c '$pat' '$log')\" -gt ${n0:-0} ]"
 }
 
 msec_pub() {
