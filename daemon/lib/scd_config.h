@@ -61,6 +61,15 @@ enum scd_cfg_test {
     SCD_CFG_TEST_TTEST,  /* two-sample (Welch) t-test at level alpha */
 };
 
+/* [mqtt] commands: when scourd acts on the commands it receives (scourd(8), COMMANDS). */
+enum scd_cfg_commands {
+    SCD_CFG_COMMANDS_AUTHENTICATED, /* only with username, password_file and tls set: a broker
+                                       that authenticates its clients, whose ACL decides who
+                                       may write cmd/# */
+    SCD_CFG_COMMANDS_ALWAYS,        /* whatever the connection (the broker's ACL alone) */
+    SCD_CFG_COMMANDS_NEVER,         /* none (each is counted as rejected) */
+};
+
 /* Values are syslog priorities (LOG_ERR ... LOG_DEBUG), for "<N>" journal prefixes. */
 enum scd_cfg_log_level {
     SCD_CFG_LOG_ERR = 3,
@@ -177,6 +186,8 @@ struct scd_config {
         unsigned reconnect_max_s;                /* backoff cap, s; min..3600; default 60 */
         unsigned health_interval_s;              /* health publication period, s; 1..86400;
                                                     default 60 */
+        enum scd_cfg_commands commands;          /* authenticated|always|never; default
+                                                    authenticated */
     } mqtt;
     struct {
         char directory[SCD_CONFIG_PATH_MAX]; /* default "/var/lib/scourd" */
@@ -244,5 +255,6 @@ const char *scd_config_window_name(enum scd_cfg_window w);
 const char *scd_config_msr_name(enum scd_cfg_msr m);
 const char *scd_config_test_name(enum scd_cfg_test t);
 const char *scd_config_log_level_name(enum scd_cfg_log_level l);
+const char *scd_config_commands_name(enum scd_cfg_commands c);
 
 #endif

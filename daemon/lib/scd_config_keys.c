@@ -545,3 +545,8 @@ const char *scd_config_log_level_name(enum scd_cfg_log_level l)
 {
     return enum_name(&scd_config_keys[scd_config_key_find("log", "level")], (int)l);
 }
+
+const char *scd_config_commands_name(enum scd_cfg_commands c)
+{
+    return enum_name(&scd_config_keys[scd_config_key_find("mqtt", "commands")], (int)c);
+}

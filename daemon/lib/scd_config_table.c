@@ -22,6 +22,9 @@ static const char *const msr_names[] = {"svd", "cross", "crossref", NULL};
 static const int msr_vals[] = {SCD_CFG_MSR_SVD, SCD_CFG_MSR_CROSS, SCD_CFG_MSR_CROSSREF};
 static const char *const test_names[] = {"ksigma", "ttest", NULL};
 static const int test_vals[] = {SCD_CFG_TEST_KSIGMA, SCD_CFG_TEST_TTEST};
+static const char *const commands_names[] = {"authenticated", "always", "never", NULL};
+static const int commands_vals[] = {SCD_CFG_COMMANDS_AUTHENTICATED, SCD_CFG_COMMANDS_ALWAYS,
+                                    SCD_CFG_COMMANDS_NEVER};
 static const char *const log_names[] = {"err", "warning", "notice", "info", "debug", NULL};
 static const int log_vals[] = {SCD_CFG_LOG_ERR, SCD_CFG_LOG_WARNING, SCD_CFG_LOG_NOTICE,
                                SCD_CFG_LOG_INFO, SCD_CFG_LOG_DEBUG};
@@ -293,6 +296,18 @@ const struct scd_config_key scd_config_keys[] = {
      .doc = "Longest reconnect delay."},
     {K_NUM("mqtt", "health_interval_s", SCD_KT_UINT, mqtt.health_interval_s, 1, 86400), .def = "60",
      .unit = "s", .live = true, .doc = "Period of the retained health message."},
+    {K_ENUM("mqtt", "commands", mqtt.commands, commands_names, commands_vals),
+     .def = "authenticated", .live = true,
+     .doc = "When scourd acts on the commands it receives on <base>/cmd/<name>. MQTT does not tell "
+            "a subscriber who published a message, so only the broker can keep commands to the "
+            "operator: its login and ACL (etc/mosquitto/: only the operator account writes "
+            "cmd/#). authenticated: only while scourd itself logs in with username and "
+            "password_file over tls, the connection such a broker needs; otherwise every "
+            "command is refused, as against a broker that lets any local user publish. always: "
+            "whatever the connection (the broker's ACL must then keep cmd/# to the operator). "
+            "never: no command. A command acted on counts as accepted in the health message; a "
+            "refused, unknown or rate-limited one as rejected. Rate limit: at most 10 commands "
+            "at once and 10 a minute, and one rebaseline every 10 minutes."},
 
     /* [state] */
     {K_STR("state", "directory", state.directory), .def = "/var/lib/scourd",

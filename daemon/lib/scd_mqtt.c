@@ -264,9 +264,11 @@ static void on_message(struct mosquitto *mosq, void *ud, const struct mosquitto_
         goto reject;
     memcpy(body, msg->payload, (size_t)msg->payloadlen);
     body[msg->payloadlen] = '\0';
-    m->st.cmd_accepted++;
-    m->on_cmd(m->userdata, name, body, (size_t)msg->payloadlen);
+    int r = m->on_cmd(m->userdata, name, body, (size_t)msg->payloadlen);
     free(body);
+    if (r < 0)
+        goto reject;
+    m->st.cmd_accepted++;
     return;
 reject:
     m->st.cmd_rejected++;

@@ -30,7 +30,11 @@
  *                  [A-Za-z0-9_-/], the message is not retained (a retained command would be
  *                  replayed at every reconnect), and the body is a JSON object (jansson, duplicate
  *                  keys rejected) of at most SCD_MQTT_CMD_MAX bytes. Everything else is counted in
- *                  stats.cmd_rejected and dropped. Access control is the broker's ACL.
+ *                  stats.cmd_rejected and dropped, and so is a command that on_cmd refuses
+ *                  (unknown, over a rate limit: it returns < 0). Access control is the
+ *                  broker's: MQTT 3.1.1 does not say who published a message, so whether only
+ *                  an operator can write <base>/cmd/# is for the broker's login and ACL to
+ *                  ensure (etc/mosquitto/README.md); the owner decides whether to trust them.
  *
  * Payload ids: window, alert and alerts payloads must be JSON objects; the publisher adds a
  * first member "msg_id": <outbox record id> (strictly increasing; see scd_outbox.h) before
@@ -85,9 +89,10 @@ struct scd_mqtt;
 #define SCD_MQTT_JSON_MAX     262144u /* bytes (256 KiB): longest window/alert(s)/health JSON */
 
 /* name: NUL-terminated command name ("rebaseline"); json: the NUL-terminated body (len bytes,
- * a valid JSON object). Called inside scd_mqtt_handle_io/run/tick; it may call
- * scd_mqtt_publish_*, not scd_mqtt_free or scd_mqtt_shutdown. */
-typedef void (*scd_mqtt_cmd_fn)(void *userdata, const char *name, const char *json, size_t len);
+ * a valid JSON object). Returns 0 when the command was accepted (counted in cmd_accepted), < 0
+ * (-errno) when it was refused (cmd_rejected). Called inside scd_mqtt_handle_io/run/tick; it
+ * may call scd_mqtt_publish_*, not scd_mqtt_free or scd_mqtt_shutdown. */
+typedef int (*scd_mqtt_cmd_fn)(void *userdata, const char *name, const char *json, size_t len);
 
 struct scd_mqtt_params {
     const char *host;           /* broker address or name; default "localhost" */
@@ -140,8 +145,9 @@ struct scd_mqtt_stats {
     uint64_t queued;           /* outbox records pending now */
     uint64_t last_handed_id;   /* highest outbox id handed to libmosquitto this process */
     uint64_t health_published; /* health messages handed to libmosquitto */
-    uint64_t cmd_accepted;     /* commands passed to on_cmd */
-    uint64_t cmd_rejected;     /* commands dropped (bad name, retained, bad body, too long) */
+    uint64_t cmd_accepted;     /* commands on_cmd accepted (returned 0) */
+    uint64_t cmd_rejected;     /* commands dropped (bad name, retained, bad body, too long) or
+                                  refused by on_cmd (returned < 0) */
 };
 
 void scd_mqtt_params_default(struct scd_mqtt_params *p);

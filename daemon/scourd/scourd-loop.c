@@ -30,6 +30,7 @@
 #include <time.h>
 
 #include "daemon/lib/scd_alerts.h"
+#include "daemon/lib/scd_cmd.h"
 #include "daemon/lib/scd_mqtt.h"
 #include "daemon/lib/scd_mqtt_util.h"
 #include "daemon/lib/scd_outbox.h"
@@ -77,6 +78,9 @@ struct loop {
     int exit_code;
     json_t *alerts_doc;   /* the last document published on <base>/alerts (scd_alerts.h) */
     uint64_t mq_connects; /* CONNACKs seen by health_on_connect */
+    struct scd_cmd_limit cmd_limit;
+    uint64_t cmd_limited;        /* commands over the rate limit since the last line about them */
+    uint64_t cmd_limited_log_ms; /* monotonic ms of that line (0: none yet) */
 };
 
 static uint64_t now_mono(struct loop *l)
@@ -837,21 +841,73 @@ static int on_hup(sd_event_source *s, const struct signalfd_siginfo *si, void *u
     return 0;
 }
 
-static void on_cmd(void *ud, const char *name, const char *json, size_t len)
+/* Does [mqtt] commands let scourd act on commands over the connection it has? */
+static bool commands_on(const struct scd_config *c)
 {
-    (void)len;
+    switch (c->mqtt.commands) {
+    case SCD_CFG_COMMANDS_ALWAYS:
+        return true;
+    case SCD_CFG_COMMANDS_NEVER:
+        return false;
+    default:
+        return c->mqtt.username[0] && c->mqtt.password_file[0] && c->mqtt.tls;
+    }
+}
+
+/* A command over the rate limit: one line a minute at most, with the count since the last. */
+static void cmd_limited(struct loop *l, const char *name, uint64_t now_ms)
+{
+    l->cmd_limited++;
+    if (l->cmd_limited_log_ms && now_ms - l->cmd_limited_log_ms < 60000u)
+        return;
+    scourd_log(LOG_WARNING,
+               "command '%s' rejected: over the rate limit of %u commands a minute (bursts of %u); "
+               "%llu rejected by it since its previous line (one a minute at most)",
+               name, SCD_CMD_PER_MINUTE, SCD_CMD_BURST, (unsigned long long)l->cmd_limited);
+    l->cmd_limited = 0;
+    l->cmd_limited_log_ms = now_ms ? now_ms : 1;
+}
+
+/* Every command is logged on one line with a bounded, escaped summary of its body (scd_cmd.h);
+ * what is refused returns < 0 and counts as rejected (scd_mqtt.h). */
+static int on_cmd(void *ud, const char *name, const char *json, size_t len)
+{
     struct loop *l = ud;
+    uint64_t now_ms = mono_usec() / 1000u;
+    char sum[SCD_CMD_SUMMARY_SIZE];
+    if (scd_cmd_limit_take(&l->cmd_limit, now_ms) < 0) {
+        cmd_limited(l, name, now_ms);
+        return -EBUSY;
+    }
+    scd_cmd_summary(json, len, sum, sizeof(sum));
+    if (!commands_on(l->cfg)) {
+        scourd_log(LOG_WARNING, "command '%s' %s rejected: [mqtt] commands = %s%s", name, sum,
+                   scd_config_commands_name(l->cfg->mqtt.commands),
+                   l->cfg->mqtt.commands == SCD_CFG_COMMANDS_NEVER
+                       ? ""
+                       : " and the connection has no password login over TLS (the broker "
+                         "cannot vouch for the sender)");
+        return -EPERM;
+    }
     if (strcmp(name, "rebaseline") == 0) {
+        if (scd_cmd_limit_rebaseline(&l->cmd_limit, now_ms) < 0) {
+            scourd_log(LOG_WARNING, "command rebaseline %s rejected: at most one every %u s", sum,
+                       SCD_CMD_REBASELINE_S);
+            return -EAGAIN;
+        }
         scd_decision_rebaseline(scd_pipeline_decision(l->pl));
         scourd_log(LOG_NOTICE,
-                   "command rebaseline %s: the next %u valid windows become the "
-                   "baseline",
-                   json, l->cfg->decision.baseline_windows);
-    } else if (strcmp(name, "health") == 0) {
-        publish_health(l);
-    } else {
-        scourd_log(LOG_WARNING, "command '%s' unknown: ignored", name);
+                   "command rebaseline %s: the next %u valid windows become the baseline", sum,
+                   l->cfg->decision.baseline_windows);
+        return 0;
     }
+    if (strcmp(name, "health") == 0) {
+        scourd_log(LOG_INFO, "command health %s: health published", sum);
+        publish_health(l);
+        return 0;
+    }
+    scourd_log(LOG_WARNING, "command '%s' unknown: rejected (%s)", name, sum);
+    return -ENOENT;
 }
 
 /* ---- set-up and tear-down ---------------------------------------------------------------------
@@ -997,6 +1053,7 @@ static int open_mqtt(struct loop *l)
     mp.outbox = l->ob;
     mp.on_cmd = on_cmd;
     mp.userdata = l;
+    scd_cmd_limit_init(&l->cmd_limit, mono_usec() / 1000u);
     int r = scd_mqtt_new(&mp, &l->mq);
     if (r < 0) {
         scourd_log(LOG_ERR, "mqtt: cannot set up the client: %s", strerror(-r));
@@ -1008,6 +1065,12 @@ static int open_mqtt(struct loop *l)
         return r;
     scourd_log(LOG_INFO, "mqtt: publishing to %s:%u under %s", c->mqtt.host, c->mqtt.port,
                scd_mqtt_base_topic(l->mq));
+    if (!commands_on(c))
+        scourd_log(LOG_NOTICE, "mqtt: commands on %s/cmd/# will be refused: [mqtt] commands = %s%s",
+                   scd_mqtt_base_topic(l->mq), scd_config_commands_name(c->mqtt.commands),
+                   c->mqtt.commands == SCD_CFG_COMMANDS_NEVER
+                       ? ""
+                       : " and there is no password login over TLS (username, password_file, tls)");
     return 0;
 }
 

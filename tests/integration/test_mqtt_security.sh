@@ -80,6 +80,29 @@ awk -v a="$T/partA" -v b="$T/partB" -v c="$T/partC" '{
 printf 'sc0urd-pw\n' >"$T/scourd.pw"
 printf 'not-the-password\n' >"$T/bad.pw"
 chmod 600 "$T"/*.pw
+# last_health FILE KEY: KEY's value in the last health message of a mosquitto_sub -v FILE
+last_health() {
+    $PY - "$1" "$2" <<'PYEOF'
+import json, sys
+def find(d, k):
+    if isinstance(d, dict):
+        if k in d:
+            return d[k]
+        for v in d.values():
+            r = find(v, k)
+            if r is not None:
+                return r
+    return None
+last = None
+for line in open(sys.argv[1], errors="replace"):
+    topic, _, payload = line.rstrip("\n").partition(" ")
+    if topic.endswith("/health") and payload.startswith("{"):
+        r = find(json.loads(payload), sys.argv[2])
+        if r is not None:
+            last = r
+print("" if last is None else last)
+PYEOF
+}
 sconf() { # FILE STATE PASSWORD_FILE [more [mqtt] lines]
     local f=$1 st=$2 pw=$3; shift 3
     MQTT_PORT=$GW tone_conf "$f" "$st"
@@ -186,30 +209,12 @@ tap_check "the rebaseline took effect: windows 5 and 6 form the new baseline" \
     $PY "$LIB/mqtt_check.py" "$T/sub4f.txt" --windows 6 \
     --classes baseline,baseline,normal,scour,baseline,baseline --alerts raised:scour,cleared:scour
 # the health message carries the MQTT client's counters ("mqtt": {..., "cmd_rejected": N}):
-# exactly the 2 malformed bodies were rejected (the ACL-denied ones never reached scourd, the
-# marker and the rebaseline were accepted)
-rej=$($PY - "$T/sub4.txt" <<'PYEOF'
-import json, sys
-def find(d):
-    if isinstance(d, dict):
-        if "cmd_rejected" in d:
-            return d["cmd_rejected"]
-        for v in d.values():
-            r = find(v)
-            if r is not None:
-                return r
-    return None
-last = None
-for line in open(sys.argv[1], errors="replace"):
-    topic, _, payload = line.rstrip("\n").partition(" ")
-    if topic.endswith("/health") and payload.startswith("{"):
-        r = find(json.loads(payload))
-        if r is not None:
-            last = r
-print("" if last is None else last)
-PYEOF
-)
-tap_check "health counts the 2 rejected commands (cmd_rejected = ${rej:-absent})" test "${rej:-x}" = 2
+# exactly the 2 malformed bodies and the unknown marker command were rejected (the ACL-denied
+# ones never reached scourd), the rebaseline accepted
+rej=$(last_health "$T/sub4.txt" cmd_rejected)
+acc=$(last_health "$T/sub4.txt" cmd_accepted)
+tap_check "health: the 2 malformed and the unknown command rejected, the rebaseline accepted (cmd_rejected = ${rej:-absent}, cmd_accepted = ${acc:-absent})" \
+    test "${rej:-x}/${acc:-x}" = 3/1
 
 # ---- 5. session takeover: another account connecting with scourd's client id (scourd-<bridge_id>,
 # the default) must neither disconnect scourd nor take its persistent session, where the QoS 1
@@ -222,7 +227,8 @@ sconf "$T/s5.conf" "$T/st5" "$T/scourd.pw"
 mkfifo "$T/fifo5"
 "$SCOURD" -c "$T/s5.conf" --replay "$T/fifo5" --exit-on-eof --drain-timeout 10 2>"$T/log5.txt" &
 D=$!
-exec 3>"$T/fifo5"
+# (opened read-write: never blocks, even if scourd is not there to read)
+exec 3<>"$T/fifo5"
 wait_for grep -q "mqtt: connected" "$T/log5.txt"
 kicks0=$(grep -c "already connected, closing old connection" "$BLOG")
 msec_steal reader rd-pw "$T/steal5.txt"
@@ -248,12 +254,73 @@ tap_check "the broker names no connection scourd-$BID: each is its account's ses
 rm -f "$T/fifo5"; mkfifo "$T/fifo5"
 "$SCOURD" -c "$T/s5.conf" --replay "$T/fifo5" --exit-on-eof --drain-timeout 10 2>"$T/log5b.txt" &
 D=$!
-exec 3>"$T/fifo5"
+exec 3<>"$T/fifo5"
 wait_for grep -q "command 'ping' unknown" "$T/log5b.txt"
 exec 3>&-
 wait $D
 tap_check "scourd back: the command queued while it was away reaches it (its session is its own)" \
     grep -q "command 'ping' unknown" "$T/log5b.txt"
+
+# ---- 6. a flood of commands from the operator: a rebaseline with a 1 kB body with newlines,
+# then 1000 rebaselines at once. scourd acts on the first only (one rebaseline every 600 s,
+# 10 commands at once and 10 a minute), counts the others as rejected, and logs a bounded
+# number of single lines, each with an escaped excerpt of at most 120 characters of the body
+sconf "$T/s6.conf" "$T/st6" "$T/scourd.pw"
+rm -f "$T/fifo"; mkfifo "$T/fifo"
+msec_sub "$T/sub6.txt" "$GW" reader rd-pw reader "$BLOG"
+"$SCOURD" -c "$T/s6.conf" --replay "$T/fifo" --exit-on-eof --drain-timeout 10 2>"$T/log6.txt" &
+D=$!
+exec 3<>"$T/fifo"
+wait_for grep -q "mqtt: connected" "$T/log6.txt"
+big=$(printf '{"reason":\n"%s"\n}' "$(printf 'x%.0s' $(seq 1000))")
+msec_pub "$GW" operator op-pw -q 1 -t "$CMD/rebaseline" -m "$big"
+wait_for grep -q "command rebaseline" "$T/log6.txt"
+for i in $(seq 1000); do printf '{"reason":"flood %d"}\n' "$i"; done |
+    msec_pub "$GW" operator op-pw -q 1 -t "$CMD/rebaseline" -l
+for _ in $(seq 200); do [ "$(last_health "$T/sub6.txt" cmd_rejected)" = 1000 ] && break; sleep 0.1; done
+exec 3>&-
+wait $D
+sub_stop "$T/sub6.txt" "status offline"
+rej=$(last_health "$T/sub6.txt" cmd_rejected); acc=$(last_health "$T/sub6.txt" cmd_accepted)
+tap_check "1001 rebaselines: 1 acted on, 1000 rejected (health: cmd_accepted = ${acc:-absent}, cmd_rejected = ${rej:-absent})" \
+    test "${acc:-x}/${rej:-x}" = 1/1000
+tap_check "the flood: 1 rebaseline logged as acted on" \
+    test "$(grep -c 'command rebaseline .*: the next 2 valid windows' "$T/log6.txt")" -eq 1
+# the burst of 10 (1 acted on, 9 too soon), one more every 6 s, one line a minute for the rest
+nl=$(grep -c 'command' "$T/log6.txt")
+tap_check "the flood: at most 15 log lines about commands ($nl)" test "$nl" -le 15
+tap_check "the 1 kB body: one log line with 120 characters of it, escaped, and its length" \
+    grep -qE '^scourd: notice: command rebaseline \{"reason":\\n"x{107}\.\.\. \(1015 bytes\): ' "$T/log6.txt"
+tap_check "the 1 kB body: no log line holds the rest of it" bash -c "! grep -q '^\"*x\|^\"*}' '$T/log6.txt'"
+tap_check "every scourd log line is at most 300 characters" \
+    bash -c "! awk 'length > 300' '$T/log6.txt' | grep -q ."
+
+# ---- 7. the shipped scourd.conf's connection (anonymous, plain) to a stock local broker that
+# lets anyone publish: commands are refused ([mqtt] commands = authenticated), and said so;
+# with commands = always the same command is acted on
+PLAIN=$(free_port)
+MQTT_PORT=$PLAIN mqtt_start "$T/stock"
+for mode in authenticated always; do
+    MQTT_PORT=$PLAIN tone_conf "$T/s7$mode.conf" "$T/st7$mode"
+    [ $mode = always ] && sed -i "/^bridge_id = $BID\$/a commands = always" "$T/s7$mode.conf"
+    rm -f "$T/fifo"; mkfifo "$T/fifo"
+    "$SCOURD" -c "$T/s7$mode.conf" --replay "$T/fifo" --exit-on-eof --drain-timeout 5 2>"$T/log7$mode.txt" &
+    D=$!
+    exec 3<>"$T/fifo"
+    wait_for grep -q "mqtt: connected" "$T/log7$mode.txt"
+    mosquitto_pub -h 127.0.0.1 -p "$PLAIN" -q 1 -t "$CMD/rebaseline" -m '{"reason":"anyone"}'
+    wait_for grep -q "command '*rebaseline" "$T/log7$mode.txt"
+    exec 3>&-
+    wait $D
+done
+tap_check "stock broker, anonymous: scourd says at start that commands will be refused" \
+    grep -q "mqtt: commands on scourwatch/$BID/cmd/# will be refused: \[mqtt\] commands = authenticated" "$T/log7authenticated.txt"
+tap_check "stock broker, anonymous: anyone's rebaseline is refused, not acted on" bash -c \
+    "grep -q \"command 'rebaseline' .* rejected: \[mqtt\] commands = authenticated\" '$T/log7authenticated.txt' &&
+     ! grep -q 'command rebaseline .*: the next' '$T/log7authenticated.txt'"
+tap_check "stock broker, commands = always: the rebaseline is acted on" \
+    grep -q 'command rebaseline {"reason":"anyone"} (19 bytes): the next' "$T/log7always.txt"
+mqtt_stop
 
 msec_stop "$GW_PID"
 tap_done

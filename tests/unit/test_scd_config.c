@@ -112,6 +112,8 @@ static void test_defaults_match_design(void **state)
     assert_int_equal(c.mqtt.qos, 1);
     assert_string_equal(c.mqtt.base_topic, "scourwatch/bridge1");
     assert_false(c.mqtt.tls);
+    assert_int_equal(c.mqtt.commands, SCD_CFG_COMMANDS_AUTHENTICATED);
+    assert_string_equal(scd_config_commands_name(SCD_CFG_COMMANDS_ALWAYS), "always");
     assert_string_equal(c.state.directory, "/var/lib/scourd");
     assert_int_equal(c.log.level, SCD_CFG_LOG_INFO);
     /* Derived figures: 100 s * 100 Hz; half of 2048; no decimation. */
@@ -618,6 +620,7 @@ static const char NON_DEFAULT[] = "[can]\n"
                                   "reconnect_min_s = 2\n"
                                   "reconnect_max_s = 300\n"
                                   "health_interval_s = 30\n"
+                                  "commands = never\n"
                                   "[state]\n"
                                   "directory = /srv/scourd\n"
                                   "history_max = 5000\n"

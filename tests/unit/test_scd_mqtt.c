@@ -609,7 +609,8 @@ struct cmds {
     char body[8][200];
 };
 
-static void on_cmd(void *ud, const char *name, const char *json, size_t len)
+/* Records every command; refuses the one named "refuse" (as an unknown command is). */
+static int on_cmd(void *ud, const char *name, const char *json, size_t len)
 {
     struct cmds *c = ud;
     assert_int_equal(strlen(json), len);
@@ -618,16 +619,18 @@ static void on_cmd(void *ud, const char *name, const char *json, size_t len)
         snprintf(c->body[c->n], sizeof(c->body[0]), "%s", json);
         c->n++;
     }
+    return strcmp(name, "refuse") == 0 ? -ENOENT : 0;
 }
 
-static bool cmds_seen_5(struct scd_mqtt *m)
+static bool cmds_seen_6(struct scd_mqtt *m)
 {
     struct scd_mqtt_stats st;
     scd_mqtt_get_stats(m, &st);
-    return st.cmd_accepted + st.cmd_rejected >= 5;
+    return st.cmd_accepted + st.cmd_rejected >= 6;
 }
 
-/* Only a non-retained JSON object on a well-formed name reaches the callback. */
+/* Only a non-retained JSON object on a well-formed name reaches the callback; one that the
+ * callback refuses counts as rejected. */
 static void test_commands_validated(void **state)
 {
     (void)state;
@@ -650,15 +653,17 @@ static void test_commands_validated(void **state)
     mosquitto_publish(tx->mosq, NULL, "test/w5/cmd/rebaseline", 8, "not json", 1, false);
     mosquitto_publish(tx->mosq, NULL, "test/w5/cmd/rebaseline", 3, "[1]", 1, false);
     mosquitto_publish(tx->mosq, NULL, "test/w5/cmd/bad name", 2, "{}", 1, false);
-    assert_true(run_until(p.m, cmds_seen_5, 5000));
+    mosquitto_publish(tx->mosq, NULL, "test/w5/cmd/refuse", 2, "{}", 1, false);
+    assert_true(run_until(p.m, cmds_seen_6, 5000));
     run_for(p.m, 200); /* nothing else may arrive */
     struct scd_mqtt_stats st;
     scd_mqtt_get_stats(p.m, &st);
     assert_int_equal(st.cmd_accepted, 1);
-    assert_int_equal(st.cmd_rejected, 4);
-    assert_int_equal(c.n, 1);
+    assert_int_equal(st.cmd_rejected, 5);
+    assert_int_equal(c.n, 2);
     assert_string_equal(c.name[0], "rebaseline");
     assert_string_equal(c.body[0], ok);
+    assert_string_equal(c.name[1], "refuse");
     /* Remove the retained command from the broker. */
     mosquitto_publish(tx->mosq, NULL, "test/w5/cmd/rebaseline", 0, NULL, 1, true);
     sub_stop(tx);
