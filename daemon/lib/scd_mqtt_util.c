@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "daemon/lib/scd_mqtt.h"
@@ -138,9 +139,17 @@ int scd_mqtt_read_password(const char *path, char *buf, size_t size)
     size_t n;
     int fd;
 
-    fd = open(path, O_RDONLY | O_CLOEXEC);
+    struct stat st;
+
+    /* non-blocking, and only a regular file: a FIFO would block the caller's loop */
+    fd = open(path, O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
     if (fd < 0)
         return -errno;
+    if (fstat(fd, &st) < 0 || !S_ISREG(st.st_mode)) {
+        int e = fstat(fd, &st) < 0 ? errno : EINVAL;
+        close(fd);
+        return -e;
+    }
     do {
         got = read(fd, text, sizeof(text) - 1);
     } while (got < 0 && errno == EINTR);

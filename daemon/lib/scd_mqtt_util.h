@@ -37,7 +37,8 @@ bool scd_mqtt_base_ok(const char *s);
 bool scd_mqtt_cmd_name_ok(const char *s);
 
 /* First line of the file at path into buf (size bytes, NUL-terminated). -EINVAL if that line is
- * empty or does not fit (never cut short); -errno of open/read. */
+ * empty or does not fit (never cut short), or the file is not a regular file (opened without
+ * blocking: a FIFO is refused, not waited on); -errno of open/read. */
 int scd_mqtt_read_password(const char *path, char *buf, size_t size);
 
 /* malloc'ed a + b, or NULL. */

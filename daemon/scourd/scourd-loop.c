@@ -28,6 +28,7 @@
 #include <systemd/sd-daemon.h>
 #include <systemd/sd-event.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "daemon/lib/scd_alerts.h"
 #include "daemon/lib/scd_cmd.h"
@@ -1000,12 +1001,52 @@ static int password_path(const char *pf, char *buf, size_t size)
     return 0;
 }
 
-/* The password file is read by scd_mqtt_new(); read it here first to say what is wrong with
- * it (the library only returns an errno). */
-static int check_password_file(const char *path)
+/* The file's kind, mode and owner, as ssh checks a private key: a regular file, owned by the
+ * user scourd runs as or by root, and neither readable nor writable by anyone else. For a
+ * systemd credential (credential true) only "others" count: systemd lets a unit's user read its
+ * credentials through an ACL entry, which shows in the group bits of the mode. A file that is
+ * empty is left to the read, which says so. 0 or -errno, said in the log. */
+static int password_file_access(const char *path, bool credential)
 {
+    struct stat st;
+    if (stat(path, &st) < 0) {
+        int e = errno;
+        scourd_log(LOG_ERR, "mqtt: the password file %s: %s", path, strerror(e));
+        return -e;
+    }
+    if (!S_ISREG(st.st_mode)) {
+        scourd_log(LOG_ERR, "mqtt: the password file %s is not a regular file", path);
+        return -EINVAL;
+    }
+    if (st.st_size <= 1)
+        return 0;
+    mode_t others = credential ? 0007 : 0077;
+    if (st.st_mode & others) {
+        scourd_log(LOG_ERR,
+                   "mqtt: the password file %s is accessible by %s (mode %04o): chmod %s it", path,
+                   credential ? "others" : "group or others", (unsigned)(st.st_mode & 07777),
+                   credential ? "o-rwx" : "600");
+        return -EPERM;
+    }
+    if (st.st_uid != geteuid() && st.st_uid != 0) {
+        scourd_log(LOG_ERR,
+                   "mqtt: the password file %s belongs to uid %u, neither scourd's user (uid %u) "
+                   "nor root",
+                   path, (unsigned)st.st_uid, (unsigned)geteuid());
+        return -EPERM;
+    }
+    return 0;
+}
+
+/* The password file is read by scd_mqtt_new(); check and read it here first to say what is
+ * wrong with it (the library only returns an errno). */
+static int check_password_file(const char *path, bool credential)
+{
+    int r = password_file_access(path, credential);
+    if (r < 0)
+        return r;
     char pw[SCD_MQTT_PASSWORD_MAX + 1];
-    int r = scd_mqtt_read_password(path, pw, sizeof(pw));
+    r = scd_mqtt_read_password(path, pw, sizeof(pw));
     explicit_bzero(pw, sizeof(pw));
     struct stat st;
     if (r == -EINVAL && stat(path, &st) == 0 && st.st_size <= 1) /* "" or "\n" */
@@ -1021,6 +1062,15 @@ static int check_password_file(const char *path)
     else if (r < 0)
         scourd_log(LOG_ERR, "mqtt: cannot read the password file %s: %s", path, strerror(-r));
     return r;
+}
+
+int scourd_check_password_file(const char *pf, bool check_only)
+{
+    char path[PATH_MAX];
+    if (check_only && pf[0] != '/' && !getenv("CREDENTIALS_DIRECTORY"))
+        return 0; /* the unit's LoadCredential= provides it; nothing to look at here */
+    int r = password_path(pf, path, sizeof(path));
+    return r < 0 ? r : check_password_file(path, pf[0] != '/');
 }
 
 static int open_mqtt(struct loop *l)
@@ -1040,7 +1090,7 @@ static int open_mqtt(struct loop *l)
     mp.password_file = NULL;
     if (c->mqtt.password_file[0]) {
         int r = password_path(c->mqtt.password_file, pw_path, sizeof(pw_path));
-        if (r < 0 || (r = check_password_file(pw_path)) < 0)
+        if (r < 0 || (r = check_password_file(pw_path, c->mqtt.password_file[0] != '/')) < 0)
             return r;
         mp.password_file = pw_path;
     }

@@ -51,6 +51,8 @@ static int check_config(const char *path)
         fprintf(stderr, "scourd: %s\n", err);
         return EX_CONFIG;
     }
+    if (cfg.mqtt.password_file[0] && scourd_check_password_file(cfg.mqtt.password_file, true) < 0)
+        return EX_CONFIG;
     if (scd_config_print(&cfg, stdout) < 0)
         return 1;
     return 0;

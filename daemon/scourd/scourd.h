@@ -82,4 +82,11 @@ void scourd_statedir_done(struct scourd_statedir *sd);
  * process exit status. */
 int scourd_run(const struct scourd_opts *o, struct scd_config *cfg);
 
+/* [mqtt] password_file = pf (an absolute path, or a credential name in $CREDENTIALS_DIRECTORY):
+ * it exists, is a regular file, is not accessible by others (by group either, for a path), is
+ * owned by the running user or root, and its first line is a password; each failure is logged
+ * naming the file. check_only (--check-config): a credential name without
+ * $CREDENTIALS_DIRECTORY is not checked (the unit provides it). 0 or -errno. */
+int scourd_check_password_file(const char *pf, bool check_only);
+
 #endif

@@ -6,7 +6,11 @@
 #  - without $CREDENTIALS_DIRECTORY: scourd refuses to start and says why;
 #  - with the units' fallback credential (SetCredential=mqtt-password:\n, what systemd passes
 #    when the password file is missing): refused, "empty";
-#  - --check-config accepts a credential name and refuses a relative path.
+#  - --check-config accepts a credential name and refuses a relative path;
+#  - the password file's kind, mode and owner (as ssh checks a key): a file readable or writable
+#    by group or others (0666, 0640), owned by another user, missing, or a FIFO is refused, by
+#    --check-config and at start, with the file's name; a credential may have group bits (the
+#    ACL systemd grants the unit's user shows there), not others'.
 source "$(dirname "$0")/../lib/tap.sh"
 source "$(dirname "$0")/../lib/daemon.sh"
 T=$(mktemp -d)
@@ -53,6 +57,7 @@ else tap_fail "$name" "$out"; fi
 
 mkdir -p "$T/creds"
 printf '%s\n' "$PW" >"$T/creds/mqtt-password"
+chmod 400 "$T/creds/mqtt-password" # as systemd makes a credential
 mqtt_sub "$T/sub.txt"
 CREDENTIALS_DIRECTORY=$T/creds "$SCOURD" -c "$T/s.conf" --replay "$T/tone.log" --exit-on-eof \
     --drain-timeout 10 2>"$T/log1.txt"
@@ -77,5 +82,51 @@ CREDENTIALS_DIRECTORY=$T/creds-missing "$SCOURD" -c "$T/s2.conf" --replay "$T/to
 rc=$?
 tap_check "the units' fallback credential (a bare newline): refused (exit $rc), 'empty'" \
     bash -c "[ $rc -ne 0 ] && grep -q 'mqtt-password is empty' '$T/log3.txt'"
+
+# ---- the password file's kind, mode and owner
+pconf() { # FILE STATE_DIR PASSWORD_FILE: an absolute password_file
+    MQTT_PORT=$P2 tone_conf "$1" "$2"
+    sed -i "/^bridge_id = test\$/a username = scourd\npassword_file = $3" "$1"
+}
+printf '%s\n' "$PW" >"$T/pw"
+pconf "$T/p.conf" "$T/statep" "$T/pw"
+for mode in 600 400; do
+    chmod $mode "$T/pw"
+    tap_check "--check-config accepts a password file of mode $mode" "$SCOURD" --check-config "$T/p.conf"
+done
+refused() { # NAME PATTERN: --check-config and a start both refuse, and say PATTERN
+    local out rc out2 rc2
+    out=$("$SCOURD" --check-config "$T/p.conf" 2>&1 >/dev/null); rc=$?
+    out2=$(timeout 20 "$SCOURD" -c "$T/p.conf" --replay /dev/null --exit-on-eof --drain-timeout 1 2>&1); rc2=$?
+    if [ $rc -eq 78 ] && grep -q "$2" <<<"$out" && [ $rc2 -ne 0 ] && [ $rc2 -ne 124 ] && grep -q "$2" <<<"$out2"; then
+        tap_ok "$1: refused by --check-config (exit $rc) and at start (exit $rc2), named"
+    else tap_fail "$1: refused by --check-config and at start, named" "check: $rc $out; start: $rc2 $out2"; fi
+}
+chmod 666 "$T/pw"
+refused "password file mode 0666" "password file $T/pw is accessible by group or others (mode 0666)"
+chmod 640 "$T/pw"
+refused "password file mode 0640" "password file $T/pw is accessible by group or others (mode 0640)"
+chmod 600 "$T/pw"
+if [ "$(id -u)" = 0 ]; then
+    chown 65534 "$T/pw"
+    refused "password file owned by another user (uid 65534)" "password file $T/pw belongs to uid 65534"
+    chown 0 "$T/pw"
+else
+    tap_skip "password file owned by another user" "not root: cannot chown"
+fi
+pconf "$T/p.conf" "$T/statep" "$T/missing.pw"
+refused "a missing password file" "password file $T/missing.pw: No such file or directory"
+mkfifo "$T/pw.fifo"
+pconf "$T/p.conf" "$T/statep" "$T/pw.fifo"
+refused "a FIFO as password file (no hang)" "password file $T/pw.fifo is not a regular file"
+# a credential: group bits allowed (systemd's ACL for the unit's user), others' refused
+chmod 440 "$T/creds/mqtt-password"
+tap_check "a credential of mode 0440 (an ACL's mask): --check-config accepts it" \
+    env CREDENTIALS_DIRECTORY="$T/creds" "$SCOURD" --check-config "$T/s.conf"
+chmod 444 "$T/creds/mqtt-password"
+out=$(CREDENTIALS_DIRECTORY=$T/creds "$SCOURD" --check-config "$T/s.conf" 2>&1 >/dev/null); rc=$?
+if [ $rc -eq 78 ] && grep -q "password file $T/creds/mqtt-password is accessible by others (mode 0444)" <<<"$out"; then
+    tap_ok "a credential readable by others (0444): refused, named"
+else tap_fail "a credential readable by others (0444): refused, named" "rc=$rc $out"; fi
 mqtt_stop
 tap_done
