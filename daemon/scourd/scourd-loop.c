@@ -35,8 +35,10 @@
 #include <systemd/sd-daemon.h>
 #include <systemd/sd-event.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "daemon/lib/scd_alerts.h"
+#include "daemon/lib/scd_cmd.h"
 #include "daemon/lib/scd_mqtt.h"
 #include "daemon/lib/scd_mqtt_util.h"
 #include "daemon/lib/scd_outbox.h"
@@ -95,6 +97,9 @@ struct loop {
     const char *disk_state; /* "ok", "full", "unwritable", "error" (disk_check) */
     int disk_error;
     uint64_t disk_retry_usec;
+    struct scd_cmd_limit cmd_limit;
+    uint64_t cmd_limited;        /* commands over the rate limit since the last line about them */
+    uint64_t cmd_limited_log_ms; /* monotonic ms of that line (0: none yet) */
 };
 
 static uint64_t now_mono(struct loop *l)
@@ -1010,21 +1015,73 @@ static int on_hup(sd_event_source *s, const struct signalfd_siginfo *si, void *u
     return 0;
 }
 
-static void on_cmd(void *ud, const char *name, const char *json, size_t len)
+/* Does [mqtt] commands let scourd act on commands over the connection it has? */
+static bool commands_on(const struct scd_config *c)
 {
-    (void)len;
+    switch (c->mqtt.commands) {
+    case SCD_CFG_COMMANDS_ALWAYS:
+        return true;
+    case SCD_CFG_COMMANDS_NEVER:
+        return false;
+    default:
+        return c->mqtt.username[0] && c->mqtt.password_file[0] && c->mqtt.tls;
+    }
+}
+
+/* A command over the rate limit: one line a minute at most, with the count since the last. */
+static void cmd_limited(struct loop *l, const char *name, uint64_t now_ms)
+{
+    l->cmd_limited++;
+    if (l->cmd_limited_log_ms && now_ms - l->cmd_limited_log_ms < 60000u)
+        return;
+    scourd_log(LOG_WARNING,
+               "command '%s' rejected: over the rate limit of %u commands a minute (bursts of %u); "
+               "%llu rejected by it since its previous line (one a minute at most)",
+               name, SCD_CMD_PER_MINUTE, SCD_CMD_BURST, (unsigned long long)l->cmd_limited);
+    l->cmd_limited = 0;
+    l->cmd_limited_log_ms = now_ms ? now_ms : 1;
+}
+
+/* Every command is logged on one line with a bounded, escaped summary of its body (scd_cmd.h);
+ * what is refused returns < 0 and counts as rejected (scd_mqtt.h). */
+static int on_cmd(void *ud, const char *name, const char *json, size_t len)
+{
     struct loop *l = ud;
+    uint64_t now_ms = mono_usec() / 1000u;
+    char sum[SCD_CMD_SUMMARY_SIZE];
+    if (scd_cmd_limit_take(&l->cmd_limit, now_ms) < 0) {
+        cmd_limited(l, name, now_ms);
+        return -EBUSY;
+    }
+    scd_cmd_summary(json, len, sum, sizeof(sum));
+    if (!commands_on(l->cfg)) {
+        scourd_log(LOG_WARNING, "command '%s' %s rejected: [mqtt] commands = %s%s", name, sum,
+                   scd_config_commands_name(l->cfg->mqtt.commands),
+                   l->cfg->mqtt.commands == SCD_CFG_COMMANDS_NEVER
+                       ? ""
+                       : " and the connection has no password login over TLS (the broker "
+                         "cannot vouch for the sender)");
+        return -EPERM;
+    }
     if (strcmp(name, "rebaseline") == 0) {
+        if (scd_cmd_limit_rebaseline(&l->cmd_limit, now_ms) < 0) {
+            scourd_log(LOG_WARNING, "command rebaseline %s rejected: at most one every %u s", sum,
+                       SCD_CMD_REBASELINE_S);
+            return -EAGAIN;
+        }
         scd_decision_rebaseline(scd_pipeline_decision(l->pl));
         scourd_log(LOG_NOTICE,
-                   "command rebaseline %s: the next %u valid windows become the "
-                   "baseline",
-                   json, l->cfg->decision.baseline_windows);
-    } else if (strcmp(name, "health") == 0) {
-        publish_health(l);
-    } else {
-        scourd_log(LOG_WARNING, "command '%s' unknown: ignored", name);
+                   "command rebaseline %s: the next %u valid windows become the baseline", sum,
+                   l->cfg->decision.baseline_windows);
+        return 0;
     }
+    if (strcmp(name, "health") == 0) {
+        scourd_log(LOG_INFO, "command health %s: health published", sum);
+        publish_health(l);
+        return 0;
+    }
+    scourd_log(LOG_WARNING, "command '%s' unknown: rejected (%s)", name, sum);
+    return -ENOENT;
 }
 
 /* ---- set-up and tear-down ---------------------------------------------------------------------
@@ -1119,12 +1176,52 @@ static int password_path(const char *pf, char *buf, size_t size)
     return 0;
 }
 
-/* The password file is read by scd_mqtt_new(); read it here first to say what is wrong with
- * it (the library only returns an errno). */
-static int check_password_file(const char *path)
+/* The file's kind, mode and owner, as ssh checks a private key: a regular file, owned by the
+ * user scourd runs as or by root, and neither readable nor writable by anyone else. For a
+ * systemd credential (credential true) only "others" count: systemd lets a unit's user read its
+ * credentials through an ACL entry, which shows in the group bits of the mode. A file that is
+ * empty is left to the read, which says so. 0 or -errno, said in the log. */
+static int password_file_access(const char *path, bool credential)
 {
+    struct stat st;
+    if (stat(path, &st) < 0) {
+        int e = errno;
+        scourd_log(LOG_ERR, "mqtt: the password file %s: %s", path, strerror(e));
+        return -e;
+    }
+    if (!S_ISREG(st.st_mode)) {
+        scourd_log(LOG_ERR, "mqtt: the password file %s is not a regular file", path);
+        return -EINVAL;
+    }
+    if (st.st_size <= 1)
+        return 0;
+    mode_t others = credential ? 0007 : 0077;
+    if (st.st_mode & others) {
+        scourd_log(LOG_ERR,
+                   "mqtt: the password file %s is accessible by %s (mode %04o): chmod %s it", path,
+                   credential ? "others" : "group or others", (unsigned)(st.st_mode & 07777),
+                   credential ? "o-rwx" : "600");
+        return -EPERM;
+    }
+    if (st.st_uid != geteuid() && st.st_uid != 0) {
+        scourd_log(LOG_ERR,
+                   "mqtt: the password file %s belongs to uid %u, neither scourd's user (uid %u) "
+                   "nor root",
+                   path, (unsigned)st.st_uid, (unsigned)geteuid());
+        return -EPERM;
+    }
+    return 0;
+}
+
+/* The password file is read by scd_mqtt_new(); check and read it here first to say what is
+ * wrong with it (the library only returns an errno). */
+static int check_password_file(const char *path, bool credential)
+{
+    int r = password_file_access(path, credential);
+    if (r < 0)
+        return r;
     char pw[SCD_MQTT_PASSWORD_MAX + 1];
-    int r = scd_mqtt_read_password(path, pw, sizeof(pw));
+    r = scd_mqtt_read_password(path, pw, sizeof(pw));
     explicit_bzero(pw, sizeof(pw));
     struct stat st;
     if (r == -EINVAL && stat(path, &st) == 0 && st.st_size <= 1) /* "" or "\n" */
@@ -1140,6 +1237,15 @@ static int check_password_file(const char *path)
     else if (r < 0)
         scourd_log(LOG_ERR, "mqtt: cannot read the password file %s: %s", path, strerror(-r));
     return r;
+}
+
+int scourd_check_password_file(const char *pf, bool check_only)
+{
+    char path[PATH_MAX];
+    if (check_only && pf[0] != '/' && !getenv("CREDENTIALS_DIRECTORY"))
+        return 0; /* the unit's LoadCredential= provides it; nothing to look at here */
+    int r = password_path(pf, path, sizeof(path));
+    return r < 0 ? r : check_password_file(path, pf[0] != '/');
 }
 
 static int open_mqtt(struct loop *l)
@@ -1159,7 +1265,7 @@ static int open_mqtt(struct loop *l)
     mp.password_file = NULL;
     if (c->mqtt.password_file[0]) {
         int r = password_path(c->mqtt.password_file, pw_path, sizeof(pw_path));
-        if (r < 0 || (r = check_password_file(pw_path)) < 0)
+        if (r < 0 || (r = check_password_file(pw_path, c->mqtt.password_file[0] != '/')) < 0)
             return r;
         mp.password_file = pw_path;
     }
@@ -1172,6 +1278,7 @@ static int open_mqtt(struct loop *l)
     mp.outbox = l->ob;
     mp.on_cmd = on_cmd;
     mp.userdata = l;
+    scd_cmd_limit_init(&l->cmd_limit, mono_usec() / 1000u);
     int r = scd_mqtt_new(&mp, &l->mq);
     if (r < 0) {
         scourd_log(LOG_ERR, "mqtt: cannot set up the client: %s", strerror(-r));
@@ -1183,6 +1290,12 @@ static int open_mqtt(struct loop *l)
         return r;
     scourd_log(LOG_INFO, "mqtt: publishing to %s:%u under %s", c->mqtt.host, c->mqtt.port,
                scd_mqtt_base_topic(l->mq));
+    if (!commands_on(c))
+        scourd_log(LOG_NOTICE, "mqtt: commands on %s/cmd/# will be refused: [mqtt] commands = %s%s",
+                   scd_mqtt_base_topic(l->mq), scd_config_commands_name(c->mqtt.commands),
+                   c->mqtt.commands == SCD_CFG_COMMANDS_NEVER
+                       ? ""
+                       : " and there is no password login over TLS (username, password_file, tls)");
     return 0;
 }
 

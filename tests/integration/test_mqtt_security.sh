@@ -5,9 +5,10 @@
 # openssl and a password file made by mosquitto_passwd. Checks: TLS and login (scourd delivers
 # its windows; anonymous, wrong password, plain TCP and an untrusted CA are refused; scourd with
 # a wrong password keeps its results in the outbox and says so), the ACL (scourd cannot publish
-# outside its base nor command itself; a reader cannot command), and commands (a rebaseline from
+# outside its base nor command itself; a reader cannot command), commands (a rebaseline from
 # the operator takes effect: the next windows become the baseline; malformed bodies are rejected
-# and have no effect). The input is tests/lib/tonelog.py's known tone: 6 windows of 300 s, f -3 %
+# and have no effect) and sessions (another account connecting with scourd's client id neither
+# disconnects scourd nor takes its persistent session and the command queued in it). The input is tests/lib/tonelog.py's known tone: 6 windows of 300 s, f -3 %
 # and MSR -10 % from 900 s on, so without a rebaseline the classes are baseline x2, normal,
 # scour x3 (test_scourd.sh checks that); here the command's effect changes them.
 source "$(dirname "$0")/../lib/tap.sh"
@@ -79,6 +80,29 @@ awk -v a="$T/partA" -v b="$T/partB" -v c="$T/partC" '{
 printf 'sc0urd-pw\n' >"$T/scourd.pw"
 printf 'not-the-password\n' >"$T/bad.pw"
 chmod 600 "$T"/*.pw
+# last_health FILE KEY: KEY's value in the last health message of a mosquitto_sub -v FILE
+last_health() {
+    $PY - "$1" "$2" <<'PYEOF'
+import json, sys
+def find(d, k):
+    if isinstance(d, dict):
+        if k in d:
+            return d[k]
+        for v in d.values():
+            r = find(v, k)
+            if r is not None:
+                return r
+    return None
+last = None
+for line in open(sys.argv[1], errors="replace"):
+    topic, _, payload = line.rstrip("\n").partition(" ")
+    if topic.endswith("/health") and payload.startswith("{"):
+        r = find(json.loads(payload), sys.argv[2])
+        if r is not None:
+            last = r
+print("" if last is None else last)
+PYEOF
+}
 sconf() { # FILE STATE PASSWORD_FILE [more [mqtt] lines]
     local f=$1 st=$2 pw=$3; shift 3
     MQTT_PORT=$GW tone_conf "$f" "$st"
@@ -129,6 +153,7 @@ tap_check "scourd trusting another CA: cannot connect, says so, keeps the outbox
 rm -f "$T/sub3.txt"; msec_sub "$T/sub3.txt" "$GW" reader rd-pw "rsub3-$$" "$BLOG"
 msec_pub "$GW" scourd sc0urd-pw -q 1 -t scourwatch/other/window -m '{"msg_id":1,"seq":1}'
 out=$(msec_pub "$GW" scourd sc0urd-pw -q 1 -V 5 -t scourwatch/other/alert -m '{"x":1}' 2>&1)
+msec_pub "$GW" scourd sc0urd-pw -q 1 -t "scourwatch/$BID/cmd/rebaseline" -m '{"reason":"self"}'
 msec_pub "$GW" scourd sc0urd-pw -q 1 -t "scourwatch/$BID/health" -m "probe-$$"
 sub_stop "$T/sub3.txt" "probe-$$"
 tap_check "the probe published after them arrives" grep -q "probe-$$" "$T/sub3.txt"
@@ -150,17 +175,16 @@ cat "$T/partA" >&3
 wait_for grep -q "window 3:" "$T/log4.txt"
 wait_for grep -q "mqtt: connected" "$T/log4.txt"
 CMD=scourwatch/$BID/cmd
-# not allowed to write cmd/: scourd's own account and the reader (dropped by the broker)
-msec_pub "$GW" scourd sc0urd-pw -q 1 -t "$CMD/rebaseline" -m '{"reason":"self"}'
-msec_pub "$GW" reader rd-pw -q 1 -t "$CMD/rebaseline" -m '{"reason":"reader"}'
+# scourd's own account and the reader may not write cmd/: tried in 3 and 5, while no other client
+# of that account runs (a second connection of an account takes over its session, see 5)
 # the operator, with bodies that are not a JSON object (rejected and counted by scourd)
 msec_pub "$GW" operator op-pw -q 1 -t "$CMD/rebaseline" -m 'rebaseline please'
 msec_pub "$GW" operator op-pw -q 1 -t "$CMD/rebaseline" -m '["reason","array"]'
 # marker: an unknown command (valid body) is logged; the ones before it have been handled
 msec_pub "$GW" operator op-pw -q 1 -t "$CMD/ping" -m '{"marker":1}'
 wait_for grep -q "command 'ping' unknown" "$T/log4.txt"
-tap_check "broker log: cmd/rebaseline from scourd's own account and from the reader denied" \
-    test "$(grep -c "Denied PUBLISH .*'$CMD/rebaseline'" "$BLOG")" -eq 2
+tap_check "broker log: cmd/rebaseline from scourd's own account denied" \
+    test "$(grep -c "Denied PUBLISH .*'$CMD/rebaseline'" "$BLOG")" -eq 1
 tap_check "marker command handled (so the earlier ones were too)" \
     grep -q "command 'ping' unknown" "$T/log4.txt"
 tap_check "unauthorised and malformed commands: no rebaseline" \
@@ -185,30 +209,118 @@ tap_check "the rebaseline took effect: windows 5 and 6 form the new baseline" \
     $PY "$LIB/mqtt_check.py" "$T/sub4f.txt" --windows 6 \
     --classes baseline,baseline,normal,scour,baseline,baseline --alerts raised:scour,cleared:scour
 # the health message carries the MQTT client's counters ("mqtt": {..., "cmd_rejected": N}):
-# exactly the 2 malformed bodies were rejected (the ACL-denied ones never reached scourd, the
-# marker and the rebaseline were accepted)
-rej=$($PY - "$T/sub4.txt" <<'PYEOF'
-import json, sys
-def find(d):
-    if isinstance(d, dict):
-        if "cmd_rejected" in d:
-            return d["cmd_rejected"]
-        for v in d.values():
-            r = find(v)
-            if r is not None:
-                return r
-    return None
-last = None
-for line in open(sys.argv[1], errors="replace"):
-    topic, _, payload = line.rstrip("\n").partition(" ")
-    if topic.endswith("/health") and payload.startswith("{"):
-        r = find(json.loads(payload))
-        if r is not None:
-            last = r
-print("" if last is None else last)
-PYEOF
-)
-tap_check "health counts the 2 rejected commands (cmd_rejected = ${rej:-absent})" test "${rej:-x}" = 2
+# exactly the 2 malformed bodies and the unknown marker command were rejected (the ACL-denied
+# ones never reached scourd), the rebaseline accepted
+rej=$(last_health "$T/sub4.txt" cmd_rejected)
+acc=$(last_health "$T/sub4.txt" cmd_accepted)
+tap_check "health: the 2 malformed and the unknown command rejected, the rebaseline accepted (cmd_rejected = ${rej:-absent}, cmd_accepted = ${acc:-absent})" \
+    test "${rej:-x}/${acc:-x}" = 3/1
+
+# ---- 5. session takeover: another account connecting with scourd's client id (scourd-<bridge_id>,
+# the default) must neither disconnect scourd nor take its persistent session, where the QoS 1
+# commands sent while scourd is away wait for it
+msec_steal() { # USER PASS OUT: a persistent-session subscriber with scourd's client id, 2 s
+    mosquitto_sub -h 127.0.0.1 -p "$GW" --cafile "$MSEC_CA" -u "$1" -P "$2" -i "scourd-$BID" -c \
+        -q 1 -v -t "scourwatch/$BID/cmd/#" -W 2 >>"$3" 2>&1
+}
+sconf "$T/s5.conf" "$T/st5" "$T/scourd.pw"
+mkfifo "$T/fifo5"
+"$SCOURD" -c "$T/s5.conf" --replay "$T/fifo5" --exit-on-eof --drain-timeout 10 2>"$T/log5.txt" &
+D=$!
+# (opened read-write: never blocks, even if scourd is not there to read)
+exec 3<>"$T/fifo5"
+wait_for grep -q "mqtt: connected" "$T/log5.txt"
+kicks0=$(grep -c "already connected, closing old connection" "$BLOG")
+msec_steal reader rd-pw "$T/steal5.txt"
+msec_steal operator op-pw "$T/steal5.txt"
+msec_pub "$GW" reader rd-pw -q 1 -t "$CMD/rebaseline" -m '{"reason":"reader"}'
+msec_pub "$GW" operator op-pw -q 1 -t "$CMD/ping" -m '{"marker":5}'
+wait_for grep -q "command 'ping' unknown" "$T/log5.txt"
+tap_check "broker log: cmd/rebaseline from the reader denied; scourd did not rebaseline" bash -c \
+    "[ \$(grep -c \"Denied PUBLISH .*'$CMD/rebaseline'\" '$BLOG') -eq 2 ] && ! grep -q 'command rebaseline' '$T/log5.txt'"
+kicks=$(grep -c "already connected, closing old connection" "$BLOG")
+tap_check "the reader and the operator connecting with scourd's client id do not disconnect it" \
+    bash -c "[ $kicks -eq $kicks0 ] && ! grep -q 'connection to the broker lost' '$T/log5.txt'"
+exec 3>&-
+wait $D
+# scourd away (its session kept by the broker): a command for it is queued; then the reader
+# connects with scourd's client id and a persistent session
+msec_pub "$GW" operator op-pw -q 1 -t "$CMD/ping" -m '{"queued":1}'
+: >"$T/steal5b.txt"
+msec_steal reader rd-pw "$T/steal5b.txt"
+# (the reader may read cmd/ through its own session: what it must not get is scourd's)
+tap_check "the broker names no connection scourd-$BID: each is its account's session" \
+    bash -c "! grep -q 'as scourd-$BID ' '$BLOG' && grep -q \"as reader (p2, c0, .*u'reader')\" '$BLOG'"
+rm -f "$T/fifo5"; mkfifo "$T/fifo5"
+"$SCOURD" -c "$T/s5.conf" --replay "$T/fifo5" --exit-on-eof --drain-timeout 10 2>"$T/log5b.txt" &
+D=$!
+exec 3<>"$T/fifo5"
+wait_for grep -q "command 'ping' unknown" "$T/log5b.txt"
+exec 3>&-
+wait $D
+tap_check "scourd back: the command queued while it was away reaches it (its session is its own)" \
+    grep -q "command 'ping' unknown" "$T/log5b.txt"
+
+# ---- 6. a flood of commands from the operator: a rebaseline with a 1 kB body with newlines,
+# then 1000 rebaselines at once. scourd acts on the first only (one rebaseline every 600 s,
+# 10 commands at once and 10 a minute), counts the others as rejected, and logs a bounded
+# number of single lines, each with an escaped excerpt of at most 120 characters of the body
+sconf "$T/s6.conf" "$T/st6" "$T/scourd.pw"
+rm -f "$T/fifo"; mkfifo "$T/fifo"
+msec_sub "$T/sub6.txt" "$GW" reader rd-pw reader "$BLOG"
+"$SCOURD" -c "$T/s6.conf" --replay "$T/fifo" --exit-on-eof --drain-timeout 10 2>"$T/log6.txt" &
+D=$!
+exec 3<>"$T/fifo"
+wait_for grep -q "mqtt: connected" "$T/log6.txt"
+big=$(printf '{"reason":\n"%s"\n}' "$(printf 'x%.0s' $(seq 1000))")
+msec_pub "$GW" operator op-pw -q 1 -t "$CMD/rebaseline" -m "$big"
+wait_for grep -q "command rebaseline" "$T/log6.txt"
+for i in $(seq 1000); do printf '{"reason":"flood %d"}\n' "$i"; done |
+    msec_pub "$GW" operator op-pw -q 1 -t "$CMD/rebaseline" -l
+for _ in $(seq 200); do [ "$(last_health "$T/sub6.txt" cmd_rejected)" = 1000 ] && break; sleep 0.1; done
+exec 3>&-
+wait $D
+sub_stop "$T/sub6.txt" "status offline"
+rej=$(last_health "$T/sub6.txt" cmd_rejected); acc=$(last_health "$T/sub6.txt" cmd_accepted)
+tap_check "1001 rebaselines: 1 acted on, 1000 rejected (health: cmd_accepted = ${acc:-absent}, cmd_rejected = ${rej:-absent})" \
+    test "${acc:-x}/${rej:-x}" = 1/1000
+tap_check "the flood: 1 rebaseline logged as acted on" \
+    test "$(grep -c 'command rebaseline .*: the next 2 valid windows' "$T/log6.txt")" -eq 1
+# the burst of 10 (1 acted on, 9 too soon), one more every 6 s, one line a minute for the rest
+nl=$(grep -c 'command' "$T/log6.txt")
+tap_check "the flood: at most 15 log lines about commands ($nl)" test "$nl" -le 15
+tap_check "the 1 kB body: one log line with 120 characters of it, escaped, and its length" \
+    grep -qE '^scourd: notice: command rebaseline \{"reason":\\n"x{107}\.\.\. \(1015 bytes\): ' "$T/log6.txt"
+tap_check "the 1 kB body: no log line holds the rest of it" bash -c "! grep -q '^\"*x\|^\"*}' '$T/log6.txt'"
+tap_check "every scourd log line is at most 300 characters" \
+    bash -c "! awk 'length > 300' '$T/log6.txt' | grep -q ."
+
+# ---- 7. the shipped scourd.conf's connection (anonymous, plain) to a stock local broker that
+# lets anyone publish: commands are refused ([mqtt] commands = authenticated), and said so;
+# with commands = always the same command is acted on
+PLAIN=$(free_port)
+MQTT_PORT=$PLAIN mqtt_start "$T/stock"
+for mode in authenticated always; do
+    MQTT_PORT=$PLAIN tone_conf "$T/s7$mode.conf" "$T/st7$mode"
+    [ $mode = always ] && sed -i "/^bridge_id = $BID\$/a commands = always" "$T/s7$mode.conf"
+    rm -f "$T/fifo"; mkfifo "$T/fifo"
+    "$SCOURD" -c "$T/s7$mode.conf" --replay "$T/fifo" --exit-on-eof --drain-timeout 5 2>"$T/log7$mode.txt" &
+    D=$!
+    exec 3<>"$T/fifo"
+    wait_for grep -q "mqtt: connected" "$T/log7$mode.txt"
+    mosquitto_pub -h 127.0.0.1 -p "$PLAIN" -q 1 -t "$CMD/rebaseline" -m '{"reason":"anyone"}'
+    wait_for grep -q "command '*rebaseline" "$T/log7$mode.txt"
+    exec 3>&-
+    wait $D
+done
+tap_check "stock broker, anonymous: scourd says at start that commands will be refused" \
+    grep -q "mqtt: commands on scourwatch/$BID/cmd/# will be refused: \[mqtt\] commands = authenticated" "$T/log7authenticated.txt"
+tap_check "stock broker, anonymous: anyone's rebaseline is refused, not acted on" bash -c \
+    "grep -q \"command 'rebaseline' .* rejected: \[mqtt\] commands = authenticated\" '$T/log7authenticated.txt' &&
+     ! grep -q 'command rebaseline .*: the next' '$T/log7authenticated.txt'"
+tap_check "stock broker, commands = always: the rebaseline is acted on" \
+    grep -q 'command rebaseline {"reason":"anyone"} (19 bytes): the next' "$T/log7always.txt"
+mqtt_stop
 
 msec_stop "$GW_PID"
 tap_done
