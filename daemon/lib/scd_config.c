@@ -443,7 +443,10 @@ static int io_fail(const char *path, int e, char *err, size_t errlen)
 
 int scd_config_load(const char *path, struct scd_config *ret_cfg, char *err, size_t errlen)
 {
-    int fd = open(path, O_RDONLY | O_CLOEXEC | O_NOCTTY);
+    /* O_NONBLOCK: opening a FIFO for reading blocks until a writer comes (--check-config would
+     * hang, and a SIGHUP would freeze the event loop); anything but a regular file is refused
+     * after the fstat. On a regular file O_NONBLOCK changes nothing. */
+    int fd = open(path, O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
     if (fd < 0)
         return io_fail(path, errno, err, errlen);
     struct stat sb;
@@ -455,6 +458,12 @@ int scd_config_load(const char *path, struct scd_config *ret_cfg, char *err, siz
     if (S_ISDIR(sb.st_mode)) {
         close(fd);
         return io_fail(path, EISDIR, err, errlen);
+    }
+    if (!S_ISREG(sb.st_mode)) {
+        close(fd);
+        if (err && errlen)
+            snprintf(err, errlen, "%s: not a regular file", path);
+        return -EINVAL;
     }
     char *buf = malloc((size_t)SCD_CONFIG_FILE_MAX + 2);
     if (!buf) {

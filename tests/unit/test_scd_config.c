@@ -24,6 +24,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <libgen.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmocka.h>
@@ -390,6 +391,20 @@ static void test_io_errors(void **state)
     assert_string_equal(err, "/nonexistent/scourd.conf: No such file or directory");
     assert_int_equal(scd_config_load("/tmp", &c, err, sizeof(err)), -EISDIR);
     assert_string_equal(err, "/tmp: Is a directory");
+    /* a FIFO (no writer: a blocking open would wait forever) and a character device */
+    char fifo[] = "/tmp/test_scd_config_fifo_XXXXXX";
+    int tfd = mkstemp(fifo);
+    assert_true(tfd >= 0);
+    close(tfd);
+    unlink(fifo);
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    assert_int_equal(scd_config_load(fifo, &c, err, sizeof(err)), -EINVAL);
+    char want[128];
+    snprintf(want, sizeof(want), "%s: not a regular file", fifo);
+    assert_string_equal(err, want);
+    unlink(fifo);
+    assert_int_equal(scd_config_load("/dev/null", &c, err, sizeof(err)), -EINVAL);
+    assert_string_equal(err, "/dev/null: not a regular file");
 
     static const char nul_text[] = "[can]\nfd = t\0rue\n";
     char *p = write_temp(nul_text, sizeof(nul_text) - 1);
