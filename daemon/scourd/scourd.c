@@ -4,6 +4,7 @@
 
 #include <errno.h>
 #include <getopt.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -58,8 +59,32 @@ static int check_config(const char *path)
     return 0;
 }
 
+/* The signals the event loop handles (scourd-loop.c: signalfd sources), blocked as the very
+ * first thing main does: one that arrives during the start-up (config, pipeline, state, broker
+ * set-up) stays pending until the loop reads it, instead of taking its default action (SIGTERM:
+ * exit 143 without a clean stop; SIGHUP: killed). Only the dynamic loader's work comes before
+ * (about 10 ms for scourd's 25 libraries). The one-shot modes (--check-config,
+ * --config-template) restore the mask scourd was started with. */
+static sigset_t orig_mask;
+
+static void block_signals(void)
+{
+    sigset_t ss;
+    sigemptyset(&ss);
+    sigaddset(&ss, SIGTERM);
+    sigaddset(&ss, SIGINT);
+    sigaddset(&ss, SIGHUP);
+    sigprocmask(SIG_BLOCK, &ss, &orig_mask);
+}
+
+static void unblock_signals(void)
+{
+    sigprocmask(SIG_SETMASK, &orig_mask, NULL);
+}
+
 int main(int argc, char **argv)
 {
+    block_signals();
     enum {
         O_IFACE = 256,
         O_REPLAY,
@@ -120,8 +145,10 @@ int main(int argc, char **argv)
             }
             break;
         case O_CHECK:
+            unblock_signals();
             return check_config(optarg);
         case O_TEMPLATE:
+            unblock_signals();
             return scd_config_write_template(stdout) < 0 || fflush(stdout) != 0 ? 1 : 0;
         case O_VERSION:
             printf("scourd %s (CAN protocol v1)\n", SCOURD_VERSION);
