@@ -38,26 +38,11 @@ plain_only() { # FILE: every line "scourd: LEVEL: ...", none with a <N> prefix, 
 }
 
 tone_conf "$T/pty.conf" "$T/state-pty"
-$PY - "$T/pty.txt" "$SCOURD" -c "$T/pty.conf" --replay "$T/tone.log" --exit-on-eof <<'PYEOF'
-# Runs argv[2:] with stdin, stdout and stderr on a new pty; writes what it printed to argv[1].
-import os, pty, sys
-pid, fd = pty.fork()
-if pid == 0:
-    os.execv(sys.argv[2], sys.argv[2:])
-out = b""
-while True:
-    try:
-        b = os.read(fd, 4096)
-    except OSError:  # EIO: the child closed the pty
-        break
-    if not b:
-        break
-    out += b
-_, st = os.waitpid(pid, 0)
-open(sys.argv[1], "wb").write(out.replace(b"\r\n", b"\n"))
-sys.exit(os.waitstatus_to_exitcode(st))
-PYEOF
+# stderr on a terminal (tests/lib/pty_run.py; the terminal's \r\n line ends made \n)
+$PY "$LIB/pty_run.py" "$T/pty.raw" /dev/null "$SCOURD" -c "$T/pty.conf" --replay "$T/tone.log" \
+    --exit-on-eof
 rc=$?
+tr -d '\r' <"$T/pty.raw" >"$T/pty.txt"
 tap_check "on a terminal: exit 0" test $rc -eq 0
 tap_check "on a terminal: 'scourd: LEVEL: message' lines, no <N> prefix" plain_only "$T/pty.txt"
 
