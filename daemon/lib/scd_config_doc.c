@@ -214,8 +214,7 @@ static void put_man_key(FILE *f, const struct scd_config_key *k, const struct sc
     if (k->type == SCD_KT_CAL) {
         fputs("; default: none.\n", f);
     } else if (k->type == SCD_KT_STR && (k->flags & SCD_KF_DERIVED || !*k->def)) {
-        fputs(k->type == SCD_KT_ENUM ? "" : "; ", f);
-        fputs("default empty.\n", f);
+        fputs("; default empty.\n", f);
     } else {
         fputs(k->type == SCD_KT_ENUM ? "default\n" : "; default\n", f);
         fputs(".BR ", f);
