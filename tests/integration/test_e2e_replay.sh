@@ -49,10 +49,23 @@ for x in w[8:11]:
     assert x["class"] == "scour", (x["seq"], x["class"])
     r = x["change"]["msr_vs_baseline"]["rel"]
     assert -0.20 < r < -0.08, r
+# every window says what its class was decided against: nothing for the baseline windows, the
+# baseline while no scour episode reads otherwise, the scoured state when the class differs
+# from the class against the baseline (the warm spell on the scoured bridge: warming against
+# the scoured state, scour against the baseline)
+for x in w:
+    want = "none" if x["class"] in ("baseline", "invalid") else \
+        "scoured_state" if x["class"] != x["class_vs_baseline"] else "baseline"
+    assert x["class_against"] == want, (x["seq"], x["class"], x["class_vs_baseline"],
+                                        x["class_against"])
+warm = [x for x in w if x["class"] == "warming"]
+assert warm and all(x["class_against"] == "scoured_state" and x["class_vs_baseline"] == "scour"
+                    for x in warm), [(x["seq"], x["class_vs_baseline"]) for x in warm]
 print("classes:", ",".join(cls))
 PYEOF
 )
-tap_check "window classes follow the scenario" test $? -eq 0
+tap_check "window classes follow the scenario, each labelled with what it was decided against" \
+    test $? -eq 0
 echo "# $out"
 # scour-analyze --candump runs the same pipeline offline: its windows must be scourd's, exactly
 "$BIN/scour-analyze" --candump "$T/std.log" -c "$T/e2e.conf" --json >"$T/offline.jsonl" \

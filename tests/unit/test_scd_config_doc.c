@@ -25,6 +25,8 @@
 
 #include "daemon/lib/scd_config.h"
 #include "daemon/lib/scd_config_keys.h"
+#include "daemon/lib/scd_mqtt_util.h"
+#include "daemon/lib/scd_pipeline.h"
 
 #define MAN_BEGIN ".\\\" BEGIN KEYS (generated from the key table by make gen-config)\n"
 #define MAN_END   ".\\\" END KEYS\n"
@@ -247,6 +249,45 @@ static void test_quotes_refused(void **state)
     assert_string_equal(c.sensors[0].name, "S1\"a");
 }
 
+/* Keys that used to be parsed but read by nothing (welch_detrend) or not choosable (crossref)
+ * reach the dsp parameters; the bridge_id limit is one number for the config and the
+ * publisher: 56 characters, so "scourd-" + bridge_id (63) fits a client id. */
+static void test_keys_reach_the_libraries(void **state)
+{
+    (void)state;
+    struct scd_config c;
+    char err[512];
+    struct dsp_segment_params p;
+    assert_int_equal(scd_config_parse_string("[analysis]\nwelch_detrend = false\n"
+                                             "msr_estimator = crossref\n",
+                                             "k.conf", &c, err, sizeof(err)),
+                     0);
+    scd_pipeline_dsp_params(&c, &p);
+    assert_int_equal(p.detrend_mean, 0);
+    assert_int_equal(p.estimator, DSP_MSR_CROSSREF);
+    scd_config_defaults(&c);
+    scd_pipeline_dsp_params(&c, &p);
+    assert_int_equal(p.detrend_mean, 1);
+    assert_int_equal(p.estimator, DSP_MSR_CROSS);
+
+    char id56[57], id57[58], text[200];
+    memset(id56, 'b', 56);
+    id56[56] = '\0';
+    memset(id57, 'b', 57);
+    id57[57] = '\0';
+    assert_true(scd_mqtt_bridge_id_ok(id56));
+    assert_false(scd_mqtt_bridge_id_ok(id57));
+    snprintf(text, sizeof(text), "[mqtt]\nbridge_id = %s\n", id56);
+    assert_int_equal(scd_config_parse_string(text, "k.conf", &c, err, sizeof(err)), 0);
+    assert_true(scd_mqtt_id_ok(c.mqtt.client_id));
+    assert_int_equal(strlen(c.mqtt.client_id), 63);
+    char want[80];
+    snprintf(want, sizeof(want), "scourwatch/%s", id56);
+    assert_string_equal(c.mqtt.base_topic, want);
+    snprintf(text, sizeof(text), "[mqtt]\nbridge_id = %s\n", id57);
+    assert_int_equal(scd_config_parse_string(text, "k.conf", &c, err, sizeof(err)), -EINVAL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -255,6 +296,7 @@ int main(void)
         cmocka_unit_test(test_template_parses_to_defaults),
         cmocka_unit_test(test_reload_merge),
         cmocka_unit_test(test_quotes_refused),
+        cmocka_unit_test(test_keys_reach_the_libraries),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
