@@ -12,11 +12,12 @@
 static const char *const template_head =
     "# scourd.conf: configuration of the scour monitoring daemon scourd (and of scour-analyze).\n"
     "#\n"
-    "# Installed as /etc/scourd/scourd.conf. Every key is listed below, set to its default: this\n"
-    "# file, as shipped, parses to exactly the built-in defaults (it is generated from the\n"
-    "# daemon's key table; `scourd --config-template` prints it again). `scourd --check-config\n"
-    "# FILE` validates a file and prints the effective configuration. scourd.conf(5) has the\n"
-    "# same reference.\n"
+    "# Installed as /etc/scourd/scourd.conf. Every key is listed below, set to its built-in\n"
+    "# default, but for the [mqtt] keys of the gateway broker's scourd account (TLS to\n"
+    "# 127.0.0.1:8883 with a password), whose comments name the built-in default. The file is\n"
+    "# generated from the daemon's key table; `scourd --config-template` prints it again.\n"
+    "# `scourd --check-config FILE` validates a file and prints the effective configuration.\n"
+    "# scourd.conf(5) has the same reference.\n"
     "#\n"
     "# Syntax: [section] headers; \"key = value\" lines; comments on their own line start with "
     "'#'\n"
@@ -164,16 +165,20 @@ int scd_config_write_template(FILE *f)
                     len += (size_t)snprintf(t + len, sizeof(t) - len, "%s %s", j ? "," : "",
                                             k->enum_names[j]);
             }
-            snprintf(text, sizeof(text), "%s: %s (%s; %s)%s", k->name, k->doc, t,
-                     k->live ? "live" : "restart", k->study ? " [study]" : "");
+            const char *val = (k->flags & SCD_KF_DERIVED) ? "" : k->def;
+            if (k->type != SCD_KT_STR && k->type != SCD_KT_CAL)
+                val = scd_config_fmt_value(k, &def, v, sizeof(v));
+            char dflt[SCD_CONFIG_PATH_MAX + 40] = "";
+            if (k->shipped)
+                snprintf(dflt, sizeof(dflt), "; built-in default: %s", *val ? val : "empty");
+            snprintf(text, sizeof(text), "%s: %s (%s; %s%s)%s", k->name, k->doc, t,
+                     k->live ? "live" : "restart", dflt, k->study ? " [study]" : "");
             fputc('\n', f);
             put_comment(f, text);
-            if (k->type != SCD_KT_CAL) {
-                const char *val = (k->flags & SCD_KF_DERIVED) ? "" : k->def;
-                if (k->type != SCD_KT_STR)
-                    val = scd_config_fmt_value(k, &def, v, sizeof(v));
+            if (k->shipped)
+                val = k->shipped;
+            if (k->type != SCD_KT_CAL)
                 fprintf(f, "%s =%s%s\n", k->name, *val ? " " : "", val);
-            }
         }
     }
     return ferror(f) ? -EIO : 0;
@@ -219,6 +224,11 @@ static void put_man_key(FILE *f, const struct scd_config_key *k, const struct sc
         fputs(k->type == SCD_KT_ENUM ? "default\n" : "; default\n", f);
         fputs(".BR ", f);
         put_roff(f, k->type == SCD_KT_STR ? k->def : scd_config_fmt_value(k, def, v, sizeof(v)));
+        fputs(" .\n", f);
+    }
+    if (k->shipped) {
+        fputs("The shipped file sets\n.BR ", f);
+        put_roff(f, k->shipped);
         fputs(" .\n", f);
     }
     put_roff(f, k->doc);

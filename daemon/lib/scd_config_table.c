@@ -64,7 +64,13 @@ const struct scd_config_section scd_config_sections[] = {
      "Optional calibration curve for the scour depth estimate, as printed by bridge-sim "
      "calibrate for this bridge. Either no points (no depth estimate: the default) or 2..64."},
     {"mqtt", "The broker connection. Topics are <base>/status, <base>/window, <base>/alert, "
-             "<base>/health and <base>/cmd/<name> (scourd(8))."},
+             "<base>/alerts, <base>/health and <base>/cmd/<name> (scourd(8)). As shipped, this "
+             "file connects to the gateway's own mosquitto as the account scourd: TLS to "
+             "127.0.0.1:8883, the password from the systemd credential mqtt-password, the "
+             "broker's CA in /etc/mosquitto/certs/ca.crt (the broker's set-up is "
+             "mosquitto/README.md in the documentation). The built-in default of a key left "
+             "out, named in its comment where it differs, is an anonymous plain connection to "
+             "localhost:1883 (a test broker)."},
     {"state", "The state directory and what is kept in it."},
     {"log", "What scourd logs."},
     {NULL, NULL},
@@ -236,13 +242,13 @@ const struct scd_config_key scd_config_keys[] = {
 
     /* [mqtt] */
     {K_STR("mqtt", "host", mqtt.host), .flags = SCD_KF_NOSPACE, .def = "localhost",
-     .sets = "scd_mqtt_params.host",
+     .shipped = "127.0.0.1", .sets = "scd_mqtt_params.host",
      .doc = "Broker host name or address. A name is looked up in a thread of its own, so a DNS "
             "server that does not answer never stalls the CAN input; a lookup that fails or "
             "takes longer than 30 s counts as a failed connection attempt (logged with the "
             "resolver's reason) and is retried with the backoff."},
     {K_NUM("mqtt", "port", SCD_KT_UINT, mqtt.port, 1, 65535), .def = "1883", .unit = "TCP port",
-     .sets = "scd_mqtt_params.port", .doc = "Broker port."},
+     .shipped = "8883", .sets = "scd_mqtt_params.port", .doc = "Broker port."},
     {.section = "mqtt",
      .name = "bridge_id",
      .type = SCD_KT_STR,
@@ -267,8 +273,10 @@ const struct scd_config_key scd_config_keys[] = {
     {K_NUM("mqtt", "qos", SCD_KT_UINT, mqtt.qos, 0, 2), .def = "1", .sets = "scd_mqtt_params.qos",
      .doc = "QoS of the window and alert messages."},
     {K_STR("mqtt", "username", mqtt.username), .flags = SCD_KF_EMPTY_OK, .def = "",
+     .shipped = "scourd",
      .sets = "scd_mqtt_params.username", .doc = "Broker account (empty = none)."},
     {K_STR("mqtt", "password_file", mqtt.password_file), .flags = SCD_KF_EMPTY_OK, .def = "",
+     .shipped = "mqtt-password",
      .sets = "scd_mqtt_params.password_file",
      .doc = "File whose first line is the password (readable by scourd only); needs username. "
             "Either an absolute path, or the name of a systemd credential ([A-Za-z0-9_.-], not "
@@ -278,9 +286,10 @@ const struct scd_config_key scd_config_keys[] = {
             "mqtt-password and that file (mode 0600, owner root) are all a password needs. A "
             "relative path is refused. The password itself is never written in this file: a "
             "password key is refused."},
-    {K_BOOL("mqtt", "tls", mqtt.tls), .def = "false", .sets = "scd_mqtt_params.tls",
+    {K_BOOL("mqtt", "tls", mqtt.tls), .def = "false", .shipped = "true", .sets = "scd_mqtt_params.tls",
      .doc = "TLS to the broker (the peer certificate is always verified); needs tls_ca_file."},
     {K_STR("mqtt", "tls_ca_file", mqtt.tls_ca_file), .flags = SCD_KF_EMPTY_OK, .def = "",
+     .shipped = "/etc/mosquitto/certs/ca.crt",
      .sets = "scd_mqtt_params.tls_ca_file",
      .doc = "CA certificate (PEM); ignored while tls is false."},
     {K_STR("mqtt", "tls_cert_file", mqtt.tls_cert_file), .flags = SCD_KF_EMPTY_OK, .def = "",

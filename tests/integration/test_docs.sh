@@ -307,9 +307,9 @@ print("%d keys printed, %d documented, %d types and ranges compared" % (len(out)
 sys.exit(1 if bad else 0)
 EOF
 if [ -x "$BIN/scourd" ]; then
-    # two calibration points, so that check-config prints the repeated key too
-    { cat etc/scourd.conf; printf '[calibration]\npoint = 0, 0.095, 1.425\npoint = 1, 0.091, 1.41\n'; } \
-        >"$tmp/cal.conf"
+    # the built-in defaults (a file of two calibration points alone, so that check-config prints
+    # the repeated key too; etc/scourd.conf sets the gateway account's [mqtt] keys)
+    printf '[calibration]\npoint = 0, 0.095, 1.425\npoint = 1, 0.091, 1.41\n' >"$tmp/cal.conf"
     if "$BIN/scourd" --check-config "$tmp/cal.conf" >"$tmp/effective.conf" 2>"$tmp/cc.err"; then
         n=$(grep -cE '^[a-z0-9_]+ = ?' "$tmp/effective.conf")
         [ "$n" -ge 60 ] || tap_fail "check-config prints the keys" "only $n key lines"

@@ -124,6 +124,34 @@ tap_check "the TLS reader receives windows 1..3 in order, status online then off
     $PY "$LIB/mqtt_check.py" "$T/sub1.txt" --windows 3 --classes baseline,baseline,normal \
     --status online,offline
 
+# ---- 1b. the shipped etc/scourd.conf's [mqtt] section as it is (but for the test broker's port and
+# CA and this test's bridge id), the password as the systemd credential mqtt-password, as the
+# shipped units hand it over: scourd logs in as scourd over TLS and the reader sees its windows
+shipped=$T/shipped-mqtt.conf
+sed -n '/^\[mqtt\]/,/^\[/p' "$SCOURWATCH_TOP/etc/scourd.conf" | sed '$d' >"$shipped"
+tap_check "shipped scourd.conf: [mqtt] is the gateway account (127.0.0.1:8883, scourd, credential, TLS)" \
+    bash -c "grep -qx 'host = 127.0.0.1' '$shipped' && grep -qx 'port = 8883' '$shipped' &&
+             grep -qx 'username = scourd' '$shipped' && grep -qx 'password_file = mqtt-password' '$shipped' &&
+             grep -qx 'tls = true' '$shipped' && grep -qx 'tls_ca_file = /etc/mosquitto/certs/ca.crt' '$shipped'"
+MQTT_PORT=$GW tone_conf "$T/s1b.top" "$T/st1b"
+{
+    sed '/^\[mqtt\]/,/^\[state\]/{/^\[state\]/!d}' "$T/s1b.top"
+    sed -e "s|^port = 8883\$|port = $GW|" -e "s|^tls_ca_file = /etc/mosquitto/certs/ca.crt\$|tls_ca_file = $MSEC_CA|" \
+        -e "s|^bridge_id = bridge1\$|bridge_id = $BID|" "$shipped"
+} >"$T/s1b.conf"
+mkdir -p "$T/cred"
+cp "$T/scourd.pw" "$T/cred/mqtt-password"
+chmod 600 "$T/cred/mqtt-password"
+msec_sub "$T/sub1b.txt" "$GW" reader rd-pw "rsub1b-$$" "$BLOG"
+CREDENTIALS_DIRECTORY=$T/cred "$SCOURD" -c "$T/s1b.conf" --replay "$T/partA" --exit-on-eof \
+    --drain-timeout 20 2>"$T/log1b.txt"
+rc=$?
+sub_stop "$T/sub1b.txt" "status offline"
+tap_check "shipped [mqtt] + credential: connected to the gateway broker as scourd, exit 0" \
+    bash -c "[ $rc -eq 0 ] && grep -q 'mqtt: connected to 127.0.0.1:$GW' '$T/log1b.txt'"
+tap_check "shipped [mqtt] + credential: the TLS reader receives windows 1..3" \
+    $PY "$LIB/mqtt_check.py" "$T/sub1b.txt" --windows 3 --classes baseline,baseline,normal
+
 # ---- 2. scourd with a wrong password: refused, says so, keeps the results in the outbox;
 # with the right password the outbox goes out
 sconf "$T/s2.conf" "$T/st2" "$T/bad.pw"

@@ -7,8 +7,9 @@
  * - bad files: each hand-written file comes with the exact message a reader should get, worked
  *   out by hand from the documented format "<file>:<line>: [<section>] <key>: <what>" (the line
  *   counted by hand in the text, the range from the header's documentation);
- * - the shipped etc/scourd.conf must equal the defaults field by field, contain every key as an
- *   active line with a comment above it;
+ * - the shipped etc/scourd.conf must equal the defaults field by field but for the six [mqtt]
+ *   keys of the gateway broker's scourd account (values typed in from etc/mosquitto/README.md),
+ *   contain every key as an active line with a comment above it;
  * - round trips: print -> parse -> print must give the same text and an equal struct, for the
  *   defaults and for a hand-written file whose every key differs from its default (checked line
  *   by line against the printed defaults, so a key the printer or parser forgot fails).
@@ -135,6 +136,13 @@ static void test_shipped_conf_is_defaults(void **state)
     struct scd_config def, c;
     shipped_path(path, sizeof(path));
     scd_config_defaults(&def);
+    /* ... but for the gateway broker's scourd account (etc/mosquitto/README.md), typed in here */
+    snprintf(def.mqtt.host, sizeof(def.mqtt.host), "127.0.0.1");
+    def.mqtt.port = 8883;
+    snprintf(def.mqtt.username, sizeof(def.mqtt.username), "scourd");
+    snprintf(def.mqtt.password_file, sizeof(def.mqtt.password_file), "mqtt-password");
+    def.mqtt.tls = true;
+    snprintf(def.mqtt.tls_ca_file, sizeof(def.mqtt.tls_ca_file), "/etc/mosquitto/certs/ca.crt");
     int r = scd_config_load(path, &c, err, sizeof(err));
     if (r != 0)
         fail_msg("%s: %d %s", path, r, err);

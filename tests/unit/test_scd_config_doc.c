@@ -4,8 +4,8 @@
  *   daemon/scourd/scourd.conf.5 (between its "generated" markers) exactly
  *   scd_config_write_man_keys()'s: when the table changes and the files are not regenerated
  *   (`make gen-config`, which runs this test with SCOURWATCH_REGEN=1), this test fails.
- * - The template parses to the defaults (an independent check of the writer: it goes through
- *   the file parser) and names every key of the table once, each with a comment above it.
+ * - The template parses to the defaults with the table's shipped values (the gateway account
+ *   keys) set (an independent check of the writer: it goes through the file parser) and names every key of the table once, each with a comment above it.
  * - Reload merge, against hand-worked expectations: a live key that changed in the file is
  *   applied and reported applied; a restart-only key that changed is kept and reported not
  *   applied; a command-line override of a key the file did not change is kept and not reported.
@@ -144,8 +144,20 @@ static void test_template_parses_to_defaults(void **state)
     struct scd_config a, d;
     char err[512];
     assert_int_equal(scd_config_parse_string(gen, "template", &a, err, sizeof(err)), 0);
-    scd_config_defaults(&d);
+    /* expected: the defaults, and each key with a shipped value set to it (through the parser) */
+    char shipped[2048] = "[mqtt]\n";
+    size_t len = strlen(shipped);
+    for (size_t i = 0; i < scd_config_nkeys; i++)
+        if (scd_config_keys[i].shipped) {
+            assert_string_equal(scd_config_keys[i].section, "mqtt");
+            len += (size_t)snprintf(shipped + len, sizeof(shipped) - len, "%s = %s\n",
+                                    scd_config_keys[i].name, scd_config_keys[i].shipped);
+        }
+    assert_int_equal(scd_config_parse_string(shipped, "shipped", &d, err, sizeof(err)), 0);
     assert_true(scd_config_equal(&a, &d));
+    struct scd_config defaults;
+    scd_config_defaults(&defaults);
+    assert_false(scd_config_equal(&a, &defaults)); /* the shipped keys differ */
     /* every key once, as an active line (point: documented only, no point by default) after a
      * comment line */
     for (size_t i = 0; i < scd_config_nkeys; i++) {
