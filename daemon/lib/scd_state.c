@@ -36,6 +36,7 @@ struct scd_state {
     uint64_t q_bytes;
     struct waiting_doc docs[DOCS_MAX];
     int hist_error, doc_error; /* latest outcome of writing the history / the documents */
+    uint64_t hist_last_id;     /* highest "msg_id" of the history (on disk or waiting), 0 none */
     struct scd_state_stats st;
 };
 
@@ -110,6 +111,56 @@ out:
     return r;
 }
 
+/* Whether line[0..len) is one JSON object; *msg_id = its integer "msg_id" member (> 0), else 0. */
+static bool line_is_object(const char *line, size_t len, uint64_t *msg_id)
+{
+    json_error_t jerr;
+    json_t *j, *id;
+    bool ok;
+
+    *msg_id = 0;
+    if (len == 0 || memchr(line, '\n', len))
+        return false;
+    j = json_loadb(line, len, JSON_REJECT_DUPLICATES, &jerr);
+    ok = j && json_is_object(j);
+    id = ok ? json_object_get(j, "msg_id") : NULL;
+    if (json_is_integer(id) && json_integer_value(id) > 0)
+        *msg_id = (uint64_t)json_integer_value(id);
+    json_decref(j);
+    return ok;
+}
+
+/* The "msg_id" of the last complete line of the file `name` (0: none, or no such file): reads
+ * its last SCD_STATE_LINE_MAX + 1 bytes at most. */
+static uint64_t last_line_id(struct scd_state *s, const char *name)
+{
+    uint64_t id = 0;
+    struct stat sb;
+    int fd = openat(s->dirfd, name, O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+    if (fd < 0)
+        return 0;
+    if (fstat(fd, &sb) == 0 && S_ISREG(sb.st_mode) && sb.st_size > 1) {
+        size_t want = (size_t)(sb.st_size < SCD_STATE_LINE_MAX + 1 ? sb.st_size
+                                                                    : SCD_STATE_LINE_MAX + 1);
+        char *buf = malloc(want);
+        ssize_t got = buf ? pread(fd, buf, want, sb.st_size - (off_t)want) : -1;
+        if (got == (ssize_t)want) {
+            size_t end = want; /* past the last '\n' */
+            while (end > 0 && buf[end - 1] != '\n')
+                end--;
+            if (end > 0) {
+                size_t start = end - 1;
+                while (start > 0 && buf[start - 1] != '\n')
+                    start--;
+                (void)line_is_object(buf + start, end - 1 - start, &id);
+            }
+        }
+        free(buf);
+    }
+    close(fd);
+    return id;
+}
+
 /* Removes "<name>.tmp-<pid>" files left by a writer that died between creating and renaming
  * them (scd_file_write_atomic and the outbox compaction): never valid data, only clutter. */
 static void remove_stale_tmp(struct scd_state *s)
@@ -171,6 +222,9 @@ int scd_state_new(const struct scd_state_params *p, struct scd_state **ret)
     r = history_scan(s, time(NULL));
     if (r < 0)
         goto fail;
+    s->hist_last_id = last_line_id(s, SCD_STATE_HISTORY);
+    if (s->st.history_lines == 0) /* just rotated */
+        s->hist_last_id = last_line_id(s, SCD_STATE_HISTORY_PREV);
     *ret = s;
     return 0;
 fail:
@@ -378,19 +432,6 @@ static int history_rotate(struct scd_state *s)
     return 0;
 }
 
-static bool line_is_object(const char *line, size_t len)
-{
-    json_error_t jerr;
-    json_t *j;
-    bool ok;
-
-    if (len == 0 || memchr(line, '\n', len))
-        return false;
-    j = json_loadb(line, len, JSON_REJECT_DUPLICATES, &jerr);
-    ok = j && json_is_object(j);
-    json_decref(j);
-    return ok;
-}
 
 /* Writes one line (with its '\n') durably; a short write is continued (scd_file_write_full), so
  * the error is the disk's own (ENOSPC, not EIO). Never leaves half a line behind. */
@@ -490,11 +531,18 @@ int scd_state_history_append(struct scd_state *s, const char *json_line)
     if (!s || !json_line)
         return -EINVAL;
     len = strlen(json_line);
-    if (len > SCD_STATE_LINE_MAX || !line_is_object(json_line, len))
+    uint64_t id;
+    if (len > SCD_STATE_LINE_MAX || !line_is_object(json_line, len, &id))
         return -EINVAL;
+    if (id && id <= s->hist_last_id) {
+        s->st.history_duplicates++;
+        return 2;
+    }
     r = history_queue(s, json_line, len); /* behind any line still waiting */
     if (r < 0)
         return r;
+    if (id)
+        s->hist_last_id = id;
     if (history_drain(s) == 0)
         return 0;
     history_bound(s);
@@ -535,6 +583,7 @@ static int history_walk(struct scd_state *s, const char *name, uint64_t skip,
     ssize_t n;
     FILE *f;
     int fd, r = 0;
+    uint64_t id;
 
     fd = openat(s->dirfd, name, O_RDONLY | O_CLOEXEC);
     if (fd < 0)
@@ -552,7 +601,7 @@ static int history_walk(struct scd_state *s, const char *name, uint64_t skip,
             skip--;
             continue;
         }
-        if ((size_t)n > SCD_STATE_LINE_MAX || !line_is_object(line, (size_t)n)) {
+        if ((size_t)n > SCD_STATE_LINE_MAX || !line_is_object(line, (size_t)n, &id)) {
             s->st.history_bad_lines++;
             continue;
         }

@@ -69,6 +69,7 @@ struct scd_state_stats {
     uint64_t history_lines;      /* lines in history.jsonl now */
     uint64_t history_rotations;  /* renames history.jsonl -> history.jsonl.1 since open */
     uint64_t history_bad_lines;  /* lines skipped by scd_state_history_load (not JSON objects) */
+    uint64_t history_duplicates; /* appends refused as already in the history (by msg_id) */
     uint64_t history_torn_bytes; /* bytes cut from an unterminated last line at open */
     uint64_t stale_tmp_removed;  /* "<name>.tmp-<pid>" files of a crashed writer removed at open */
     char last_aside[SCD_FILE_NAME_MAX]; /* name of the latest file set aside, "" if none */
@@ -107,8 +108,10 @@ int scd_state_load_json(struct scd_state *s, const char *name, time_t now, char 
 /* Appends one window record (a JSON object on one line, no '\n' inside; checked with jansson,
  * -EINVAL otherwise; at most SCD_STATE_LINE_MAX bytes) to history.jsonl and fdatasyncs it,
  * rotating first when the file already holds history_max lines; lines still waiting in memory
- * are written first. 0 written; 1 the disk refused it (stats.error): it waits in memory, in
- * order; -EINVAL, -ENOMEM. */
+ * are written first. A record with an integer "msg_id" at or below the highest msg_id already
+ * in the history (its last line at open, or appended since) is a window decided again after a
+ * crash: not appended, counted (stats.history_duplicates), returns 2. 0 written; 1 the disk
+ * refused it (stats.error): it waits in memory, in order; -EINVAL, -ENOMEM. */
 int scd_state_history_append(struct scd_state *s, const char *json_line);
 
 /* Writes what waits in memory: history lines (oldest first, as far as the disk allows), then

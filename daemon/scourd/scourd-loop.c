@@ -555,7 +555,8 @@ static void on_window(void *ctx, const struct scd_pipeline_window *w)
      * replay, and its messages keep their msg_ids: the outbox says they are stored already),
      * then the history, then the decision state (save_state: after everything before it) */
     if (line) {
-        int r = publish_as(l, SCD_MQTT_WINDOW, line, window_id(l, w->seq, SLOT_WINDOW));
+        uint64_t id = window_id(l, w->seq, SLOT_WINDOW);
+        int r = publish_as(l, SCD_MQTT_WINDOW, line, id);
         if (r == -EALREADY)
             scourd_log(LOG_INFO, "window %llu: stored before a restart, not stored again",
                        (unsigned long long)w->seq);
@@ -564,8 +565,17 @@ static void on_window(void *ctx, const struct scd_pipeline_window *w)
                        (unsigned long long)w->seq, strerror(-r));
         else if (r > 0)
             scourd_log(LOG_WARNING, "outbox: %d oldest undelivered message(s) dropped", r);
-        r = scd_state_history_append(l->st, line);
-        if (r < 0)
+        /* the history line carries the window's msg_id too: a window decided again after a
+         * crash that came after its history append is not appended twice */
+        char *hline = NULL;
+        r = scd_mqtt_with_msg_id(line, id, &hline);
+        if (r == 0)
+            r = scd_state_history_append(l->st, hline);
+        free(hline);
+        if (r == 2)
+            scourd_log(LOG_INFO, "window %llu: in the history before a restart, not appended again",
+                       (unsigned long long)w->seq);
+        else if (r < 0)
             scourd_log(LOG_ERR, "state: history append failed: %s", strerror(-r));
     }
     for (size_t i = 0; i < w->dec.n_events; i++)

@@ -217,6 +217,11 @@ tap_check "e. restart after SIGKILL: the state is that of window 4" \
     grep -q "state: restored (last window 4," "$T/e/log2.txt"
 tap_check "e. windows 5-8 decided again keep their msg_ids: 12 windows once by msg_id, in order" \
     $PY "$LIB/mqtt_check.py" "$T/e/sub.txt" --windows 12
+# the history was appended through its open file (the directory's mode does not stop that) while
+# the decision state could not be saved: windows 5-8, decided again, are not appended twice
+tap_check "e. history.jsonl: windows 1..12, each once, in order" \
+    $PY -c 'import json,sys; s=[json.loads(l)["seq"] for l in open(sys.argv[1])]; print(s) if s!=list(range(1,13)) else None; sys.exit(s!=list(range(1,13)))' \
+    "$T/e/st/history.jsonl"
 
 mqtt_stop
 tap_done

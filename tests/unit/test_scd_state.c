@@ -280,6 +280,44 @@ static void test_history_rotation(void **state)
     scd_state_free(s);
 }
 
+/* A window decided again after a crash (same msg_id) is not appended twice, also after a
+ * reopen (the last line's msg_id is read back) and right after a rotation (history.jsonl empty:
+ * the last line of history.jsonl.1); lines without a msg_id are always appended. Expected line
+ * counts and return codes worked out by hand from the header's contract. */
+static void test_history_duplicates(void **state)
+{
+    (void)state;
+    struct scd_state *s = open_state(3);
+    struct scd_state_stats st;
+    assert_int_equal(scd_state_history_append(s, "{\"msg_id\":100,\"seq\":1}"), 0);
+    assert_int_equal(scd_state_history_append(s, "{\"msg_id\":164,\"seq\":2}"), 0);
+    assert_int_equal(scd_state_history_append(s, "{\"msg_id\":164,\"seq\":2}"), 2);
+    assert_int_equal(scd_state_history_append(s, "{\"msg_id\":100,\"seq\":1}"), 2);
+    assert_int_equal(scd_state_history_append(s, "{\"seq\":2}"), 0); /* no msg_id: appended */
+    scd_state_get_stats(s, &st);
+    assert_int_equal(st.history_duplicates, 2);
+    assert_int_equal(file_lines(SCD_STATE_HISTORY), 3);
+    scd_state_free(s);
+    /* reopened on a history whose last line has msg_id 164: that id is read back */
+    write_file(SCD_STATE_HISTORY, "{\"msg_id\":100,\"seq\":1}\n{\"msg_id\":164,\"seq\":2}\n");
+    s = open_state(2);
+    assert_int_equal(scd_state_history_append(s, "{\"msg_id\":164,\"seq\":2}"), 2);
+    assert_int_equal(scd_state_history_append(s, "{\"msg_id\":228,\"seq\":3}"), 0); /* rotates */
+    assert_int_equal(file_lines(SCD_STATE_HISTORY), 1);
+    assert_int_equal(file_lines(SCD_STATE_HISTORY_PREV), 2);
+    scd_state_free(s);
+    /* rotated, then a crash before the next append: history.jsonl empty, .1 holds the last id */
+    write_file(SCD_STATE_HISTORY, "");
+    write_file(SCD_STATE_HISTORY_PREV, "{\"msg_id\":100,\"seq\":1}\n{\"msg_id\":228,\"seq\":3}\n");
+    s = open_state(2);
+    assert_int_equal(scd_state_history_append(s, "{\"msg_id\":228,\"seq\":3}"), 2);
+    assert_int_equal(scd_state_history_append(s, "{\"msg_id\":292,\"seq\":4}"), 0);
+    assert_int_equal(file_lines(SCD_STATE_HISTORY), 1);
+    scd_state_get_stats(s, &st);
+    assert_int_equal(st.history_duplicates, 1);
+    scd_state_free(s);
+}
+
 /* A full disk: history lines wait in memory in order (ENOSPC, not EIO), the oldest dropped past
  * the bound (4096 bytes: lines of 1500 bytes, 2 fit), written in order once space is back. */
 static void test_history_disk_full(void **state)
@@ -405,6 +443,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_wrong_version_set_aside, setup, teardown),
         cmocka_unit_test_setup_teardown(test_wrong_name_set_aside, setup, teardown),
         cmocka_unit_test_setup_teardown(test_history_rotation, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_history_duplicates, setup, teardown),
         cmocka_unit_test_setup_teardown(test_history_disk_full, setup, teardown),
         cmocka_unit_test_setup_teardown(test_document_kept_until_saved, setup, teardown),
         cmocka_unit_test_setup_teardown(test_history_torn_and_bad_lines, setup, teardown),
