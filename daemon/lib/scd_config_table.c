@@ -273,11 +273,10 @@ const struct scd_config_key scd_config_keys[] = {
     {K_NUM("mqtt", "qos", SCD_KT_UINT, mqtt.qos, 0, 2), .def = "1", .sets = "scd_mqtt_params.qos",
      .doc = "QoS of the window and alert messages."},
     {K_STR("mqtt", "username", mqtt.username), .flags = SCD_KF_EMPTY_OK, .def = "",
-     .shipped = "scourd",
-     .sets = "scd_mqtt_params.username", .doc = "Broker account (empty = none)."},
+     .shipped = "scourd", .sets = "scd_mqtt_params.username",
+     .doc = "Broker account (empty = none)."},
     {K_STR("mqtt", "password_file", mqtt.password_file), .flags = SCD_KF_EMPTY_OK, .def = "",
-     .shipped = "mqtt-password",
-     .sets = "scd_mqtt_params.password_file",
+     .shipped = "mqtt-password", .sets = "scd_mqtt_params.password_file",
      .doc = "File whose first line is the password (readable by scourd only); needs username. "
             "Either an absolute path, or the name of a systemd credential ([A-Za-z0-9_.-], not "
             "starting with a dot) that scourd reads from $CREDENTIALS_DIRECTORY: the shipped "
@@ -286,11 +285,11 @@ const struct scd_config_key scd_config_keys[] = {
             "mqtt-password and that file (mode 0600, owner root) are all a password needs. A "
             "relative path is refused. The password itself is never written in this file: a "
             "password key is refused."},
-    {K_BOOL("mqtt", "tls", mqtt.tls), .def = "false", .shipped = "true", .sets = "scd_mqtt_params.tls",
+    {K_BOOL("mqtt", "tls", mqtt.tls), .def = "false", .shipped = "true",
+     .sets = "scd_mqtt_params.tls",
      .doc = "TLS to the broker (the peer certificate is always verified); needs tls_ca_file."},
     {K_STR("mqtt", "tls_ca_file", mqtt.tls_ca_file), .flags = SCD_KF_EMPTY_OK, .def = "",
-     .shipped = "/etc/mosquitto/certs/ca.crt",
-     .sets = "scd_mqtt_params.tls_ca_file",
+     .shipped = "/etc/mosquitto/certs/ca.crt", .sets = "scd_mqtt_params.tls_ca_file",
      .doc = "CA certificate (PEM); ignored while tls is false."},
     {K_STR("mqtt", "tls_cert_file", mqtt.tls_cert_file), .flags = SCD_KF_EMPTY_OK, .def = "",
      .sets = "scd_mqtt_params.tls_cert_file",

@@ -140,8 +140,8 @@ static uint64_t last_line_id(struct scd_state *s, const char *name)
     if (fd < 0)
         return 0;
     if (fstat(fd, &sb) == 0 && S_ISREG(sb.st_mode) && sb.st_size > 1) {
-        size_t want = (size_t)(sb.st_size < SCD_STATE_LINE_MAX + 1 ? sb.st_size
-                                                                    : SCD_STATE_LINE_MAX + 1);
+        size_t want =
+            (size_t)(sb.st_size < SCD_STATE_LINE_MAX + 1 ? sb.st_size : SCD_STATE_LINE_MAX + 1);
         char *buf = malloc(want);
         ssize_t got = buf ? pread(fd, buf, want, sb.st_size - (off_t)want) : -1;
         if (got == (ssize_t)want) {
@@ -431,7 +431,6 @@ static int history_rotate(struct scd_state *s)
     s->hist_size = 0;
     return 0;
 }
-
 
 /* Writes one line (with its '\n') durably; a short write is continued (scd_file_write_full), so
  * the error is the disk's own (ENOSPC, not EIO). Never leaves half a line behind. */

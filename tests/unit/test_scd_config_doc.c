@@ -5,7 +5,8 @@
  *   scd_config_write_man_keys()'s: when the table changes and the files are not regenerated
  *   (`make gen-config`, which runs this test with SCOURWATCH_REGEN=1), this test fails.
  * - The template parses to the defaults with the table's shipped values (the gateway account
- *   keys) set (an independent check of the writer: it goes through the file parser) and names every key of the table once, each with a comment above it.
+ *   keys) set (an independent check of the writer: it goes through the file parser) and names
+ *   every key of the table once, each with a comment above it.
  * - Reload merge, against hand-worked expectations: a live key that changed in the file is
  *   applied and reported applied; a restart-only key that changed is kept and reported not
  *   applied; a command-line override of a key the file did not change is kept and not reported.
