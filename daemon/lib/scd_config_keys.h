@@ -49,18 +49,18 @@ struct scd_config_key {
     unsigned flags;
     const char *const *enum_names; /* SCD_KT_ENUM: NULL-terminated */
     const int *enum_vals;          /* SCD_KT_ENUM: value of each name */
-    const char *def;   /* the default, as a file would write it (read by the file's parser);
-                          NULL only for [calibration] point (no points by default) */
+    const char *def;     /* the default, as a file would write it (read by the file's parser);
+                            NULL only for [calibration] point (no points by default) */
     const char *shipped; /* the value etc/scourd.conf sets when it is not the default: the
                             [mqtt] keys of the gateway broker's scourd account (etc/mosquitto);
                             NULL = the file sets the default */
-    const char *unit;  /* for the documentation, NULL = none */
-    const char *range; /* range text for the documentation when it depends on other keys;
-                          NULL = made from min, max and flags */
-    const char *doc;   /* plain sentences */
-    const char *sets;  /* the library parameter it sets (documentation), NULL = the program's */
-    bool live;         /* a SIGHUP applies it at once (else: at the next restart) */
-    bool study;        /* default chosen by the detection study */
+    const char *unit;    /* for the documentation, NULL = none */
+    const char *range;   /* range text for the documentation when it depends on other keys;
+                            NULL = made from min, max and flags */
+    const char *doc;     /* plain sentences */
+    const char *sets;    /* the library parameter it sets (documentation), NULL = the program's */
+    bool live;           /* a SIGHUP applies it at once (else: at the next restart) */
+    bool study;          /* default chosen by the detection study */
 };
 
 struct scd_config_section {
