@@ -17,7 +17,7 @@ struct drv_cantx {
     int fd;
     bool fd_frames;
     double speed;
-    double start_mono_s;
+    double start_mono_s; /* the stream's t = 0 on CLOCK_MONOTONIC, set at the first frame */
     long sent;
 };
 
@@ -51,7 +51,6 @@ int drv_cantx_new(const struct drv_cantx_params *p, struct drv_cantx **ret)
     tx->fd = s;
     tx->fd_frames = p->fd;
     tx->speed = p->speed;
-    tx->start_mono_s = mono_s();
     *ret = tx;
     return 0;
 }
@@ -79,8 +78,11 @@ int drv_cantx_send(struct drv_cantx *tx, const struct canfd_frame *fr, double t_
     bool fd = (fr->flags & CANFD_FDF) != 0;
     if (fd && !tx->fd_frames)
         return -EINVAL;
-    if (tx->speed > 0)
+    if (tx->speed > 0) {
+        if (tx->sent == 0) /* the first frame goes now, whatever came before it */
+            tx->start_mono_s = mono_s() - t_s / tx->speed;
         wait_until(tx->start_mono_s + t_s / tx->speed);
+    }
     size_t len = fd ? CANFD_MTU : CAN_MTU;
     for (;;) {
         ssize_t w = write(tx->fd, fr, len);

@@ -8,7 +8,8 @@
 #      `--speed 4` for 4 s of samples takes at least 0.9 s of wall time, and its frames go out
 #      within about 1 s: the kernel's receive timestamps (candump -L) of its first and last frame,
 #      nominally 0.995 s apart (its --candump log's first and last times / 4), are at most 3 s
-#      apart (the guest's TCG on a loaded host delays frames, never advances them). The wall time
+#      apart (the guest's TCG on a loaded host delays frames, never advances them), and its first
+#      quarter is not a burst (the pacing clock starts at the first frame, not at start-up). The wall time
 #      is not bounded above: it includes starting bridge-sim and building the model, which a
 #      loaded host can stretch to seconds under TCG (3.07 s seen once, two suites at once).
 source "$(dirname "$0")/../lib/tap.sh"
@@ -93,4 +94,14 @@ nominal=$(awk -v s="$(span "$tmp/file4.log")" 'BEGIN { printf "%.3f", s / 4 }')
 got=$(span "$tmp/live4.log")
 tap_check "--speed 4: its $(cat "$tmp/n4") frames go out in <= 3 s (got $got s on the wire, nominal $nominal s)" \
     bash -c "[ \$(wc -l <'$tmp/live4.log') -eq $(cat "$tmp/n4") ] && awk 'BEGIN { exit !($got <= 3 && $got > 0) }'"
+# The first frames are paced too: the first quarter of the frames (nominally a quarter of the
+# span) does not come in a burst because the model took its time to build before the first one
+# (the pacing clock starts at the first frame). At least 80 % of the nominal span: a frame is
+# never sent early, and the kernel's receive stamps lag their sends by far less than the 50 ms
+# of slack this leaves.
+q=$(( $(cat "$tmp/n4") / 4 ))
+nq=$(head -n "$q" "$tmp/file4.log" | awk -F'[()]' 'NR == 1 { a = $2 } { b = $2 } END { printf "%.3f", (b - a) / 4 }')
+gq=$(head -n "$q" "$tmp/live4.log" | awk -F'[()]' 'NR == 1 { a = $2 } { b = $2 } END { printf "%.3f", b - a }')
+tap_check "--speed 4: the first $q frames span >= 80 % of their nominal $nq s (got $gq s): no start-up burst" \
+    awk "BEGIN { exit !($gq >= 0.8 * $nq) }"
 tap_done
