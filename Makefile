@@ -33,9 +33,15 @@ PKG_LIBS := fftw3 lapacke libmosquitto libsystemd inih jansson cmocka plplot
 PKG_CFLAGS := $(shell pkg-config --cflags $(PKG_LIBS) 2>/dev/null)
 PKG_LDLIBS := $(shell pkg-config --libs $(PKG_LIBS) 2>/dev/null) -llapack -lblas -lm
 
-WARN      := -Wall -Wextra -Werror
+# CPPFLAGS, CFLAGS and LDFLAGS come from the environment or the command line (a package build
+# passes dpkg-buildflags': -D_FORTIFY_SOURCE=2, -fstack-protector-strong, relro, now). Warnings
+# are errors only when asked, WERROR=1 (the project's CI, .ci/run): a newer compiler's new
+# warning must not break a user's or a distribution's build.
+WERROR    ?=
+WARN      := -Wall -Wextra $(if $(filter 1 yes,$(WERROR)),-Werror)
 CFLAGS    ?= -O2 -g
-ALL_CFLAGS = -std=c11 -D_GNU_SOURCE $(WARN) $(CFLAGS) $(EXTRA_CFLAGS) -I. $(PKG_CFLAGS) -MMD -MP
+ALL_CFLAGS = -std=c11 -D_GNU_SOURCE $(WARN) $(CPPFLAGS) $(CFLAGS) $(EXTRA_CFLAGS) -I. \
+	$(PKG_CFLAGS) -MMD -MP
 ALL_LDFLAGS = $(LDFLAGS) $(EXTRA_LDFLAGS)
 
 # Library folders and the prefix of each. A folder may use only the folders listed after it in
@@ -225,10 +231,10 @@ DOCDIR      := $(PREFIX)/share/doc/scourwatch
 UNITDIR     := $(PREFIX)/lib/systemd/system
 INST_PROGS  := scourd scour-analyze bridge-sim
 # The user's documentation: the README, the bridge model the simulator and the defaults rest on,
-# the detection study that chose the defaults, and the simulator's scenarios (bridge-sim
-# --scenario). Man pages name the documentation directory as PREFIX/share/doc/scourwatch in the
+# the detection study that chose the defaults, the licence, and the simulator's scenarios
+# (bridge-sim --scenario). Man pages name the documentation directory as PREFIX/share/doc/scourwatch in the
 # source; install writes the real path.
-DOC_FILES   := README.md sim/bridge-model.md tests/bench/DETECTION.md
+DOC_FILES   := README.md sim/bridge-model.md tests/bench/DETECTION.md etc/LICENSE
 SCENARIOS   := $(wildcard sim/scenarios/*.scn)
 
 .PHONY: install uninstall
@@ -274,3 +280,12 @@ uninstall:
 	rm -f $(addprefix $(DESTDIR)$(PREFIX)/share/man/man5/,$(notdir $(MAN_PAGES_5)))
 	rm -f $(addprefix $(DESTDIR)$(PREFIX)/share/man/man8/,$(notdir $(MAN_PAGES_8)))
 	rm -rf $(DESTDIR)$(DOCDIR)
+
+# ---- licence -------------------------------------------------------------------------------
+# SPDX headers (README "Licence"): `make spdx` adds the missing ones, `make spdx-check` lists
+# the files without one (tests/integration/test_spdx.sh fails on them).
+.PHONY: spdx spdx-check
+spdx:
+	tests/lib/spdx.sh --add
+spdx-check:
+	tests/lib/spdx.sh --check
