@@ -16,7 +16,8 @@ DESTDIR    ?=
 CC         ?= cc
 FUZZ_TIME  ?= 60
 
-# The one list of Debian packages (build, test, demo, benchmarks, the qemu vcan guest).
+# The one list of Debian packages (build, test, demo, benchmarks, the qemu vcan guest; the
+# Debian packaging and its test in a fresh Debian 12 root, make deb and make deb-test).
 # libopenblas0-serial becomes libblas.so.3 and liblapack.so.3 (Debian's alternatives; we link
 # -lblas -llapack as usual): 3x faster modal projection than the reference BLAS, and
 # single-threaded, so no BLAS thread competes with scourd's CAN loop.
@@ -26,12 +27,15 @@ DEB_PACKAGES := build-essential pkg-config clang libclang-rt-14-dev libfuzzer-14
 	libmosquitto-dev libsystemd-dev \
 	libinih-dev libjansson-dev libcmocka-dev libplplot-dev plplot-driver-cairo \
 	mosquitto mosquitto-clients can-utils systemd python3-numpy python3-scipy \
-	qemu-system-x86 busybox-static xz-utils iproute2 openssl kmod time man-db procps bc
+	qemu-system-x86 busybox-static xz-utils iproute2 openssl kmod time man-db procps bc \
+	debhelper dpkg-dev devscripts fakeroot lintian mmdebstrap python3-paho-mqtt
 
 PKG_LIBS := fftw3 lapacke libmosquitto libsystemd inih jansson cmocka plplot
 
-PKG_CFLAGS := $(shell pkg-config --cflags $(PKG_LIBS) 2>/dev/null)
-PKG_LDLIBS := $(shell pkg-config --libs $(PKG_LIBS) 2>/dev/null) -llapack -lblas -lm
+# PKG_CONFIG: a cross build passes the target's (aarch64-linux-gnu-pkg-config, say).
+PKG_CONFIG ?= pkg-config
+PKG_CFLAGS := $(shell $(PKG_CONFIG) --cflags $(PKG_LIBS) 2>/dev/null)
+PKG_LDLIBS := $(shell $(PKG_CONFIG) --libs $(PKG_LIBS) 2>/dev/null) -llapack -lblas -lm
 
 # CPPFLAGS, CFLAGS and LDFLAGS come from the environment or the command line (a package build
 # passes dpkg-buildflags': -D_FORTIFY_SOURCE=2, -fstack-protector-strong, relro, now). Warnings
@@ -101,6 +105,10 @@ ALL_HDRS := $(foreach d,$(SRC_DIRS),$(wildcard $(d)/*.h)) $(wildcard tests/*/*.h
 
 all: $(LIBS) $(PROGS) $(UNIT_BINS) $(BENCH_BINS)
 
+# the three programs alone (a package build)
+.PHONY: programs
+programs: $(PROGS)
+
 # ---- objects, libraries, programs --------------------------------------------------------
 $(BUILD)/obj/%.o: %.c
 	@mkdir -p $(dir $@)
@@ -151,6 +159,13 @@ deps:
 # TAP output and ends with the line "N passed, N failed[, N skipped]".
 check: all
 	@BUILD=$(BUILD) tests/run-tests.sh
+
+# The tests a package build runs (.debian/rules): those that need neither root, nor qemu, nor
+# a download: every unit test and the end-to-end ones on loopback. The rest stay in make check.
+PKG_INTEGRATION := test_e2e_replay test_sim_cli test_analyze_sim test_deb_version
+.PHONY: check-package
+check-package: $(PROGS) $(UNIT_BINS)
+	@BUILD=$(BUILD) SCOURWATCH_INTEGRATION="$(PKG_INTEGRATION)" tests/run-tests.sh
 
 # Two whole suites at once, each in a fresh clone of this checkout (tests/run-parallel.sh): no
 # test may collide with another run on the same machine. PARALLEL_COPIES (default 2).
@@ -289,3 +304,29 @@ spdx:
 	tests/lib/spdx.sh --add
 spdx-check:
 	tests/lib/spdx.sh --check
+
+# ---- Debian packages -----------------------------------------------------------------------
+# make deb: the tracked files as they are in the work tree (HEAD in a clean checkout; untracked
+# files are left out) exported to $(BUILD)/deb/scourwatch-VERSION/, .debian/ becoming debian/,
+# and dpkg-buildpackage -us -uc -b there; the .deb files land in $(BUILD)/deb/, and lintian
+# must report neither an error nor a warning. VERSION is SCOURWATCH_VERSION
+# (drivers/drv_version.h; .debian/changelog must agree: test_deb_version). DEB_HOST_ARCH=arm64
+# cross-builds (make deb-arm64). make deb-test installs the packages in a fresh Debian 12 root
+# (tests/deb/deb-test.sh).
+SCOURWATCH_VERSION := $(shell sed -n 's/^\#define SCOURWATCH_VERSION "\(.*\)"/\1/p' drivers/drv_version.h)
+DEB_DIR   := $(BUILD)/deb
+DEB_SRC   := $(DEB_DIR)/scourwatch-$(SCOURWATCH_VERSION)
+DEB_JOBS  ?= 2
+.PHONY: deb deb-test
+deb:
+	rm -rf $(DEB_DIR)
+	mkdir -p $(DEB_SRC)
+	tree=$$(git stash create); git archive --format=tar "$${tree:-HEAD}" | tar -x -C $(DEB_SRC)
+	mv $(DEB_SRC)/.debian $(DEB_SRC)/debian
+	cd $(DEB_SRC) && env -u CFLAGS -u CPPFLAGS -u LDFLAGS -u WERROR -u MAKEFLAGS -u MFLAGS \
+		DEB_BUILD_OPTIONS="parallel=$(DEB_JOBS) $(DEB_BUILD_OPTIONS)" \
+		dpkg-buildpackage -us -uc -b $(DEB_BUILDPACKAGE_OPTS)
+	lintian --fail-on error,warning --info --display-level '>=warning' \
+		$(DEB_DIR)/scourwatch_$(SCOURWATCH_VERSION)_*.changes
+deb-test: deb
+	BUILD=$(BUILD) tests/deb/deb-test.sh

@@ -87,8 +87,12 @@ for t in "$BUILD"/tests/test_*; do
     [ -x "$t" ] || continue
     run_one "$(basename "$t")" "$t"
 done
+# SCOURWATCH_INTEGRATION="test_a test_b": only these integration scripts (make check-package)
 for t in tests/integration/test_*.sh; do
     [ -f "$t" ] || continue
+    if [ -n "${SCOURWATCH_INTEGRATION+set}" ]; then
+        case " $SCOURWATCH_INTEGRATION " in *" $(basename "$t" .sh) "*) ;; *) continue ;; esac
+    fi
     run_one "$(basename "$t" .sh)" bash "$t"
 done
 
