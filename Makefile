@@ -2,9 +2,10 @@
 #
 # Layout (see README.md): one static library per folder (drivers -> libdrv.a, dsp -> libdsp.a,
 # sim -> libsim.a, daemon/lib -> libscd.a), programs that are thin mains over them (daemon/scourd,
-# daemon/analyze, sim/bridge-sim.c), and tests that link the libraries directly. Every library
-# comes from pkg-config; the Debian packages the project needs are listed once, in DEB_PACKAGES
-# below, and installed by `make deps`.
+# daemon/analyze, sim/bridge-sim.c), scour-analyze's plotting module (PLOT_MODULE below), and
+# tests that link the libraries directly. Every library comes from pkg-config; the Debian
+# packages the project needs are listed once, in DEB_PACKAGES below, and installed by
+# `make deps`.
 #
 # Targets: all, deps, check, check-parallel, check-asan, check-ubsan, fuzz, bench, format,
 # format-check, lint, demo, install, clean.  Build directory: BUILD (default build/); sanitizer
@@ -36,7 +37,11 @@ PKG_LDLIBS := $(shell pkg-config --libs $(PKG_LIBS) 2>/dev/null) -llapack -lblas
 WARN      := -Wall -Wextra -Werror
 CFLAGS    ?= -O2 -g
 ALL_CFLAGS = -std=c11 -D_GNU_SOURCE $(WARN) $(CFLAGS) $(EXTRA_CFLAGS) -I. $(PKG_CFLAGS) -MMD -MP
-ALL_LDFLAGS = $(LDFLAGS) $(EXTRA_LDFLAGS)
+# --as-needed: every program, test and module records only the shared libraries it calls, of
+# the one PKG_LDLIBS list (scourd no PLplot or cmocka, scour-analyze no libmosquitto, libsystemd
+# or PLplot: each shared library costs every start of the program its loading). Debian's gcc
+# does it by default, but not with -fsanitize, and clang not at all.
+ALL_LDFLAGS = -Wl,--as-needed $(LDFLAGS) $(EXTRA_LDFLAGS)
 
 # Library folders and the prefix of each. A folder may use only the folders listed after it in
 # its DEPS_ entry; tests, benchmarks and fuzzers named <kind>_<prefix>_*.c link exactly the
@@ -64,9 +69,21 @@ PROG_PFX_bridge-sim     := sim
 PROG_PFX_scourd         := scd
 PROG_PFX_scour-analyze  := scd
 PROG_NAMES := bridge-sim scourd scour-analyze
-prog_extra = $(wildcard $(dir $(PROG_MAIN_$(1)))$(1)-*.c)
+prog_extra = $(filter-out $(PLOT_SRCS),$(wildcard $(dir $(PROG_MAIN_$(1)))$(1)-*.c))
 PROG_SRCS  := $(foreach p,$(PROG_NAMES),$(PROG_MAIN_$(p)) $(call prog_extra,$(p)))
 PROGS      := $(foreach p,$(PROG_NAMES),$(if $(wildcard $(PROG_MAIN_$(p))),$(BUILD)/bin/$(p)))
+
+# scour-analyze's figures (daemon/analyze/scour-analyze.h, "the plotting module"): a shared
+# object linked against PLplot that the program loads (dlopen) only when a plot is asked for,
+# so that PLplot's tree of shared libraries is not loaded by every run. PLOT_MODULE is its path
+# below the prefix, the one place it is said: built as $(BUILD)/$(PLOT_MODULE), installed as
+# $(PREFIX)/$(PLOT_MODULE), and found by the program from its own directory's parent (BUILD/bin
+# or PREFIX/bin). The module calls sa_plot_device and the decision's class names in the
+# program, which exports its symbols for it (--export-dynamic).
+PLOT_MODULE := lib/scourwatch/scour-analyze-plot.so
+PLOT_SRCS   := $(addprefix daemon/analyze/scour-analyze-,plot.c windows.c layout.c)
+PLOT_OBJS   := $(patsubst %.c,$(BUILD)/obj/%.o,$(PLOT_SRCS))
+PROG_LDFLAGS_scour-analyze := -Wl,--export-dynamic
 
 lib_srcs = $(filter-out $(PROG_SRCS),$(wildcard $(1)/*.c))
 lib_file = $(if $(call lib_srcs,$(1)),$(BUILD)/lib/lib$(LIBNAME_$(1)).a)
@@ -93,7 +110,7 @@ ALL_HDRS := $(foreach d,$(SRC_DIRS),$(wildcard $(d)/*.h)) $(wildcard tests/*/*.h
 	format-check lint demo install clean
 .DELETE_ON_ERROR:
 
-all: $(LIBS) $(PROGS) $(UNIT_BINS) $(BENCH_BINS)
+all: $(LIBS) $(PROGS) $(BUILD)/$(PLOT_MODULE) $(UNIT_BINS) $(BENCH_BINS)
 
 # ---- objects, libraries, programs --------------------------------------------------------
 $(BUILD)/obj/%.o: %.c
@@ -112,9 +129,15 @@ define prog_rule
 $(BUILD)/bin/$(1): $(patsubst %.c,$(BUILD)/obj/%.o,$(PROG_MAIN_$(1)) $(call prog_extra,$(1))) \
 		$(call libs_of,$(PROG_PFX_$(1)))
 	@mkdir -p $$(dir $$@)
-	$(CC) $(ALL_CFLAGS) $(ALL_LDFLAGS) $$^ $(PKG_LDLIBS) -o $$@
+	$(CC) $(ALL_CFLAGS) $(ALL_LDFLAGS) $(PROG_LDFLAGS_$(1)) $$^ $(PKG_LDLIBS) -o $$@
 endef
 $(foreach p,$(PROG_NAMES),$(eval $(call prog_rule,$(p))))
+
+$(PLOT_OBJS): ALL_CFLAGS += -fPIC -fvisibility=hidden
+$(BUILD)/obj/daemon/analyze/scour-analyze-module.o: ALL_CFLAGS += -DSA_PLOT_MODULE='"$(PLOT_MODULE)"'
+$(BUILD)/$(PLOT_MODULE): $(PLOT_OBJS)
+	@mkdir -p $(dir $@)
+	$(CC) $(ALL_CFLAGS) $(ALL_LDFLAGS) -shared $^ $(PKG_LDLIBS) -o $@
 
 # link_rule OUTPUT, SOURCE, EXTRA-LDFLAGS: one test, benchmark or fuzzer.
 define link_rule
@@ -208,9 +231,10 @@ clean:
 	rm -rf build build-asan build-ubsan build-san build-fuzz
 
 # ---- install -------------------------------------------------------------------------------
-# make install [PREFIX=/usr/local] [DESTDIR=]: the three programs, the shipped config, the systemd
-# units, the man pages (uncompressed: man-db reads them either way, and Debian's dh_compress
-# compresses what a package installs) and the documentation. The exact list of installed files
+# make install [PREFIX=/usr/local] [DESTDIR=]: the three programs, scour-analyze's plotting
+# module (PREFIX/PLOT_MODULE, where the installed program looks), the shipped config, the
+# systemd units, the man pages (uncompressed: man-db reads them either way, and Debian's
+# dh_compress compresses what a package installs) and the documentation. The exact list of installed files
 # is in the README, "Installation" (tests/integration/test_docs.sh checks it).
 # The config always goes to /etc/scourd (the daemon's default -c path), whatever PREFIX is. A
 # DESTDIR install (packaging) always writes it; a direct install (DESTDIR empty) keeps an existing
@@ -226,8 +250,8 @@ UNITDIR     := $(PREFIX)/lib/systemd/system
 INST_PROGS  := scourd scour-analyze bridge-sim
 # The user's documentation: the README, the bridge model the simulator and the defaults rest on,
 # the detection study that chose the defaults, and the simulator's scenarios (bridge-sim
-# --scenario). Man pages name the documentation directory as PREFIX/share/doc/scourwatch in the
-# source; install writes the real path.
+# --scenario). Man pages name installed paths as PREFIX/... in the source (the documentation
+# directory PREFIX/share/doc/scourwatch, the plotting module); install writes the real prefix.
 DOC_FILES   := README.md sim/bridge-model.md tests/bench/DETECTION.md
 SCENARIOS   := $(wildcard sim/scenarios/*.scn)
 
@@ -237,6 +261,8 @@ install: all
 		$(DESTDIR)$(PREFIX)/share/man/man1 $(DESTDIR)$(PREFIX)/share/man/man5 \
 		$(DESTDIR)$(PREFIX)/share/man/man8 $(DESTDIR)$(DOCDIR)
 	$(INSTALL) -m 755 $(addprefix $(BUILD)/bin/,$(INST_PROGS)) $(DESTDIR)$(PREFIX)/bin/
+	$(INSTALL) -d -m 755 $(DESTDIR)$(PREFIX)/$(dir $(PLOT_MODULE))
+	$(INSTALL) -m 644 $(BUILD)/$(PLOT_MODULE) $(DESTDIR)$(PREFIX)/$(PLOT_MODULE)
 	@if [ -z "$(DESTDIR)" ] && [ -e /etc/scourd/scourd.conf ]; then \
 		echo "install: keeping the existing /etc/scourd/scourd.conf (shipped: etc/scourd.conf)"; \
 	else \
@@ -253,7 +279,7 @@ install: all
 	@set -e; for m in $(MAN_PAGES_1) $(MAN_PAGES_5) $(MAN_PAGES_8); do \
 		t="$(DESTDIR)$(PREFIX)/share/man/man$${m##*.}/$${m##*/}"; \
 		echo "install $$m -> $$t"; \
-		sed 's|PREFIX/share/doc/scourwatch|$(DOCDIR)|g' "$$m" >"$$t.tmp"; \
+		sed 's|PREFIX/|$(PREFIX)/|g' "$$m" >"$$t.tmp"; \
 		chmod 644 "$$t.tmp"; mv -f "$$t.tmp" "$$t"; \
 	done
 	$(INSTALL) -m 644 $(DOC_FILES) $(DESTDIR)$(DOCDIR)/
@@ -269,6 +295,8 @@ install: all
 # Removes what install installed; keeps /etc/scourd/scourd.conf (the operator's) and the state.
 uninstall:
 	rm -f $(addprefix $(DESTDIR)$(PREFIX)/bin/,$(INST_PROGS))
+	rm -f $(DESTDIR)$(PREFIX)/$(PLOT_MODULE)
+	rmdir $(DESTDIR)$(PREFIX)/$(dir $(PLOT_MODULE)) 2>/dev/null || true
 	rm -f $(addprefix $(DESTDIR)$(UNITDIR)/,$(notdir $(UNITS)))
 	rm -f $(addprefix $(DESTDIR)$(PREFIX)/share/man/man1/,$(notdir $(MAN_PAGES_1)))
 	rm -f $(addprefix $(DESTDIR)$(PREFIX)/share/man/man5/,$(notdir $(MAN_PAGES_5)))

@@ -1,7 +1,10 @@
-/* FDD: decomposition of the cross-PSD matrix line by line (LAPACKE, column-major _work calls so
- * that LAPACKE never allocates), peaks of the first singular value, MAC. */
+/* FDD: decomposition of the cross-PSD matrix line by line (LAPACK, column-major, into the
+ * workspaces made here: nothing is allocated per line), peaks of the first singular value, MAC.
+ * LAPACK's routines are called directly (lapack.h), not through LAPACKE: its column-major
+ * _work functions are these same calls, and without it the programs do not load liblapacke and
+ * the libtmglib it brings (a shared library less to load at every start of scour-analyze). */
 #include <complex.h>
-#include <lapacke.h>
+#include <lapack.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -40,25 +43,40 @@ struct dsp_fdd *dsp_fdd_free(struct dsp_fdd *d)
     return NULL;
 }
 
+/* d->a [nch x nch] -> d->w (ascending eigenvalues), eigenvectors in d->a. LAPACK's info. */
+static lapack_int zheevd(struct dsp_fdd *d, double complex *work, lapack_int lwork, double *rwork,
+                         lapack_int lrwork, lapack_int *iwork, lapack_int liwork)
+{
+    lapack_int n = (lapack_int)d->p.nch, info = 0;
+    LAPACK_zheevd("V", "U", &n, d->a, &n, d->w, work, &lwork, rwork, &lrwork, iwork, &liwork,
+                  &info);
+    return info;
+}
+
+/* d->a [nch x nch] -> d->w (descending singular values), U in d->vec, no V. LAPACK's info. */
+static lapack_int zgesvd(struct dsp_fdd *d, double complex *work, lapack_int lwork, double *rwork)
+{
+    lapack_int n = (lapack_int)d->p.nch, one = 1, info = 0;
+    LAPACK_zgesvd("S", "N", &n, &n, d->a, &n, d->w, d->vec, &n, NULL, &one, work, &lwork, rwork,
+                  &info);
+    return info;
+}
+
 /* Workspace query (lwork = -1) for the configured solver. */
 static int query_workspace(struct dsp_fdd *d)
 {
-    lapack_int n = (lapack_int)d->p.nch, info;
+    lapack_int n = (lapack_int)d->p.nch;
     double complex wq = 0;
     double rq = 0;
     lapack_int iq = 0;
     if (d->p.solver == DSP_FDD_ZHEEVD) {
-        info = LAPACKE_zheevd_work(LAPACK_COL_MAJOR, 'V', 'U', n, d->a, n, d->w, &wq, -1, &rq, -1,
-                                   &iq, -1);
-        if (info != 0)
+        if (zheevd(d, &wq, -1, &rq, -1, &iq, -1) != 0)
             return -EINVAL;
         d->lwork = (lapack_int)creal(wq);
         d->lrwork = (lapack_int)rq;
         d->liwork = iq;
     } else {
-        info = LAPACKE_zgesvd_work(LAPACK_COL_MAJOR, 'S', 'N', n, n, d->a, n, d->w, d->vec, n, NULL,
-                                   1, &wq, -1, &rq);
-        if (info != 0)
+        if (zgesvd(d, &wq, -1, &rq) != 0)
             return -EINVAL;
         d->lwork = (lapack_int)creal(wq);
         d->lrwork = 5 * n;
@@ -137,12 +155,10 @@ static int decompose_line(struct dsp_fdd *d, const double complex *G, double *sv
                           double complex *u1)
 {
     const size_t nch = d->p.nch;
-    const lapack_int n = (lapack_int)nch;
     lapack_int info;
     memcpy(d->a, G, nch * nch * sizeof(double complex));
     if (d->p.solver == DSP_FDD_ZHEEVD) {
-        info = LAPACKE_zheevd_work(LAPACK_COL_MAJOR, 'V', 'U', n, d->a, n, d->w, d->work, d->lwork,
-                                   d->rwork, d->lrwork, d->iwork, d->liwork);
+        info = zheevd(d, d->work, d->lwork, d->rwork, d->lrwork, d->iwork, d->liwork);
         if (info != 0)
             return info > 0 ? DSP_ESVD : -EINVAL;
         /* ascending eigenvalues; G is PSD, clamp rounding negatives to 0 */
@@ -154,8 +170,7 @@ static int decompose_line(struct dsp_fdd *d, const double complex *G, double *sv
         for (size_t i = 0; i < nch; i++)
             u1[i] = conj(v[i]);
     } else {
-        info = LAPACKE_zgesvd_work(LAPACK_COL_MAJOR, 'S', 'N', n, n, d->a, n, d->w, d->vec, n, NULL,
-                                   1, d->work, d->lwork, d->rwork);
+        info = zgesvd(d, d->work, d->lwork, d->rwork);
         if (info != 0)
             return info > 0 ? DSP_ESVD : -EINVAL;
         for (size_t i = 0; i < nch; i++) {

@@ -2,7 +2,7 @@
  * of a cross-PSD matrix, peak search with sub-line refinement, Modal Assurance Criterion.
  *
  * G is Hermitian positive semi-definite, so its SVD equals its eigen-decomposition; the solver
- * (LAPACKE zheevd on the Hermitian matrix, or zgesvd) is a parameter, workspace from an
+ * (LAPACK zheevd on the Hermitian matrix, or zgesvd) is a parameter, workspace from an
  * lwork = -1 query in _new. Only the lines asked for are decomposed (the search band), which is
  * what makes a segment cheap: a 3x3 decomposition costs microseconds, 4097 lines would not fit.
  *

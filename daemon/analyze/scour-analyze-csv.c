@@ -94,7 +94,10 @@ static int plot(const struct sa_csv_opts *o, struct dsp_fdd *fdd,
         ppk = &pk;
     double nyq = p->fs / (double)p->decim / 2.0;
     double fmax = isfinite(o->plot_fmax) ? o->plot_fmax : fmin(nyq, 4.0 * p->band_hi);
-    if (sa_plot(o->plot, dsp_fdd_sv(fdd), nf, p->nch, df, fmin(fmax, nyq), p->band_lo, p->band_hi,
+    const struct sa_plot_module *m;
+    if (sa_plot_module_load(&m, stderr) < 0)
+        return 1;
+    if (m->plot(o->plot, dsp_fdd_sv(fdd), nf, p->nch, df, fmin(fmax, nyq), p->band_lo, p->band_hi,
                 ppk) < 0) {
         fprintf(stderr, "scour-analyze: could not write the plot %s\n", o->plot);
         return 1;

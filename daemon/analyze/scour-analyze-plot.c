@@ -8,22 +8,10 @@
 #include <plplot.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <string.h>
-#include <strings.h>
 #include <sys/stat.h>
 
 #include "daemon/analyze/scour-analyze.h"
-
-const char *sa_plot_device(const char *path)
-{
-    static const char *const map[][2] = {
-        {".png", "pngcairo"}, {".svg", "svgcairo"}, {".pdf", "pdfcairo"}};
-    size_t n = strlen(path);
-    for (size_t i = 0; i < sizeof(map) / sizeof(map[0]); i++)
-        if (n > 4 && strcasecmp(path + n - 4, map[i][0]) == 0)
-            return map[i][1];
-    return NULL;
-}
+#include "drivers/drv_version.h"
 
 int sa_plot_open(const char *path, const char *geometry)
 {
@@ -157,3 +145,11 @@ int sa_plot(const char *path, const double *sv, size_t nf, size_t nch, double df
     struct stat st;
     return stat(path, &st) == 0 && st.st_size > 0 ? 0 : -EIO;
 }
+
+/* What scour-analyze-module.c looks up (the module is built with hidden visibility: this is
+ * its one exported symbol). */
+__attribute__((visibility("default")))
+const struct sa_plot_module sa_plot_module = {.size = sizeof(struct sa_plot_module),
+                                              .version = SCOURWATCH_VERSION,
+                                              .plot = sa_plot,
+                                              .windows_plot = sa_windows_plot};

@@ -277,8 +277,13 @@ int main(int argc, char **argv)
         return EX_USAGE;
     if (o.candump)
         rc = sa_candump_run(o.candump, &cfg, o.csv.json, stdout, stderr) < 0 ? 1 : 0;
-    else
-        rc = sa_windows_plot(o.windows, o.csv.plot, &cfg, stderr) < 0 ? 1 : 0;
+    else {
+        const struct sa_plot_module *m;
+        rc = sa_plot_module_load(&m, stderr) < 0 ||
+                     m->windows_plot(o.windows, o.csv.plot, &cfg, stderr) < 0
+                 ? 1
+                 : 0;
+    }
     if (fflush(stdout) != 0)
         rc = 1;
     return rc;

@@ -6,7 +6,8 @@
  * (scour-analyze-config.c), the CSV reader (scour-analyze-record.c), the two inputs
  * (scour-analyze-csv.c, scour-analyze-candump.c), the window report they share
  * (scour-analyze-report.c), the per-segment and mode lines (scour-analyze-out.c), the
- * figures (scour-analyze-plot.c, scour-analyze-windows.c). */
+ * figures (scour-analyze-plot.c, scour-analyze-windows.c: a module loaded when a plot is asked
+ * for, scour-analyze-module.c). */
 #ifndef SCOUR_ANALYZE_H
 #define SCOUR_ANALYZE_H
 
@@ -166,7 +167,8 @@ int sa_box_overlap(struct sa_box a, struct sa_box b);
 /* ---- figures (scour-analyze-plot.c, scour-analyze-windows.c) ----------------------------- */
 
 /* The PLplot device for a file name: .png pngcairo, .svg svgcairo, .pdf pdfcairo (any case);
- * NULL for anything else. */
+ * NULL for anything else. In the program (scour-analyze-module.c: the options are checked
+ * without the module), exported to the module. */
 const char *sa_plot_device(const char *path);
 /* Starts a PLplot figure into path (device by the name, size "WxH"), white background, colour
  * 1 black; plinit() is the caller's, after its own colours. 0 or -EINVAL (format). */
@@ -181,6 +183,28 @@ int sa_plot(const char *path, const double *sv, size_t nf, size_t nch, double df
 /* --windows FILE --plot OUT: f and MSR per window with classes, baseline band and alerts, from
  * window JSON lines or a mosquitto_sub -v capture. 0 or -errno (a message went to diag). */
 int sa_windows_plot(const char *in, const char *out, const struct scd_config *cfg, FILE *diag);
+
+/* ---- the plotting module (scour-analyze-module.c) ---------------------------------------- */
+
+/* The figures and the text layout (scour-analyze-plot.c, -windows.c, -layout.c) are a shared
+ * object linked against PLplot, loaded only when a plot is asked for: PLplot's tree of shared
+ * libraries is then not loaded by the runs that do not plot. The program finds it at
+ * SA_PLOT_MODULE (a path below the prefix, from the Makefile) from its own directory's parent:
+ * PREFIX/bin/scour-analyze loads PREFIX/SA_PLOT_MODULE, BUILD/bin/scour-analyze
+ * BUILD/SA_PLOT_MODULE. The module's one exported symbol is "sa_plot_module"; sa_plot and
+ * sa_windows_plot above are in the module only. */
+struct sa_plot_module {
+    size_t size;         /* sizeof(struct sa_plot_module) of the build that made it */
+    const char *version; /* SCOURWATCH_VERSION of that build */
+    int (*plot)(const char *path, const double *sv, size_t nf, size_t nch, double df, double f_max,
+                double band_lo, double band_hi, const struct dsp_peak *pk);
+    int (*windows_plot)(const char *in, const char *out, const struct scd_config *cfg, FILE *diag);
+};
+
+/* Loads the module (once; later calls return the same). 0, or -errno of the file (-ENOENT:
+ * not there), -ELIBBAD (it did not load, or is from another build); the message, naming the
+ * path, went to diag. */
+int sa_plot_module_load(const struct sa_plot_module **ret, FILE *diag);
 
 /* ---- the two inputs ---------------------------------------------------------------------- */
 

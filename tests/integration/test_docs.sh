@@ -453,6 +453,12 @@ if run_make install DESTDIR="$d1" PREFIX=/usr >"$tmp/make1.log" 2>&1; then
     esac
     tap_check "installed scour-analyze --help exits 0" "$d1/usr/bin/scour-analyze" --help
     tap_check "installed bridge-sim --help exits 0" "$d1/usr/bin/bridge-sim" --help
+    # the installed program plots with the installed module (PREFIX/lib/scourwatch)
+    for i in 1 2 3; do
+        echo '{"type":"window","seq":'$i',"class":"normal","f_mean":1.42,"f_std":0.01,"msr_mean":0.095,"msr_std":0.003}'
+    done >"$tmp/w.jsonl"
+    tap_check "installed scour-analyze --windows --plot (its installed module)" \
+        "$d1/usr/bin/scour-analyze" --windows "$tmp/w.jsonl" --plot "$tmp/w.png"
     tap_check "installed binaries are the built ones" \
         bash -c "for p in scourd scour-analyze bridge-sim; do cmp '$BIN/'\$p '$d1/usr/bin/'\$p || exit 1; done"
     tap_check "installed scourd.conf validates with the installed scourd" \

@@ -175,6 +175,21 @@ check_fig sv "$tmp/sv.png" 1100 650 peak 'axis:^frequency \(Hz\)$' \
 "$SA" --csv "$tmp/sim.csv" --plot "$tmp/sv.svg" >/dev/null 2>&1
 tap_check "--csv --plot x.svg writes SVG" grep -q '<svg' "$tmp/sv.svg"
 
+# the figures are a module (lib/scourwatch/scour-analyze-plot.so beside the program's bin/): a
+# run that does not plot does not load PLplot; a copy of the program without its module
+# analyses, and its plot fails naming the path it looked at
+no_plplot() { ! LD_TRACE_LOADED_OBJECTS=1 "$SA" | grep -q libplplot; }
+tap_check "scour-analyze does not load PLplot unless it plots (ldd)" no_plplot
+mkdir -p "$tmp/copy/bin" && cp "$SA" "$tmp/copy/bin/"
+"$tmp/copy/bin/scour-analyze" --windows "$tmp/day.jsonl" --plot "$tmp/copy.png" 2>"$tmp/copy.err"
+rc=$?
+want="$tmp/copy/lib/scourwatch/scour-analyze-plot.so"
+[ $rc = 1 ] && grep -qF "the plotting module $want: No such file or directory" "$tmp/copy.err" &&
+    [ ! -e "$tmp/copy.png" ] && tap_ok "without its module, a plot fails (1) naming the path" ||
+    tap_fail "without its module, a plot fails (1) naming the path" "rc $rc: $(cat "$tmp/copy.err")"
+tap_check "without its module, --csv still analyses" \
+    "$tmp/copy/bin/scour-analyze" --csv "$tmp/sim.csv" --json
+
 if [ -x "$STUDY" ]; then
     SCOUR_ANALYZE_TEXT_BOXES=$tmp/det.boxes "$STUDY" --quick --pool-cap 6 --runs 1 --quiet \
         --plot "$tmp/det.png" >"$tmp/det.out" 2>&1 ||
