@@ -164,22 +164,6 @@ int sim_modal_exact_map(double omega, double zeta, double dt, double ret_t[15])
     return 0;
 }
 
-#define BAND(ab, kd, i, j) ((ab)[((kd) + (i) - (j)) + (size_t)(j) * ((kd) + 1)])
-
-static void band_mv(int n, int kd, const double *ab, const double *x, double *y)
-{
-    for (int i = 0; i < n; i++)
-        y[i] = 0;
-    for (int j = 0; j < n; j++) {
-        y[j] += BAND(ab, kd, j, j) * x[j];
-        for (int i = j - kd < 0 ? 0 : j - kd; i < j; i++) {
-            double aij = BAND(ab, kd, i, j);
-            y[i] += aij * x[j];
-            y[j] += aij * x[i];
-        }
-    }
-}
-
 int sim_modal_set_modes(struct sim_modal *mo, int m, const double *phi, const double *omega,
                         double c_m, double c_k, const double *m_band)
 {
@@ -194,7 +178,7 @@ int sim_modal_set_modes(struct sim_modal *mo, int m, const double *phi, const do
     if (mo->m > 0) {
         double *px = mo->tmp, *pv = mo->tmp + mo->mmax, *pa = mo->tmp + 2 * mo->mmax;
         for (int kn = 0; kn < m; kn++) {
-            band_mv(n, mo->kd, m_band, phi + (size_t)kn * n, mo->mphi);
+            sim_wilson_band_mv(n, mo->kd, m_band, phi + (size_t)kn * n, mo->mphi);
             for (int ko = 0; ko < mo->m; ko++)
                 mo->proj[kn * mo->mmax + ko] =
                     cblas_ddot(n, mo->mphi, 1, mo->phi + (size_t)ko * n, 1);

@@ -235,8 +235,7 @@ int sim_wilson_set_system(struct sim_wilson *w, const double *m_band, const doub
     return 0;
 }
 
-/* y = A x for a symmetric band matrix in upper storage (plain loops; set_state only). */
-static void band_mv(int n, int kd, const double *ab, const double *x, double *y)
+void sim_wilson_band_mv(int n, int kd, const double *ab, const double *x, double *y)
 {
     for (int i = 0; i < n; i++)
         y[i] = 0;
@@ -266,8 +265,8 @@ int sim_wilson_set_state(struct sim_wilson *w, const double *u, const double *v,
     double *tmp = w->qq, *rhs = w->xp;
     for (int i = 0; i < n; i++)
         tmp[i] = cu[i] + w->c_k * cv[i];
-    band_mv(n, kd, w->k_band, tmp, rhs);
-    band_mv(n, kd, w->m_band, cv, tmp);
+    sim_wilson_band_mv(n, kd, w->k_band, tmp, rhs);
+    sim_wilson_band_mv(n, kd, w->m_band, cv, tmp);
     for (int i = 0; i < n; i++)
         ca[i] = w->r0[i] - rhs[i] - w->c_m * tmp[i];
     /* Factor M into work_band (scratch: the solve uses ucol/urow/rinv, not work_band). */

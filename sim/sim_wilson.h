@@ -79,4 +79,8 @@ long sim_wilson_steps(const struct sim_wilson *w); /* steps committed since new 
 int sim_wilson_sdof_map(double omega, double zeta, const struct sim_wilson_params *p,
                         double ret_t[15]);
 
+/* y [n] = A x [n] for a symmetric band matrix A in LAPACK upper band storage, ab
+ * [(kd + 1) x n] column-major (plain loops: for set_state and modal projections, not per step). */
+void sim_wilson_band_mv(int n, int kd, const double *ab, const double *x, double *y);
+
 #endif

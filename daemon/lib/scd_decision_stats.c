@@ -39,11 +39,27 @@ double scd_decision_summary_var(const struct scd_decision_summary *s)
     return s->n >= 2 ? s->m2 / (double)(s->n - 1) : 0.0;
 }
 
+#define LENTZ_TINY 1e-300
+
+/* One coefficient aa of a continued fraction by the modified Lentz method: d = 1 / (1 + aa d),
+ * c = 1 + aa / c, each kept off zero; returns the factor d c of the value. */
+static double lentz_step(double aa, double *c, double *d)
+{
+    *d = 1.0 + aa * *d;
+    if (fabs(*d) < LENTZ_TINY)
+        *d = LENTZ_TINY;
+    *c = 1.0 + aa / *c;
+    if (fabs(*c) < LENTZ_TINY)
+        *c = LENTZ_TINY;
+    *d = 1.0 / *d;
+    return *d * *c;
+}
+
 /* Continued fraction for I_x(a,b) (converges fast for x < (a+1)/(a+b+2)); the even and odd
  * coefficients of the expansion, evaluated by the modified Lentz method. */
 static double betacf(double a, double b, double x)
 {
-    const double tiny = 1e-300, eps = 1e-15;
+    const double tiny = LENTZ_TINY, eps = 1e-15;
     double qab = a + b, qap = a + 1.0, qam = a - 1.0;
     double c = 1.0, d = 1.0 - qab * x / qap;
     if (fabs(d) < tiny)
@@ -53,23 +69,9 @@ static double betacf(double a, double b, double x)
     for (int m = 1; m <= 1000; m++) {
         double m2 = 2.0 * m;
         double aa = m * (b - m) * x / ((qam + m2) * (a + m2)); /* d_{2m} */
-        d = 1.0 + aa * d;
-        if (fabs(d) < tiny)
-            d = tiny;
-        c = 1.0 + aa / c;
-        if (fabs(c) < tiny)
-            c = tiny;
-        d = 1.0 / d;
-        h *= d * c;
+        h *= lentz_step(aa, &c, &d);
         aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2)); /* d_{2m+1} */
-        d = 1.0 + aa * d;
-        if (fabs(d) < tiny)
-            d = tiny;
-        c = 1.0 + aa / c;
-        if (fabs(c) < tiny)
-            c = tiny;
-        d = 1.0 / d;
-        double del = d * c;
+        double del = lentz_step(aa, &c, &d);
         h *= del;
         if (fabs(del - 1.0) < eps)
             break;

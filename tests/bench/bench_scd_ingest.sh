@@ -9,14 +9,10 @@
 # Targets: >= 200 000 frames/s on one core; peak memory <= 20 MiB. Also printed: CPU seconds per
 # simulated hour at the design rate, analysis time per window, the longest event-loop dispatch.
 set -u
-BUILD=${BUILD:-build}
-top=${SCOURWATCH_TOP:-$(cd "$(dirname "$0")/../.." && pwd)}
-bin=$top/$BUILD/bin
+source "$(dirname "$0")/../lib/itest.sh"
+source "$(dirname "$0")/../lib/daemon.sh"
+top=$SCOURWATCH_TOP bin=$BIN
 HOURS=${HOURS:-2}
-T=$(mktemp -d)
-trap 'kill $(jobs -p) 2>/dev/null; wait 2>/dev/null; rm -rf "$T"' EXIT
-source "$top/tests/lib/tap.sh" >/dev/null
-source "$top/tests/lib/daemon.sh"
 secs=$((HOURS * 3600))
 "$bin/bridge-sim" run --duration "$secs" --method modal --modal-load equivalent --snr 20 \
     --candump "$T/log" 2>/dev/null ||

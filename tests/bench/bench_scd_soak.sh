@@ -10,17 +10,13 @@
 # log holds (nothing lost through the outages: every window delivered once after de-duplication
 # by msg_id). Defaults: HOURS=6 at SPEED=100 (about 3.6 min), RESTART_S=40, HUP_S=25.
 set -u
-BUILD=${BUILD:-build}
-top=${SCOURWATCH_TOP:-$(cd "$(dirname "$0")/../.." && pwd)}
-bin=$top/$BUILD/bin
+source "$(dirname "$0")/../lib/itest.sh"
+source "$(dirname "$0")/../lib/daemon.sh"
+top=$SCOURWATCH_TOP bin=$BIN
 HOURS=${HOURS:-6}
 SPEED=${SPEED:-100}
 RESTART_S=${RESTART_S:-40}
 HUP_S=${HUP_S:-25}
-T=$(mktemp -d)
-trap 'kill $(jobs -p) 2>/dev/null; wait 2>/dev/null; rm -rf "$T"' EXIT
-source "$top/tests/lib/tap.sh" >/dev/null
-source "$top/tests/lib/daemon.sh"
 secs=$((HOURS * 3600))
 windows=$((secs / 1000))
 

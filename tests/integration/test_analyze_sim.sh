@@ -12,18 +12,8 @@
 #    window messages in every member but those the CSV cannot have (the UTC times and the frame
 #    counters); a CSV of the unquantised samples of the same seed agrees within the
 #    quantisation's effect (stated below).
-source "$(dirname "$0")/../lib/tap.sh"
-SA=$BIN/scour-analyze
-SIM=$BIN/bridge-sim
-PY=/usr/bin/python3
-tmp=$(mktemp -d) || exit 1
-trap 'rm -rf "$tmp"' EXIT
-
-if [ ! -x "$SA" ] || [ ! -x "$SIM" ]; then
-    tap_fail "scour-analyze and bridge-sim built" "$SA or $SIM missing"
-    tap_done
-    exit 1
-fi
+source "$(dirname "$0")/../lib/itest.sh"
+itest_need "$SA" "$SIM"
 "$SIM" modes --json >"$tmp/modes.json" || { tap_fail "bridge-sim modes --json"; tap_done; exit 1; }
 
 # ---- a 1000 s bridge-sim CSV at 100 and 10 Hz, read with no options ----------------------

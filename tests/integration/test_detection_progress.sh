@@ -5,29 +5,11 @@
 # and that ends at 100 % of the phase's total with a newline, while stdout keeps the tables;
 # nothing on stderr when it is a file, nothing with --quiet on the terminal. A tiny study
 # (--pool-cap 6 --runs 1: figures without meaning) keeps it to a few seconds.
-source "$(dirname "$0")/../lib/tap.sh"
+source "$(dirname "$0")/../lib/itest.sh"
+itest_need "$STUDY"
 
-PY=/usr/bin/python3
-STUDY=$SCOURWATCH_TOP/$BUILD/bench/bench_all_detection
-case $BUILD in /*) STUDY=$BUILD/bench/bench_all_detection ;; esac
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
 
-if [ ! -x "$STUDY" ]; then
-    tap_fail "bench_all_detection exists" "not found: $STUDY"
-    tap_done
-    exit
-fi
-
-PTY=$(dirname "$0")/../lib/pty_run.py
-
-# on_pty TTY OUT ARGS...: the study with stderr (only) on a pseudo-terminal, what the terminal
-# received in TTY, stdout in OUT; exit status the study's.
-on_pty() {
-    "$PY" "$PTY" "$1" "$2" "$STUDY" "${@:3}"
-}
-
-if on_pty "$tmp/tty.txt" "$tmp/out.txt" --quick --pool-cap 6 --runs 1; then
+if on_pty "$tmp/tty.txt" "$tmp/out.txt" "$STUDY" --quick --pool-cap 6 --runs 1; then
     tap_ok "tiny study with stderr on a terminal exits 0"
 else
     tap_fail "tiny study with stderr on a terminal exits 0" "$(tail -5 "$tmp/out.txt"; cat "$tmp/tty.txt")"
@@ -75,7 +57,7 @@ PY
     tap_ok "stderr on a file: no progress line" ||
     tap_fail "stderr on a file: no progress line" "$(head -c 300 "$tmp/check.err")"
 
-on_pty "$tmp/quiet.txt" "$tmp/quiet.out" --check --quiet
+on_pty "$tmp/quiet.txt" "$tmp/quiet.out" "$STUDY" --check --quiet
 [ ! -s "$tmp/quiet.txt" ] && tap_ok "--quiet: nothing on the terminal" ||
     tap_fail "--quiet: nothing on the terminal" "$(head -c 300 "$tmp/quiet.txt")"
 

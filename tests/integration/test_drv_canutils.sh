@@ -13,18 +13,8 @@
 #  3. hand-written lines in `candump -L` style decode to hand-computed values, and log2long
 #     reads those lines the same way as we do.
 #  4. canplayer, when a vcan interface exists (otherwise skipped, saying so).
-source "$(dirname "$0")/../lib/tap.sh"
-
-tool=$SCOURWATCH_TOP/$BUILD/tests/test_drv_candump
-case $BUILD in /*) tool=$BUILD/tests/test_drv_candump ;; esac
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-
-if [ ! -x "$tool" ]; then
-    tap_fail "test_drv_candump binary built" "missing $tool"
-    tap_done
-    exit
-fi
+source "$(dirname "$0")/../lib/itest.sh"
+itest_need "$DEC"
 for t in log2asc log2long; do
     if ! command -v $t >/dev/null; then
         tap_fail "can-utils $t installed" "install can-utils (make deps)"
@@ -33,7 +23,7 @@ for t in log2asc log2long; do
     fi
 done
 
-tap_check "our writer produces the canonical log" "$tool" --write-log "$tmp/ours.log"
+tap_check "our writer produces the canonical log" "$DEC" --write-log "$tmp/ours.log"
 n=$(wc -l <"$tmp/ours.log")
 [ "$n" -eq 24 ] && tap_ok "canonical log has 24 lines" || tap_fail "canonical log has 24 lines" "got $n"
 
@@ -64,13 +54,16 @@ normalise_long() {
         print out
     }'
 }
-log2long <"$tmp/ours.log" | normalise_long >"$tmp/long.txt"
-"$tool" --parse-log "$tmp/ours.log" >"$tmp/mine.txt"
-if diff -u "$tmp/long.txt" "$tmp/mine.txt" >"$tmp/diff.txt"; then
-    tap_ok "log2long and our reader agree on all 24 frames of our log"
-else
-    tap_fail "log2long and our reader agree on all 24 frames of our log" "$(head -40 "$tmp/diff.txt")"
-fi
+agree_long() { # NAME LOG: log2long's and our reader's view of LOG are the same
+    log2long <"$2" | normalise_long >"$tmp/long.txt"
+    "$DEC" --parse-log "$2" >"$tmp/mine.txt"
+    if diff -u "$tmp/long.txt" "$tmp/mine.txt" >"$tmp/diff.txt"; then
+        tap_ok "$1"
+    else
+        tap_fail "$1" "$(head -40 "$tmp/diff.txt")"
+    fi
+}
+agree_long "log2long and our reader agree on all 24 frames of our log" "$tmp/ours.log"
 
 # 3. Hand-written candump -L lines (format of candump's man page: "(%010lu.%06lu) %s %s").
 cat >"$tmp/hand.log" <<'LOG'
@@ -85,11 +78,11 @@ cat >"$tmp/hand.log" <<'LOG'
 LOG
 # line 2 deliberately has a blank inside the data: both readers must reject it; remove it for
 # the value checks below after checking that we report it.
-"$tool" --decode-log "$tmp/hand.log" >"$tmp/hand.txt"
+"$DEC" --decode-log "$tmp/hand.log" >"$tmp/hand.txt"
 grep -q '^error bad hex$' "$tmp/hand.txt" && tap_ok "a malformed hand-written line is reported" ||
     tap_fail "a malformed hand-written line is reported" "$(cat "$tmp/hand.txt")"
 sed -i 2d "$tmp/hand.log"
-"$tool" --decode-log "$tmp/hand.log" >"$tmp/hand.txt"
+"$DEC" --decode-log "$tmp/hand.log" >"$tmp/hand.txt"
 # Expected values, by hand: E8 03 00 = 1000; 00 F4 FF = 0xFFF400 - 2^24 = -3072;
 # 00 00 80 = invalid marker; 01 00 FF = 0xFF0001 - 2^24 = -65535; 03 02 01 00 = 66051;
 # F3 FD = -525; D4 C3 B2 A1 = 2712847316; 56 34 12 = 1193046; 184: node 4 not configured.
@@ -107,13 +100,7 @@ if diff -u "$tmp/want.txt" "$tmp/hand.txt" >"$tmp/diff.txt"; then
 else
     tap_fail "hand-written candump -L lines decode to the hand-computed values" "$(cat "$tmp/diff.txt")"
 fi
-log2long <"$tmp/hand.log" | normalise_long >"$tmp/long.txt"
-"$tool" --parse-log "$tmp/hand.log" >"$tmp/mine.txt"
-if diff -u "$tmp/long.txt" "$tmp/mine.txt" >"$tmp/diff.txt"; then
-    tap_ok "log2long and our reader agree on the hand-written lines"
-else
-    tap_fail "log2long and our reader agree on the hand-written lines" "$(cat "$tmp/diff.txt")"
-fi
+agree_long "log2long and our reader agree on the hand-written lines" "$tmp/hand.log"
 
 # 4. canplayer needs a CAN socket; only where vcan0 exists (the qemu vcan stage covers it).
 if ip link show vcan0 >/dev/null 2>&1 && command -v canplayer >/dev/null; then

@@ -7,17 +7,8 @@
 # accelerations, --windows with the decision's classes and no cap, and bad options.
 # The bridge-sim records (rate from the time column, --csv equal to --candump) are in
 # test_analyze_sim.sh.
-source "$(dirname "$0")/../lib/tap.sh"
-SA=$BIN/scour-analyze
-PY=/usr/bin/python3
-tmp=$(mktemp -d) || exit 1
-trap 'rm -rf "$tmp"' EXIT
-
-if [ ! -x "$SA" ]; then
-    tap_fail "scour-analyze built" "$SA missing"
-    tap_done
-    exit 1
-fi
+source "$(dirname "$0")/../lib/itest.sh"
+itest_need "$SA"
 
 # ---- generator: 3-DOF chain, fs 50 Hz, 2000 s; columns time,a1,a2,a3 with a header ----------
 $PY - "$tmp" <<'PY' || { echo "generator failed"; exit 1; }

@@ -6,17 +6,10 @@
 # Expected (independent of the code: from the scenario and Table 8): one window message per
 # 1000 s window (22), the scour alert raised during the scoured windows, a warming alert during
 # the warm spell, a refilling alert as the hole refills, the scour alert cleared at the end.
-source "$(dirname "$0")/../lib/tap.sh"
+source "$(dirname "$0")/../lib/itest.sh"
 source "$(dirname "$0")/../lib/daemon.sh"
-T=$(mktemp -d)
-trap 'kill $(jobs -p) 2>/dev/null; wait 2>/dev/null; rm -rf "$T"' EXIT
-PY=/usr/bin/python3
-LIB=$SCOURWATCH_TOP/tests/lib
 
-t0=$(date +%s)
-"$BIN/bridge-sim" run --scenario "$SCOURWATCH_TOP/sim/scenarios/standard.scn" --method modal \
-    --snr 20 --candump "$T/std.log" 2>"$T/sim.txt"
-tap_check "bridge-sim wrote the standard scenario ($(($(date +%s) - t0)) s)" test -s "$T/std.log"
+std_log "$T/std.log"
 
 mqtt_start "$T/broker"
 {
@@ -26,10 +19,8 @@ mqtt_start "$T/broker"
 } >"$T/e2e.conf"
 tap_check "the test config (shipped defaults + broker + state) is valid" \
     "$BIN/scourd" --check-config "$T/e2e.conf"
-mqtt_sub "$T/sub.txt"
-"$BIN/scourd" -c "$T/e2e.conf" --replay "$T/std.log" --exit-on-eof 2>"$T/scourd.txt"
+replay_sub "$T/sub.txt" "$T/e2e.conf" "$T/std.log" "$T/scourd.txt"
 rc=$?
-sub_stop "$T/sub.txt" "status offline"
 tap_check "scourd exits 0" test $rc -eq 0
 tap_check "22 windows, once each, in order, with the documented fields" \
     $PY "$LIB/mqtt_check.py" "$T/sub.txt" --windows 22

@@ -11,16 +11,10 @@
 #    7  nothing active yet          12  scour           16  scour and warming (both active)
 #   20  scour and refilling (warming cleared while scour is active)      22  refilling
 # Then the K = 16 daemon starts again on the same state with no input: the same document.
-source "$(dirname "$0")/../lib/tap.sh"
+source "$(dirname "$0")/../lib/itest.sh"
 source "$(dirname "$0")/../lib/daemon.sh"
-T=$(mktemp -d)
-trap 'kill $(jobs -p) 2>/dev/null; wait 2>/dev/null; rm -rf "$T"' EXIT
-PY=/usr/bin/python3
 
-t0=$(date +%s)
-"$BIN/bridge-sim" run --scenario "$SCOURWATCH_TOP/sim/scenarios/standard.scn" --method modal \
-    --snr 20 --candump "$T/std.log" 2>"$T/sim.txt"
-tap_check "bridge-sim wrote the standard scenario ($(($(date +%s) - t0)) s)" test -s "$T/std.log"
+std_log "$T/std.log"
 
 KS="7 12 16 20 22"
 declare -A WANT=([7]="" [12]="scour" [16]="scour,warming" [20]="scour,refilling" [22]="refilling")

@@ -11,23 +11,14 @@
 # disconnects scourd nor takes its persistent session and the command queued in it). The input is tests/lib/tonelog.py's known tone: 6 windows of 300 s, f -3 %
 # and MSR -10 % from 900 s on, so without a rebaseline the classes are baseline x2, normal,
 # scour x3 (test_scourd.sh checks that); here the command's effect changes them.
-source "$(dirname "$0")/../lib/tap.sh"
+source "$(dirname "$0")/../lib/itest.sh"
 source "$(dirname "$0")/../lib/daemon.sh"
 source "$(dirname "$0")/../lib/mqttsec.sh"
-T=$(mktemp -d)
-trap 'exec 3>&- 2>/dev/null; kill $(jobs -p) 2>/dev/null; wait 2>/dev/null; [ -n "${MSEC_KEEP:-}" ] || rm -rf "$T"' EXIT
-PY=/usr/bin/python3
-LIB=$SCOURWATCH_TOP/tests/lib
 ETC=$SCOURWATCH_TOP/etc/mosquitto
-SCOURD=$BIN/scourd
 BID="test" # tone_conf's bridge_id
 
 # ---- the broker: certificates, passwords, ACL, config from the shipped files
-if ! msec_certs "$T/certs"; then
-    tap_fail "openssl makes the test CA and certificates" "$(cat "$T/certs/openssl.log")"
-    tap_done; exit
-fi
-MSEC_CA=$T/certs/ca.crt
+msec_test_ca "$T/certs"
 msec_passwd "$T/passwd" scourd 'sc0urd-pw' operator 'op-pw' reader 'rd-pw'
 sed "s/bridge1/$BID/g" "$ETC/scourwatch.acl" >"$T/acl"
 GW=$(free_port)

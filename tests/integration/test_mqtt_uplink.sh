@@ -14,22 +14,13 @@
 # a bridge cannot publish as another, and no account takes a bridge's session (and the command
 # queued in it) by connecting with its uplink client id.
 # Input: tests/lib/tonelog.py's known tone, 8 windows of 300 s, f -3 % and MSR -10 % from 900 s.
-source "$(dirname "$0")/../lib/tap.sh"
+source "$(dirname "$0")/../lib/itest.sh"
 source "$(dirname "$0")/../lib/daemon.sh"
 source "$(dirname "$0")/../lib/mqttsec.sh"
-T=$(mktemp -d)
-trap 'exec 3>&- 2>/dev/null; kill $(jobs -p) 2>/dev/null; wait 2>/dev/null; [ -n "${MSEC_KEEP:-}" ] || rm -rf "$T"' EXIT
-PY=/usr/bin/python3
-LIB=$SCOURWATCH_TOP/tests/lib
 ETC=$SCOURWATCH_TOP/etc/mosquitto
-SCOURD=$BIN/scourd
 BID="test" # tone_conf's bridge_id
 
-if ! msec_certs "$T/certs"; then
-    tap_fail "openssl makes the test CA and certificates" "$(cat "$T/certs/openssl.log")"
-    tap_done; exit
-fi
-MSEC_CA=$T/certs/ca.crt # one test CA signs both brokers (central-ca.crt is the same file here)
+msec_test_ca "$T/certs" # one test CA signs both brokers (central-ca.crt is the same file here)
 
 # ---- central broker
 CP=$(free_port)

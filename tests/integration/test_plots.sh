@@ -13,16 +13,8 @@
 # standard scenario makes them; a 24 h record with every class and an incomplete last window; a
 # record without times), a bridge-sim CSV for --csv --plot, and the detection study on a tiny
 # pool (--pool-cap 6 --runs 1: figures without meaning, the layout is the same).
-source "$(dirname "$0")/../lib/tap.sh"
-SA=$BIN/scour-analyze
-PY=/usr/bin/python3
-STUDY=$SCOURWATCH_TOP/$BUILD/bench/bench_all_detection
-case $BUILD in /*) STUDY=$BUILD/bench/bench_all_detection ;; esac
-tmp=$(mktemp -d) || exit 1
-trap 'rm -rf "$tmp"' EXIT
-for p in "$SA" "$BIN/bridge-sim"; do
-    [ -x "$p" ] || { tap_fail "$p built"; tap_done; exit 1; }
-done
+source "$(dirname "$0")/../lib/itest.sh"
+itest_need "$SA" "$SIM"
 
 # ---- inputs -----------------------------------------------------------------------------------
 $PY - "$tmp" <<'PY' || { echo "generator failed"; exit 1; }

@@ -3,13 +3,8 @@
 # broker outage, SIGKILL and restart, sd_notify, SIGHUP, SIGTERM, bad config and bad input.
 # The input is a candump log of a known tone written by tests/lib/tonelog.py (an independent
 # generator): 5 windows of 300 s, the last two with f -3 % and MSR -10 % (scour by Table 8).
-source "$(dirname "$0")/../lib/tap.sh"
+source "$(dirname "$0")/../lib/itest.sh"
 source "$(dirname "$0")/../lib/daemon.sh"
-T=$(mktemp -d)
-trap 'kill $(jobs -p) 2>/dev/null; wait 2>/dev/null; rm -rf "$T"' EXIT
-PY=/usr/bin/python3
-LIB=$SCOURWATCH_TOP/tests/lib
-SCOURD=$BIN/scourd
 
 tap_check "--version" bash -c "'$SCOURD' --version | grep -q '^scourd '"
 tap_check "--check-config etc/scourd.conf prints the effective config" \
@@ -26,10 +21,8 @@ mqtt_start "$T/broker"
 tone_conf "$T/s.conf" "$T/state1"
 
 # 1. one run: every window once, in order, with the documented fields; the scour alert
-mqtt_sub "$T/sub1.txt"
-"$SCOURD" -c "$T/s.conf" --replay "$T/tone.log" --exit-on-eof 2>"$T/log1.txt"
+replay_sub "$T/sub1.txt" "$T/s.conf" "$T/tone.log" "$T/log1.txt"
 rc=$?
-sub_stop "$T/sub1.txt" "status offline"
 tap_check "replay run exits 0" test $rc -eq 0
 tap_check "windows: baseline x2, normal, scour x2; alert raised then updated; online, offline" \
     $PY "$LIB/mqtt_check.py" "$T/sub1.txt" --windows 5 \
@@ -146,9 +139,8 @@ tap_check "SIGTERM: 'offline' published by the daemon itself, exit 0" \
 # 8. a node that stops sending: its windows are invalid, health says silent, no verdict
 $PY "$LIB/tonelog.py" "$T/stop.log" 1500 --stop-node 1 --stop-at 650
 tone_conf "$T/s8.conf" "$T/state8"
-rm -f "$T/sub8.txt"; mqtt_sub "$T/sub8.txt"
-"$SCOURD" -c "$T/s8.conf" --replay "$T/stop.log" --exit-on-eof 2>"$T/log8.txt"
-sub_stop "$T/sub8.txt" "status offline"
+rm -f "$T/sub8.txt"
+replay_sub "$T/sub8.txt" "$T/s8.conf" "$T/stop.log" "$T/log8.txt"
 tap_check "node silent: windows after it are invalid (no verdict)" \
     $PY "$LIB/mqtt_check.py" "$T/sub8.txt" --windows 5 --classes baseline,baseline,invalid,invalid,invalid
 tap_check "node silent: health reports it" grep -q '"node":1,"state":"silent"' "$T/sub8.txt"

@@ -11,13 +11,8 @@
 #    by group or others (0666, 0640), owned by another user, missing, or a FIFO is refused, by
 #    --check-config and at start, with the file's name; a credential may have group bits (the
 #    ACL systemd grants the unit's user shows there), not others'.
-source "$(dirname "$0")/../lib/tap.sh"
+source "$(dirname "$0")/../lib/itest.sh"
 source "$(dirname "$0")/../lib/daemon.sh"
-T=$(mktemp -d)
-trap 'kill $(jobs -p) 2>/dev/null; wait 2>/dev/null; rm -rf "$T"' EXIT
-PY=/usr/bin/python3
-LIB=$SCOURWATCH_TOP/tests/lib
-SCOURD=$BIN/scourd
 
 $PY "$LIB/tonelog.py" "$T/tone.log" 1500 --change-at 900 --f-factor 0.97 --msr-factor 0.9
 

@@ -14,13 +14,8 @@
 # The journal run is the standard scenario (bridge-sim, SNR 20, shipped defaults plus the
 # calibration curve): the scour alert raised at PRIORITY=2 (critical), its updates at 6, its id
 # the MQTT alert message's, BRIDGE_ID the config's, one entry per window with its numbers.
-source "$(dirname "$0")/../lib/tap.sh"
+source "$(dirname "$0")/../lib/itest.sh"
 source "$(dirname "$0")/../lib/daemon.sh"
-T=$(mktemp -d)
-trap 'kill $(jobs -p) 2>/dev/null; wait 2>/dev/null; rm -rf "$T"' EXIT
-PY=/usr/bin/python3
-LIB=$SCOURWATCH_TOP/tests/lib
-SCOURD=$BIN/scourd
 LEVELS='(emerg|alert|crit|err|warning|notice|info|debug)'
 
 $PY "$LIB/tonelog.py" "$T/tone.log" 1500 --change-at 900 --f-factor 0.97 --msr-factor 0.9
@@ -38,8 +33,8 @@ plain_only() { # FILE: every line "scourd: LEVEL: ...", none with a <N> prefix, 
 }
 
 tone_conf "$T/pty.conf" "$T/state-pty"
-# stderr on a terminal (tests/lib/pty_run.py; the terminal's \r\n line ends made \n)
-$PY "$LIB/pty_run.py" "$T/pty.raw" /dev/null "$SCOURD" -c "$T/pty.conf" --replay "$T/tone.log" \
+# stderr on a terminal (on_pty; the terminal's \r\n line ends made \n)
+on_pty "$T/pty.raw" /dev/null "$SCOURD" -c "$T/pty.conf" --replay "$T/tone.log" \
     --exit-on-eof
 rc=$?
 tr -d '\r' <"$T/pty.raw" >"$T/pty.txt"
@@ -87,8 +82,7 @@ BID=river_x_north
 } >"$T/journal.conf"
 tone_conf "$T/ctl.conf" "$T/state-ctl"
 sed -i 's/^bridge_id = test$/bridge_id = control/' "$T/ctl.conf"
-"$BIN/bridge-sim" run --scenario "$SCOURWATCH_TOP/sim/scenarios/standard.scn" --method modal \
-    --snr 20 --candump "$T/std.log" 2>"$T/sim.txt"
+std_log "$T/std.log"
 mqtt_sub "$T/sub.txt"
 
 # In the namespace: journald on a tmpfs /run, then scourd with stderr on a journal stream, then

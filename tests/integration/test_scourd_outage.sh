@@ -12,13 +12,8 @@
 # no CAN in its kernel; tests/integration/test_vcan_scourd.sh runs the SocketCAN path in qemu).
 # No systemd runs as PID 1 here, so the kill itself is not observed: the test reads the sd_notify
 # datagrams on its own NOTIFY_SOCKET, with receive times, as systemd would.
-source "$(dirname "$0")/../lib/tap.sh"
+source "$(dirname "$0")/../lib/itest.sh"
 source "$(dirname "$0")/../lib/daemon.sh"
-T=$(mktemp -d)
-trap 'exec 3>&-; kill $(jobs -p) 2>/dev/null; wait 2>/dev/null; rm -rf "$T"' EXIT
-PY=/usr/bin/python3
-LIB=$SCOURWATCH_TOP/tests/lib
-SCOURD=$BIN/scourd
 WD_S=2 # WATCHDOG_USEC, s
 
 # ---- exit status --------------------------------------------------------------------------------

@@ -7,12 +7,8 @@
 #    never the signal's default action (exit 143, killed by SIGHUP); SIGTERM stops it cleanly
 #    (exit 0), SIGHUP is a reload once the loop runs.
 # No broker is needed: scourd retries a port where nothing listens, its replay is /dev/null.
-source "$(dirname "$0")/../lib/tap.sh"
+source "$(dirname "$0")/../lib/itest.sh"
 source "$(dirname "$0")/../lib/daemon.sh"
-T=$(mktemp -d)
-trap 'kill $(jobs -p) 2>/dev/null; wait 2>/dev/null; rm -rf "$T"' EXIT
-SCOURD=$BIN/scourd
-PY=/usr/bin/python3
 MQTT_PORT=$(free_port) tone_conf "$T/s.conf" "$T/state"
 
 # ---- a FIFO as config file

@@ -1,18 +1,8 @@
 #!/usr/bin/env bash
 # bridge-sim modes / sweep / calibrate: JSON fields and values against sim/bridge-model.md (parsed with
 # Debian's /usr/bin/python3), the calibrate output's syntax, and exit codes for bad input.
-source "$(dirname "$0")/../lib/tap.sh"
-
-SIM=$BIN/bridge-sim
-PY=/usr/bin/python3
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-
-if [ ! -x "$SIM" ]; then
-    tap_fail "bridge-sim exists" "not found: $SIM"
-    tap_done
-    exit
-fi
+source "$(dirname "$0")/../lib/itest.sh"
+itest_need "$SIM"
 
 # py NAME FILE CODE: runs CODE with j = json.load(FILE); passes when CODE raises nothing.
 py() {

@@ -10,34 +10,13 @@
 #    with a newline, stderr says how far it got and that time is the last sample's time stamp
 #    plus one sample period (the candump frame counts are exactly those of that many samples);
 #    SIGTERM while --snr holds the first samples for the noise calibration still writes them.
-source "$(dirname "$0")/../lib/tap.sh"
+source "$(dirname "$0")/../lib/itest.sh"
+itest_need "$SIM"
 
-SIM=$BIN/bridge-sim
-PY=/usr/bin/python3
-DEC=$SCOURWATCH_TOP/$BUILD/tests/test_drv_candump
-case $BUILD in /*) DEC=$BUILD/tests/test_drv_candump ;; esac
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-
-if [ ! -x "$SIM" ]; then
-    tap_fail "bridge-sim exists" "not found: $SIM"
-    tap_done
-    exit
-fi
-
-PTY=$(dirname "$0")/../lib/pty_run.py
-
-# on_pty TTY ARGS...: bridge-sim ARGS with stderr (only) on a pseudo-terminal; what the
-# terminal received goes to TTY, the exit status is bridge-sim's.
-on_pty() {
-    local tty=$1
-    shift
-    "$PY" "$PTY" "$tty" /dev/null "$SIM" "$@"
-}
 
 # ---- progress on a terminal ----------------------------------------------------------------
 # 1000 s of direct Wilson-theta is about 1 s here: several lines at 4 a second.
-if on_pty "$tmp/tty.txt" run --duration 1000 --seed 2 --csv "$tmp/p.csv"; then
+if on_pty "$tmp/tty.txt" /dev/null "$SIM" run --duration 1000 --seed 2 --csv "$tmp/p.csv"; then
     tap_ok "run with stderr on a terminal exits 0"
 else
     tap_fail "run with stderr on a terminal exits 0" "$(cat "$tmp/tty.txt")"
@@ -76,7 +55,7 @@ n=$(wc -l <"$tmp/p.csv")
     tap_fail "CSV complete beside the progress line (100001 lines)" "got $n"
 
 # 500 s: about 0.5 s, two progress intervals
-on_pty "$tmp/quiet.txt" run --duration 500 --seed 2 --quiet --csv /dev/null
+on_pty "$tmp/quiet.txt" /dev/null "$SIM" run --duration 500 --seed 2 --quiet --csv /dev/null
 [ ! -s "$tmp/quiet.txt" ] && tap_ok "--quiet: nothing on the terminal" ||
     tap_fail "--quiet: nothing on the terminal" "$(head -c 300 "$tmp/quiet.txt")"
 

@@ -6,20 +6,8 @@
 # raw samples as the quantised CSV written by the same run (an independent re-quantisation in
 # python); log2asc (can-utils) accepts the log; a scenario's sample count and state changes;
 # --can fails loudly on a kernel without CAN (the live path is tested in a qemu guest).
-source "$(dirname "$0")/../lib/tap.sh"
-
-SIM=$BIN/bridge-sim
-PY=/usr/bin/python3
-DEC=$SCOURWATCH_TOP/$BUILD/tests/test_drv_candump
-case $BUILD in /*) DEC=$BUILD/tests/test_drv_candump ;; esac
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-
-if [ ! -x "$SIM" ]; then
-    tap_fail "bridge-sim exists" "not found: $SIM"
-    tap_done
-    exit
-fi
+source "$(dirname "$0")/../lib/itest.sh"
+itest_need "$SIM"
 if ! "$SIM" run --help 2>&1 | grep -q 'usage: bridge-sim run'; then
     tap_fail "bridge-sim dispatches run" "$("$SIM" run --help 2>&1 | head -3)"
     tap_done

@@ -7,6 +7,12 @@
 #   mqtt_sub FILE [ARGS]         mosquitto_sub -v on scourwatch/# into FILE (QoS 1, persistent
 #                                session, a new client id per call), sets SUB_PID
 #   wait_for CMD... (up to 20 s) / free_port
+#   replay_sub SUB CONF LOG ERR [ARGS]   mqtt_sub SUB, scourd -c CONF --replay LOG --exit-on-eof
+#                                ARGS (stderr into ERR), then sub_stop SUB at its "status
+#                                offline"; returns scourd's exit status
+#   std_log FILE                 the standard scenario (sim/scenarios/standard.scn, modal, SNR 20)
+#                                as a candump log into FILE (bridge-sim's stderr in FILE.err),
+#                                and a TAP line that it was written, with the time it took
 #   listens PID PORT / wait_listening PID PORT: process PID holds the listening socket on
 #                                127.0.0.1:PORT (now / within 20 s, failing at once if PID ends)
 # Other test runs may share this machine and its loopback (a second checkout's make check, a
@@ -127,4 +133,22 @@ health_interval_s = 1
 [state]
 directory = $st
 CONF
+}
+
+std_log() { # FILE
+    local t0
+    t0=$(date +%s)
+    "$BIN/bridge-sim" run --scenario "$SCOURWATCH_TOP/sim/scenarios/standard.scn" --method modal \
+        --snr 20 --candump "$1" 2>"$1.err"
+    tap_check "bridge-sim wrote the standard scenario ($(($(date +%s) - t0)) s)" test -s "$1"
+}
+
+replay_sub() { # SUB CONF LOG ERR [ARGS]
+    local sub=$1 conf=$2 log=$3 err=$4 rc
+    shift 4
+    mqtt_sub "$sub"
+    "$BIN/scourd" -c "$conf" --replay "$log" --exit-on-eof "$@" 2>"$err"
+    rc=$?
+    sub_stop "$sub" "status offline"
+    return $rc
 }

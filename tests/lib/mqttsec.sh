@@ -4,6 +4,7 @@
 #   msec_certs DIR              test CA + server certificate for 127.0.0.1/localhost + a client
 #                               certificate (CN scourd), EC P-256, made with openssl:
 #                               DIR/ca.crt, server.{crt,key}, client.{crt,key}
+#   msec_test_ca DIR            msec_certs DIR and MSEC_CA=DIR/ca.crt, or not ok and exit
 #   msec_passwd FILE USER PASS [USER PASS...]   mosquitto password file (mosquitto_passwd -b)
 #   msec_conf SRC DST SED-EXPR...   DST = the shipped broker config SRC with the deployment
 #                               paths and ports replaced (sed -e each expression), plus a log file
@@ -41,6 +42,15 @@ msec_certs() {
         done
         chmod 600 ./*.key
     ) >"$d/openssl.log" 2>&1
+}
+
+msec_test_ca() {
+    msec_certs "$1" || {
+        tap_fail "openssl makes the test CA and certificates" "$(cat "$1/openssl.log")"
+        tap_done
+        exit 1
+    }
+    MSEC_CA=$1/ca.crt
 }
 
 msec_passwd() {

@@ -1,13 +1,15 @@
 # TAP helpers for the integration scripts (source this file).
 #   tap_ok NAME / tap_fail NAME [DETAIL] / tap_skip NAME REASON / tap_check NAME CMD...
 #   tap_done: exits non-zero if any check failed.
-# Binaries are found in $BUILD/bin (BUILD is set by tests/run-tests.sh; default build).
+# Binaries are found in $BUILD/bin (BUILD is set by tests/run-tests.sh; default build; relative
+# to the checkout or absolute): BUILD_DIR is that build directory, BIN its bin/.
 TAP_N=0
 TAP_FAILED=0
 : "${BUILD:=build}"
 : "${SCOURWATCH_TOP:=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)}"
-BIN=$SCOURWATCH_TOP/$BUILD/bin
-case $BUILD in /*) BIN=$BUILD/bin ;; esac
+BUILD_DIR=$SCOURWATCH_TOP/$BUILD
+case $BUILD in /*) BUILD_DIR=$BUILD ;; esac
+BIN=$BUILD_DIR/bin
 
 tap_ok() { TAP_N=$((TAP_N + 1)); echo "ok $TAP_N - $1"; }
 tap_fail() {

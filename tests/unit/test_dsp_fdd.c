@@ -51,6 +51,20 @@ static struct dsp_segment_result analyse(const double *x, size_t n, int nch, dou
     return r;
 }
 
+/* The 2-DOF chain of test_two_dof: n samples [n x 2] at FS (malloc'd), its frequencies f [2]
+ * (Hz) and mode shapes phi [2 x 2] row-major (column j: mode j). */
+static double *two_dof_record(size_t n, double f[2], double phi[4])
+{
+    const double sk = 2.0 * M_PI * 1.0 / ((sqrt(5.0) - 1.0) / 2.0), k = sk * sk;
+    double M[4] = {1, 0, 0, 1}, K[4] = {2 * k, -k, -k, k}, C[4];
+    assert_int_equal(tsim_modes(2, M, K, f, phi), 0);
+    tsim_rayleigh(2, M, K, 0.01, f[0], f[1], C);
+    double *x = malloc(sizeof(double) * n * 2);
+    assert_non_null(x);
+    tsim_run(2, M, C, K, FS, n, 5000, 11, x);
+    return x;
+}
+
 /* 2-DOF chain m1 = m2 = 1 kg, k1 = k2 = k: f = (sqrt(5) -+ 1)/2 * sqrt(k) / 2 pi, chosen as
  * 1.0 and 2.618 Hz; Rayleigh 1 % on both modes. 6000 s at 50 Hz, Welch 2048/1024/8192 (about
  * 290 blocks). Measured over 20 seeds (this test's code with the seed varied): frequency error
@@ -59,13 +73,9 @@ static struct dsp_segment_result analyse(const double *x, size_t n, int nch, dou
 static void test_two_dof(void **state)
 {
     (void)state;
-    const double sk = 2.0 * M_PI * 1.0 / ((sqrt(5.0) - 1.0) / 2.0), k = sk * sk;
-    double M[4] = {1, 0, 0, 1}, K[4] = {2 * k, -k, -k, k}, C[4], f[2], phi[4];
-    assert_int_equal(tsim_modes(2, M, K, f, phi), 0);
-    tsim_rayleigh(2, M, K, 0.01, f[0], f[1], C);
+    double f[2], phi[4];
     size_t n = 300000;
-    double *x = malloc(sizeof(double) * n * 2);
-    tsim_run(2, M, C, K, FS, n, 5000, 11, x);
+    double *x = two_dof_record(n, f, phi);
 
     double ref1[2] = {phi[0], phi[2]}, ref2[2] = {phi[1], phi[3]};
     struct dsp_segment_result r1 = analyse(x, n, 2, 0.5, 1.6, 0, 1, -1, ref1);
@@ -89,13 +99,9 @@ static void test_two_dof(void **state)
 static void test_two_dof_decimated(void **state)
 {
     (void)state;
-    const double sk = 2.0 * M_PI * 1.0 / ((sqrt(5.0) - 1.0) / 2.0), k = sk * sk;
-    double M[4] = {1, 0, 0, 1}, K[4] = {2 * k, -k, -k, k}, C[4], f[2], phi[4];
-    assert_int_equal(tsim_modes(2, M, K, f, phi), 0);
-    tsim_rayleigh(2, M, K, 0.01, f[0], f[1], C);
+    double f[2], phi[4];
     size_t n = 300000;
-    double *x = malloc(sizeof(double) * n * 2);
-    tsim_run(2, M, C, K, FS, n, 5000, 11, x);
+    double *x = two_dof_record(n, f, phi);
     g_decim = 2;
     struct dsp_segment_result r1 = analyse(x, n, 2, 0.5, 1.6, 0, 1, -1, NULL);
     struct dsp_segment_result r2 = analyse(x, n, 2, 2.0, 3.5, 0, 1, -1, NULL);

@@ -54,6 +54,22 @@ static void window(struct scd_decision *d, struct trng *rng, uint64_t seq, doubl
     assert_int_equal(scd_decision_step(d, &w, r), 0);
 }
 
+/* A new decision engine with its baseline windows fed (healthy), rng seeded with seed first;
+ * *ret_seq is the next window's seq. */
+static struct scd_decision *commissioned(const struct scd_decision_params *p, struct trng *rng,
+                                         uint64_t seed, uint64_t *ret_seq)
+{
+    trng_seed(rng, seed);
+    struct scd_decision *d;
+    assert_int_equal(scd_decision_new(p, &d), 0);
+    struct scd_decision_result r;
+    uint64_t seq = 0;
+    for (unsigned i = 0; i < p->baseline_windows; i++)
+        window(d, rng, seq++, 0, 0, &r);
+    *ret_seq = seq;
+    return d;
+}
+
 /* Fraction of runs with a scour verdict at the 1st or 2nd scoured window. */
 static double detection(const struct scd_decision_params *p, int runs, uint64_t seed0,
                         int *ret_alert3)
@@ -61,13 +77,9 @@ static double detection(const struct scd_decision_params *p, int runs, uint64_t 
     int hit = 0, alert3 = 0;
     for (int run = 0; run < runs; run++) {
         struct trng rng;
-        trng_seed(&rng, seed0 + (uint64_t)run);
-        struct scd_decision *d;
-        assert_int_equal(scd_decision_new(p, &d), 0);
         struct scd_decision_result r;
-        uint64_t seq = 0;
-        for (unsigned i = 0; i < p->baseline_windows; i++)
-            window(d, &rng, seq++, 0, 0, &r);
+        uint64_t seq;
+        struct scd_decision *d = commissioned(p, &rng, seed0 + (uint64_t)run, &seq);
         window(d, &rng, seq++, 0, 0, &r); /* one healthy monitoring window before the scour */
         bool seen = false, raised = false;
         for (int w = 0; w < 3; w++) {
@@ -97,13 +109,9 @@ static void healthy(const struct scd_decision_params *p, int runs, int per_run, 
     *h = (struct healthy){0};
     for (int run = 0; run < runs; run++) {
         struct trng rng;
-        trng_seed(&rng, seed0 + (uint64_t)run);
-        struct scd_decision *d;
-        assert_int_equal(scd_decision_new(p, &d), 0);
         struct scd_decision_result r;
-        uint64_t seq = 0;
-        for (unsigned i = 0; i < p->baseline_windows; i++)
-            window(d, &rng, seq++, 0, 0, &r);
+        uint64_t seq;
+        struct scd_decision *d = commissioned(p, &rng, seed0 + (uint64_t)run, &seq);
         for (int w = 0; w < per_run; w++) {
             window(d, &rng, seq++, 0, 0, &r);
             h->windows++;
