@@ -35,7 +35,8 @@ struct spring {
 struct sim_model {
     struct sim_model_params p;
     struct sim_state state;
-    int ne_span, ne_col, ne_pile;
+    int ne_left, ne_right, ne_col, ne_pile; /* elements per span, column, pile */
+    int s1_node, s3_node;                   /* deck nodes of S1 and S3 */
     int nodes, ndeck;
     double *x, *y; /* [nodes] */
     int *dofmap;   /* [3 nodes] banded index or -1 */
@@ -87,6 +88,26 @@ void sim_model_params_default(struct sim_model_params *ret)
     ret->damping_mode_a = 1;
     ret->damping_mode_b = 2;
     ret->damping_ref = SIM_DAMPING_REFERENCE;
+    ret->span_right_m = 0.0; /* = span_m */
+    ret->s1_x_m = -1.0;      /* middle of the left span */
+    ret->s3_x_m = -1.0;      /* middle of the right span */
+}
+
+double sim_model_span_right(const struct sim_model_params *p)
+{
+    return p->span_right_m > 0.0 ? p->span_right_m : p->span_m;
+}
+
+double sim_model_sensor_x(const struct sim_model_params *p, enum sim_sensor s)
+{
+    switch (s) {
+    case SIM_S1:
+        return p->s1_x_m >= 0.0 ? p->s1_x_m : 0.5 * p->span_m;
+    case SIM_S2:
+        return p->span_m;
+    default:
+        return p->s3_x_m >= 0.0 ? p->s3_x_m : p->span_m + 0.5 * sim_model_span_right(p);
+    }
 }
 
 void sim_temps_t0(struct sim_temps *ret)
@@ -179,7 +200,7 @@ static int mesh_count(double len, double h)
 static int support_node(const struct sim_model *m, int s, int j)
 {
     if (j == 0)
-        return s * m->ne_span;
+        return s == 0 ? 0 : s == 1 ? m->ne_left : m->ne_left + m->ne_right;
     return m->ndeck + s * (m->ne_col + m->ne_pile) + (j - 1);
 }
 
@@ -197,7 +218,8 @@ static int params_valid(const struct sim_model_params *p)
 {
     if (!(p->elem_len_m > 0.0) || !isfinite(p->elem_len_m))
         return 0;
-    if (mesh_count(p->span_m, 2.0 * p->elem_len_m) < 1 ||
+    if (mesh_count(p->span_m, p->elem_len_m) < 1 ||
+        mesh_count(sim_model_span_right(p), p->elem_len_m) < 1 ||
         mesh_count(p->column_height_m, p->elem_len_m) < 1 ||
         mesh_count(p->pile_length_m, p->elem_len_m) < 1)
         return 0;
@@ -221,6 +243,12 @@ static int params_valid(const struct sim_model_params *p)
         return 0;
     if (p->damping_ref != SIM_DAMPING_REFERENCE && p->damping_ref != SIM_DAMPING_CURRENT)
         return 0;
+    /* S1 on a deck node inside the left span, S3 inside the right span */
+    double x1 = sim_model_sensor_x(p, SIM_S1), x3 = sim_model_sensor_x(p, SIM_S3);
+    double sl = p->span_m, sr = sim_model_span_right(p);
+    if (mesh_count(x1, p->elem_len_m) < 1 || !(x1 < sl) || mesh_count(x3, p->elem_len_m) < 1 ||
+        !(x3 > sl) || !(x3 < sl + sr))
+        return 0;
     return 1;
 }
 
@@ -228,13 +256,16 @@ static int build_geometry(struct sim_model *m)
 {
     const struct sim_model_params *p = &m->p;
     double h = p->elem_len_m;
-    m->ne_span = mesh_count(p->span_m, h);
+    m->ne_left = mesh_count(p->span_m, h);
+    m->ne_right = mesh_count(sim_model_span_right(p), h);
+    m->s1_node = mesh_count(sim_model_sensor_x(p, SIM_S1), h);
+    m->s3_node = mesh_count(sim_model_sensor_x(p, SIM_S3), h);
     m->ne_col = mesh_count(p->column_height_m, h);
     m->ne_pile = mesh_count(p->pile_length_m, h);
-    m->ndeck = 2 * m->ne_span + 1;
+    m->ndeck = m->ne_left + m->ne_right + 1;
     int per = m->ne_col + m->ne_pile;
     m->nodes = m->ndeck + NSUPPORTS * per;
-    m->nel = 2 * m->ne_span + NSUPPORTS * per;
+    m->nel = m->ne_left + m->ne_right + NSUPPORTS * per;
     m->nsp = 2 * NSUPPORTS * m->ne_pile;
     m->x = calloc((size_t)m->nodes, sizeof(double));
     m->y = calloc((size_t)m->nodes, sizeof(double));
@@ -257,7 +288,7 @@ static int build_geometry(struct sim_model *m)
     }
     int ns = 0;
     for (int s = 0; s < NSUPPORTS; s++) {
-        double xs = s * m->ne_span * h;
+        double xs = support_node(m, s, 0) * h;
         for (int j = 1; j <= per; j++) {
             int id = support_node(m, s, j);
             m->x[id] = xs;
@@ -481,9 +512,9 @@ static int build_lists(struct sim_model *m)
             m->ambient[j - 1] = t;
         }
     m->nambient = k;
-    m->sensor[SIM_S1] = m->dofmap[(m->ne_span / 2) * 3 + SIM_DOF_V];
-    m->sensor[SIM_S2] = m->dofmap[m->ne_span * 3 + SIM_DOF_U];
-    m->sensor[SIM_S3] = m->dofmap[(m->ne_span + m->ne_span / 2) * 3 + SIM_DOF_V];
+    m->sensor[SIM_S1] = m->dofmap[m->s1_node * 3 + SIM_DOF_V];
+    m->sensor[SIM_S2] = m->dofmap[m->ne_left * 3 + SIM_DOF_U];
+    m->sensor[SIM_S3] = m->dofmap[m->s3_node * 3 + SIM_DOF_V];
     return 0;
 }
 

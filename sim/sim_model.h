@@ -58,7 +58,9 @@ enum sim_damping_ref {
 /* Every parameter of sim/bridge-model.md. sim_model_params_default() fills in the reference
  * configuration; change fields after that. */
 struct sim_model_params {
-    double span_m;          /* length of each of the two spans, m (25; 20 and 30 are variants) */
+    double span_m;          /* length of the left span (and of both when span_right_m is 0), m
+                               (25; 20 and 30 are variants); a multiple of elem_len_m */
+    double span_right_m;    /* length of the right span, m; 0 (default): equal to span_m */
     double elem_len_m;      /* element length everywhere, m (0.5); every length must be a
                                multiple of it */
     double column_height_m; /* abutment columns and pier height, m (6) */
@@ -89,9 +91,26 @@ struct sim_model_params {
     int damping_mode_a;               /* 1-based rank of the first fitted mode (1) */
     int damping_mode_b;               /* 1-based rank of the second fitted mode (2) */
     enum sim_damping_ref damping_ref; /* SIM_DAMPING_REFERENCE */
+    /* Sensors (vertical, on deck nodes): x from the LHS abutment, m; < 0 (default): the middle
+       of the span. S1 must lie inside the left span, S3 inside the right one. S2 is always the
+       horizontal DOF of the pier-top joint. */
+    double s1_x_m;
+    double s3_x_m;
 };
 
 void sim_model_params_default(struct sim_model_params *ret);
+
+enum sim_sensor {
+    SIM_S1 = 0, /* vertical (+ up), default at the middle of the left span (12.5 m) */
+    SIM_S2 = 1, /* horizontal (+ right) at the pier top joint (x = span, deck level) */
+    SIM_S3 = 2, /* vertical (+ up), default at the middle of the right span (37.5 m) */
+    SIM_SENSOR_COUNT
+};
+
+/* The right span (span_right_m, or span_m when that is 0), m. */
+double sim_model_span_right(const struct sim_model_params *p);
+/* x of a sensor from the LHS abutment with the defaults resolved, m. */
+double sim_model_sensor_x(const struct sim_model_params *p, enum sim_sensor s);
 
 /* Member temperatures, deg C. */
 struct sim_temps {
@@ -169,12 +188,6 @@ enum sim_dof {
  * -EINVAL for a bad node or component. */
 int sim_model_dof(const struct sim_model *m, int node, enum sim_dof comp);
 
-enum sim_sensor {
-    SIM_S1 = 0, /* vertical (+ up) at x = span / 2 (12.5 m) */
-    SIM_S2 = 1, /* horizontal (+ right) at the pier top joint (x = span, deck level) */
-    SIM_S3 = 2, /* vertical (+ up) at x = 1.5 span (37.5 m) */
-    SIM_SENSOR_COUNT
-};
 /* Banded index of a sensor DOF (always free), or -EINVAL. With this convention the sway mode
  * has phi(S1)/phi(S2) > 0 (about +0.095) and phi(S3)/phi(S2) < 0 (about -0.093). */
 int sim_model_sensor_dof(const struct sim_model *m, enum sim_sensor s);
