@@ -225,11 +225,12 @@ DOCDIR      := $(PREFIX)/share/doc/scourwatch
 UNITDIR     := $(PREFIX)/lib/systemd/system
 INST_PROGS  := scourd scour-analyze bridge-sim
 # The user's documentation: the README, the bridge model the simulator and the defaults rest on,
-# the detection study that chose the defaults, and the simulator's scenarios (bridge-sim
-# --scenario). Man pages name the documentation directory as PREFIX/share/doc/scourwatch in the
+# the detection study that chose the defaults, the simulator's scenarios (bridge-sim
+# --scenario) and bridge description files (bridge-sim --bridge). Man pages name the documentation directory as PREFIX/share/doc/scourwatch in the
 # source; install writes the real path.
 DOC_FILES   := README.md sim/bridge-model.md tests/bench/DETECTION.md
 SCENARIOS   := $(wildcard sim/scenarios/*.scn)
+BRIDGES     := $(wildcard sim/bridges/*.ini)
 
 .PHONY: install uninstall
 install: all
@@ -259,6 +260,8 @@ install: all
 	$(INSTALL) -m 644 $(DOC_FILES) $(DESTDIR)$(DOCDIR)/
 	$(INSTALL) -d -m 755 $(DESTDIR)$(DOCDIR)/scenarios
 	$(INSTALL) -m 644 $(SCENARIOS) $(DESTDIR)$(DOCDIR)/scenarios/
+	$(INSTALL) -d -m 755 $(DESTDIR)$(DOCDIR)/bridges
+	$(INSTALL) -m 644 $(BRIDGES) $(DESTDIR)$(DOCDIR)/bridges/
 	@set -e; for f in etc/mosquitto/*; do \
 		[ -f "$$f" ] || continue; \
 		$(INSTALL) -d -m 755 $(DESTDIR)$(DOCDIR)/mosquitto; \

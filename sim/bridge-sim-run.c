@@ -24,6 +24,7 @@
 #include "drivers/drv_candump.h"
 #include "drivers/drv_cantx.h"
 #include "drivers/drv_text.h"
+#include "sim/sim_bridge.h"
 #include "sim/sim_dyn.h"
 #include "sim/sim_noise.h"
 #include "sim/sim_output.h"
@@ -54,6 +55,7 @@ static const char run_usage[] =
     "  --scenario FILE       a timeline of states and loads (format: bridge-sim(1))\n"
     "model and integration:\n"
     "  --span M              span length, m (default 25)\n"
+    "  --bridge FILE         bridge description file (instead of --span; bridge-sim(1))\n"
     "  --method M            wilson (direct Wilson-theta, default) or modal\n"
     "  --modes N             modal: modes kept (default 32, at most 32)\n"
     "  --modal-load L        modal: exact (default; the per-DOF ambient streams projected, the\n"
@@ -136,7 +138,8 @@ enum {
     O_HELP,
     O_MLOAD,
     O_PROGRESS,
-    O_QUIET
+    O_QUIET,
+    O_BRIDGE
 };
 
 static const struct option run_longopts[] = {
@@ -169,6 +172,7 @@ static const struct option run_longopts[] = {
     {"progress", no_argument, NULL, O_PROGRESS},
     {"quiet", no_argument, NULL, O_QUIET},
     {"help", no_argument, NULL, O_HELP},
+    {"bridge", required_argument, NULL, O_BRIDGE},
     {NULL, 0, NULL, 0},
 };
 
@@ -397,11 +401,13 @@ static int check_opts(struct run_opts *o, const char *temp_spec)
 static int parse(int argc, char **argv, struct run_opts *o)
 {
     run_opts_default(o);
-    const char *temp_spec = NULL;
+    const char *temp_spec = NULL, *bridge_path = NULL;
+    int have_span = 0;
     optind = 1;
     opterr = 0;
     int c;
     while ((c = getopt_long(argc, argv, "h", run_longopts, NULL)) != -1) {
+        have_span |= c == O_SPAN;
         const struct num_opt *n = num_opt_of(c);
         int rc;
         if (c == O_HELP || c == 'h') {
@@ -409,6 +415,9 @@ static int parse(int argc, char **argv, struct run_opts *o)
             return 1;
         } else if (c == O_TEMP) {
             temp_spec = optarg;
+            rc = 0;
+        } else if (c == O_BRIDGE) {
+            bridge_path = optarg;
             rc = 0;
         } else if (c == O_SCOUR) {
             rc = parse_scour(o, optarg);
@@ -429,6 +438,20 @@ static int parse(int argc, char **argv, struct run_opts *o)
     if (optind < argc) {
         fprintf(stderr, "bridge-sim run: unexpected argument '%s'\n", argv[optind]);
         return -EINVAL;
+    }
+    if (bridge_path) { /* sim/sim_bridge.h: the model's parameters from the file */
+        struct sim_bridge b;
+        char err[512];
+        if (have_span) {
+            fprintf(stderr,
+                    "bridge-sim run: --span and --bridge: the bridge file sets the spans\n");
+            return -EINVAL;
+        }
+        if (sim_bridge_read(bridge_path, &b, err, sizeof(err)) < 0) {
+            fprintf(stderr, "bridge-sim run: %s\n", err);
+            return -EINVAL;
+        }
+        o->mp = b.p;
     }
     return check_opts(o, temp_spec);
 }
@@ -837,7 +860,8 @@ static void run_params(const struct run_opts *o, const struct sim_scenario *scn,
     rp->scn = scn;
     rp->duration_s = o->duration_s;
     if (!scn && (o->loads & SIM_LOAD_TRUCK) && !o->have_duration)
-        rp->duration_s = sim_run_truck_duration_s(&o->dp.truck, o->mp.span_m);
+        rp->duration_s = sim_run_truck_duration_s(
+            &o->dp.truck, 0.5 * (o->mp.span_m + sim_model_span_right(&o->mp)));
 }
 
 /* After the record: what was held is written, a partial frame padded, the outputs flushed, the

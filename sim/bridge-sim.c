@@ -17,6 +17,7 @@
 #include "drivers/drv_text.h"
 #include "drivers/drv_version.h"
 #include "sim/bridge-sim-run.h"
+#include "sim/sim_bridge.h"
 #include "sim/sim_eigen.h"
 #include "sim/sim_model.h"
 
@@ -37,8 +38,14 @@ static const char usage_text[] =
     "  calibrate  the MSR(depth) and f(depth) curve as a [calibration] section for\n"
     "             scourd.conf\n"
     "  run        time series for a load case or scenario (see bridge-sim(1))\n"
+    "  bridge     print the bridge description file of the model (the paper's bridge,\n"
+    "             or --bridge FILE as read, every key written out)\n"
+    "  fit        fit the uncertain parameters of --bridge FILE to commissioning\n"
+    "             measurements; writes the fitted bridge file (see bridge-sim(1))\n"
     "\n"
-    "options (modes, sweep, calibrate):\n"
+    "options (modes, sweep, calibrate, bridge; run and fit take --bridge too):\n"
+    "  --bridge FILE         bridge description file (default: the paper's bridge;\n"
+    "                        files in PREFIX/share/doc/scourwatch/bridges)\n"
     "  --span M              length of each span, m (default 25; 20 and 30 are the paper's\n"
     "                        variants); a multiple of 1 m (twice the 0.5 m element)\n"
     "  --scour M             modes: pier scour depth, m, on the 0.5 m mesh (default 0)\n"
@@ -58,6 +65,9 @@ static void usage(FILE *f)
 
 struct opts {
     const char *cmd;
+    const char *bridge_path; /* --bridge FILE or NULL */
+    struct sim_bridge bridge;
+    int have_span;
     double span_m;
     int have_scour;
     double scour_a, scour_b, scour_step;
@@ -102,6 +112,7 @@ static int parse_opts(int argc, char **argv, struct opts *o)
 {
     static const struct option longopts[] = {
         {"span", required_argument, NULL, 's'},
+        {"bridge", required_argument, NULL, 'b'},
         {"scour", required_argument, NULL, 'd'},
         {"temperature", required_argument, NULL, 't'},
         {"json", no_argument, NULL, 'j'},
@@ -132,9 +143,13 @@ static int parse_opts(int argc, char **argv, struct opts *o)
                         o->cmd, optarg, 2.0 * p.elem_len_m);
                 return -EINVAL;
             }
+            o->have_span = 1;
             break;
         case 'd':
             scour_arg = optarg;
+            break;
+        case 'b':
+            o->bridge_path = optarg;
             break;
         case 't':
             if (sim_temps_parse(optarg, NULL, &o->temp) < 0) {
@@ -164,6 +179,23 @@ static int parse_opts(int argc, char **argv, struct opts *o)
     if (optind < argc) {
         fprintf(stderr, "bridge-sim %s: unexpected argument '%s'\n", o->cmd, argv[optind]);
         return -EINVAL;
+    }
+    sim_bridge_default(&o->bridge);
+    if (o->bridge_path) {
+        char err[512];
+        if (o->have_span) {
+            fprintf(stderr, "bridge-sim %s: --span and --bridge: the bridge file sets the spans\n",
+                    o->cmd);
+            return -EINVAL;
+        }
+        if (sim_bridge_read(o->bridge_path, &o->bridge, err, sizeof(err)) < 0) {
+            fprintf(stderr, "bridge-sim %s: %s\n", o->cmd, err);
+            return -EINVAL;
+        }
+        p = o->bridge.p;
+        o->span_m = p.span_m;
+    } else {
+        o->bridge.p.span_m = o->span_m;
     }
     if (scour_arg) {
         o->have_scour = 1;
@@ -202,10 +234,7 @@ struct ctx {
 
 static int ctx_init(struct ctx *c, const struct opts *o)
 {
-    struct sim_model_params p;
-    sim_model_params_default(&p);
-    p.span_m = o->span_m;
-    int r = sim_model_new(&p, &c->m);
+    int r = sim_model_new(&o->bridge.p, &c->m);
     if (r < 0) {
         fprintf(stderr, "bridge-sim %s: cannot build the model: %s\n", o->cmd, strerror(-r));
         return r;
@@ -275,6 +304,18 @@ static int dump_json(json_t *j)
     return 0;
 }
 
+/* "span 25 m", or "spans 22 m + 25 m" for unequal spans (the default output is unchanged). */
+static const char *span_text(const struct opts *o)
+{
+    static char buf[80];
+    double r = sim_model_span_right(&o->bridge.p);
+    if (r == o->span_m)
+        snprintf(buf, sizeof(buf), "span %g m", o->span_m);
+    else
+        snprintf(buf, sizeof(buf), "spans %g m + %g m", o->span_m, r);
+    return buf;
+}
+
 static void print_temps(const struct opts *o)
 {
     printf("temperature %s: deck %g, pier %g, abutment columns %g, piles %g degC\n", o->temp_spec,
@@ -296,9 +337,12 @@ static int cmd_modes(struct ctx *c, const struct opts *o)
             temps_json(&o->temp), "f_hz", freqs_json(md), "sway_mode", md->sway + 1, "f_sway_hz",
             md->f_sway_hz, "msr", md->msr, "msr_s3", md->msr_s3, "rayleigh", "zeta",
             sim_model_params(c->m)->damping_ratio, "a0", res.a0, "a1", res.a1);
+        double sr = sim_model_span_right(&o->bridge.p);
+        if (j && sr != o->span_m)
+            json_object_set_new(j, "span_right_m", json_real(sr));
         return dump_json(j);
     }
-    printf("bridge-sim modes: span %g m, pier scour %g m\n", o->span_m, res.scour_m);
+    printf("bridge-sim modes: %s, pier scour %g m\n", span_text(o), res.scour_m);
     print_temps(o);
     printf("DOFs: %d (%d nodal + %d spring ground DOFs; %d free, half-bandwidth %d)\n", res.ndof,
            res.nodal, res.springs, res.nfree, res.kd);
@@ -323,6 +367,15 @@ static double depth_at(const struct opts *o, int i)
     return o->scour_a + i * o->scour_step;
 }
 
+static int cmd_bridge(struct ctx *c, const struct opts *o)
+{
+    (void)c;
+    struct sim_bridge b = o->bridge;
+    if (!o->bridge_path) /* the paper's bridge: the shipped files are this output */
+        snprintf(b.name, sizeof(b.name), "paper-%gm", o->span_m);
+    return sim_bridge_write(stdout, &b);
+}
+
 static int cmd_sweep(struct ctx *c, const struct opts *o)
 {
     int rows = sweep_rows(o);
@@ -331,8 +384,8 @@ static int cmd_sweep(struct ctx *c, const struct opts *o)
     if (o->json && !arr)
         return -ENOMEM;
     if (!o->json) {
-        printf("bridge-sim sweep: span %g m, pier scour %g..%g m step %g m\n", o->span_m,
-               o->scour_a, o->scour_b, o->scour_step);
+        printf("bridge-sim sweep: %s, pier scour %g..%g m step %g m\n", span_text(o), o->scour_a,
+               o->scour_b, o->scour_step);
         print_temps(o);
         printf("%8s %5s %10s %9s %9s %9s %9s\n", "scour_m", "ndof", "f_sway_Hz", "f_chg_%", "MSR",
                "MSR_chg_%", "S3/S2");
@@ -428,6 +481,8 @@ int main(int argc, char **argv)
         fn = cmd_sweep;
     else if (!strcmp(cmd, "calibrate"))
         fn = cmd_calibrate;
+    else if (!strcmp(cmd, "bridge"))
+        fn = cmd_bridge;
     else {
         fprintf(stderr, "bridge-sim: unknown command '%s' (see bridge-sim --help)\n", cmd);
         return EXIT_USAGE;
