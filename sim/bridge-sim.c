@@ -16,6 +16,7 @@
 
 #include "drivers/drv_text.h"
 #include "drivers/drv_version.h"
+#include "sim/bridge-sim-fit.h"
 #include "sim/bridge-sim-run.h"
 #include "sim/sim_bridge.h"
 #include "sim/sim_eigen.h"
@@ -474,6 +475,8 @@ int main(int argc, char **argv)
     }
     if (!strcmp(cmd, "run"))
         return bridge_sim_run(argc - 1, argv + 1); /* sim/bridge-sim-run.c; argv[0] = "run" */
+    if (!strcmp(cmd, "fit"))
+        return bridge_sim_fit(argc - 1, argv + 1); /* sim/bridge-sim-fit.c */
     int (*fn)(struct ctx *, const struct opts *) = NULL;
     if (!strcmp(cmd, "modes"))
         fn = cmd_modes;

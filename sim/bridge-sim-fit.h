@@ -1,0 +1,7 @@
+/* bridge-sim fit (bridge-sim-fit.c): argv[0] is "fit". Returns the exit status. */
+#ifndef BRIDGE_SIM_FIT_H
+#define BRIDGE_SIM_FIT_H
+
+int bridge_sim_fit(int argc, char **argv);
+
+#endif
