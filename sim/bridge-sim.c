@@ -19,6 +19,7 @@
 #include "sim/bridge-sim-fit.h"
 #include "sim/bridge-sim-run.h"
 #include "sim/sim_bridge.h"
+#include "sim/sim_calib.h"
 #include "sim/sim_eigen.h"
 #include "sim/sim_model.h"
 
@@ -419,6 +420,33 @@ static int cmd_sweep(struct ctx *c, const struct opts *o)
     return 0;
 }
 
+/* The band of a fitted bridge (sim_calib.h), as comment lines after the points: the daemon
+ * reads the points; the band is for the reader and for tools. */
+static int print_band(const struct opts *o, int rows)
+{
+    double *d = calloc((size_t)rows, sizeof(double));
+    struct sim_calib_band *bd = calloc((size_t)rows, sizeof(*bd));
+    int r = -ENOMEM;
+    if (d && bd) {
+        for (int i = 0; i < rows; i++)
+            d[i] = depth_at(o, i);
+        r = sim_calib_band(&o->bridge, &o->temp, d, (size_t)rows, bd);
+    }
+    if (r < 0) {
+        fprintf(stderr, "bridge-sim calibrate: uncertainty band: %s\n", strerror(-r));
+    } else {
+        printf("; uncertainty from the fit of %s (%d observations; 1 standard deviation):\n"
+               "; band = depth_m, msr_change, sd, f_change, sd, depth_sd_m\n",
+               o->bridge_path, o->bridge.n_observations);
+        for (int i = 0; i < rows; i++)
+            printf("; band = %.6g, %.6f, %.6f, %.6f, %.6f, %.3f\n", d[i], bd[i].r_msr,
+                   bd[i].sd_r_msr, bd[i].r_f, bd[i].sd_r_f, bd[i].sd_depth_m);
+    }
+    free(d);
+    free(bd);
+    return r;
+}
+
 /* The daemon's [calibration] section (daemon/lib/scd_config.h): one "point = depth_m, msr, f_hz"
  * line per depth, the first at depth 0, depths increasing. */
 static int cmd_calibrate(struct ctx *c, const struct opts *o)
@@ -451,6 +479,14 @@ static int cmd_calibrate(struct ctx *c, const struct opts *o)
         prev_msr = res.modes.msr;
         prev_f = res.modes.f_sway_hz;
         printf("point = %.6g, %.8g, %.8g\n", res.scour_m, res.modes.msr, res.modes.f_sway_hz);
+    }
+    if (o->bridge.fitted) {
+        int r = print_band(o, rows);
+        if (r < 0)
+            return r;
+    } else if (o->bridge_path) {
+        printf("; no uncertainty band: %s has no [fitted] section (bridge-sim fit writes it)\n",
+               o->bridge_path);
     }
     if (!monotone)
         fprintf(stderr, "bridge-sim calibrate: warning: MSR or f is not strictly decreasing "
