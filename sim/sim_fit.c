@@ -324,8 +324,9 @@ int sim_fit_run(const struct sim_bridge *b, const struct sim_state *s,
     rep->chi2 = sumsq(res, nobs);
     rep->worst_obs = 0;
     struct sim_model_params p = b->p;
-    for (size_t j = 0; j < nfit; j++)
-        sim_bridge_param_set(&p, b->fit[j].param, exp(x[j]));
+    for (size_t j = 0; j < nfit; j++) /* an unidentified one keeps the file's value exactly */
+        if (rep->identified[j])
+            sim_bridge_param_set(&p, b->fit[j].param, exp(x[j]));
     double v[SIM_FIT_NKINDS];
     r = sim_fit_model_values(&p, s, v);
     if (r < 0)
@@ -337,7 +338,7 @@ int sim_fit_run(const struct sim_bridge *b, const struct sim_state *s,
             rep->worst_obs = (int)i;
     }
     for (size_t j = 0; j < nfit; j++) {
-        rep->value[j] = exp(x[j]);
+        rep->value[j] = sim_bridge_param_get(&p, b->fit[j].param);
         rep->at_bound[j] = x[j] <= pb.lo[j] + 1e-12 ? -1 : x[j] >= pb.hi[j] - 1e-12 ? 1 : 0;
     }
     /* covariance: identified block A^-1, A = Ji'Ji; unidentified Su = prior variance;
