@@ -485,8 +485,10 @@ static int cmd_calibrate(struct ctx *c, const struct opts *o)
         if (r < 0)
             return r;
     } else if (o->bridge_path) {
-        printf("; no uncertainty band: %s has no [fitted] section (bridge-sim fit writes it)\n",
-               o->bridge_path);
+        fprintf(stderr,
+                "bridge-sim calibrate: note: no uncertainty band: %s has no [fitted] section "
+                "(bridge-sim fit writes it)\n",
+                o->bridge_path);
     }
     if (!monotone)
         fprintf(stderr, "bridge-sim calibrate: warning: MSR or f is not strictly decreasing "
