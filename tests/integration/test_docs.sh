@@ -107,12 +107,13 @@ if [ -x "$BIN/scourd" ] && [ -x "$BIN/scour-analyze" ] && [ -x "$BIN/bridge-sim"
     "$BIN/scour-analyze" --help >"$tmp/h.sa" 2>&1
     "$BIN/bridge-sim" --help >"$tmp/h.bs" 2>&1
     "$BIN/bridge-sim" run --help >"$tmp/h.bsrun" 2>&1
+    "$BIN/bridge-sim" fit --help >"$tmp/h.bsfit" 2>&1
     tap_check "scourd(8) documents exactly the options of scourd --help" \
         $PY "$tmp/opts.py" daemon/scourd/scourd.8 "$tmp/h.scourd"
     tap_check "scour-analyze(1) documents exactly the options of scour-analyze --help" \
         $PY "$tmp/opts.py" daemon/analyze/scour-analyze.1 "$tmp/h.sa"
-    tap_check "bridge-sim(1) documents exactly the options of bridge-sim [run] --help" \
-        $PY "$tmp/opts.py" sim/bridge-sim.1 "$tmp/h.bs" "$tmp/h.bsrun"
+    tap_check "bridge-sim(1) documents exactly the options of bridge-sim [run|fit] --help" \
+        $PY "$tmp/opts.py" sim/bridge-sim.1 "$tmp/h.bs" "$tmp/h.bsrun" "$tmp/h.bsfit"
     # negative control: an option the page does not have
     printf '  --no-such-option  x\n' >"$tmp/h.extra"
     if $PY "$tmp/opts.py" daemon/scourd/scourd.8 "$tmp/h.scourd" "$tmp/h.extra" >/dev/null; then
@@ -132,7 +133,7 @@ ok = q and "%.4f" % m["f_sway_hz"] == q.group(1) and "%.5f" % m["msr"] == q.grou
     and m["ndof"] == int(q.group(3))
 print(sys.argv[1], "computed", m["f_sway_hz"], m["msr"], m["ndof"])
 sys.exit(0 if ok else 1)' "$quoted" "$tmp/modes.json"
-    for sub in modes sweep calibrate run; do
+    for sub in modes sweep calibrate bridge fit run; do
         grep -qE "^\.B bridge\\\\-sim $sub\$" sim/bridge-sim.1 ||
             tap_fail "bridge-sim(1) synopsis has the command $sub"
     done
@@ -411,6 +412,11 @@ expected() {
                 ;;
             */scenarios/FILE)
                 for f in sim/scenarios/*.scn; do
+                    [ -f "$f" ] && echo "$mode ${path%FILE}${f##*/}"
+                done
+                ;;
+            */bridges/FILE)
+                for f in sim/bridges/*.ini; do
                     [ -f "$f" ] && echo "$mode ${path%FILE}${f##*/}"
                 done
                 ;;
