@@ -29,6 +29,9 @@ static const struct member evidence[] = {
     {"depth_m", T_NUMBER | T(JSON_NULL)},
     {"depth_source", T(JSON_STRING)},
     {"depth_beyond", T_BOOL},
+    {"depth_lo_m", T_NUMBER | T(JSON_NULL)},
+    {"depth_hi_m", T_NUMBER | T(JSON_NULL)},
+    {"depth_hi_beyond", T_BOOL},
     {"depth_seq", T(JSON_INTEGER) | T(JSON_NULL)},
     {"message", T(JSON_STRING)},
     {"window_start_utc", T(JSON_STRING) | T(JSON_NULL)},
@@ -36,7 +39,9 @@ static const struct member evidence[] = {
 };
 #define N_EVIDENCE (sizeof(evidence) / sizeof(evidence[0]))
 
-static const char *const depth_keys[] = {"depth_m", "depth_source", "depth_beyond", "depth_seq"};
+static const char *const depth_keys[] = {"depth_m",    "depth_source", "depth_beyond",
+                                         "depth_lo_m", "depth_hi_m",   "depth_hi_beyond",
+                                         "depth_seq"};
 
 static bool type_ok(const json_t *v, unsigned types)
 {
@@ -105,7 +110,7 @@ static json_t *evidence_default(const char *key, const struct scd_alerts_slot *s
 {
     if (strcmp(key, "depth_source") == 0)
         return json_string(scd_decision_depth_source_name(SCD_DECISION_DEPTH_NONE));
-    if (strcmp(key, "depth_beyond") == 0)
+    if (strcmp(key, "depth_beyond") == 0 || strcmp(key, "depth_hi_beyond") == 0)
         return json_false();
     if (strcmp(key, "message") == 0) {
         char text[200];

@@ -245,18 +245,29 @@ static int parse_cal_point(struct parse_state *st, const char *value)
 {
     struct scd_config *cfg = &st->cfg;
     const char *s = "calibration", *k = "point";
-    double v[3];
+    double v[5] = {0};
 
     if (cfg->calibration.n >= SCD_CONFIG_CAL_MAX)
         return scd_config_fail(&st->msg, st->lineno, s, k, "more than %d points",
                                SCD_CONFIG_CAL_MAX);
-    if (drv_text_double_list(value, v, 3) != 3)
+    int nv = drv_text_double_list(value, v, 5);
+    if (nv != 3 && nv != 5)
         return scd_config_fail(&st->msg, st->lineno, s, k,
-                               "expected 'depth_m, msr, f_hz', got '%s'", value);
+                               "expected 'depth_m, msr, f_hz[, sd_rel_msr, sd_rel_f]', got '%s'",
+                               value);
     size_t i = cfg->calibration.n;
+    if (i == 0)
+        cfg->calibration.band = nv == 5;
+    else if (cfg->calibration.band != (nv == 5))
+        return scd_config_fail(&st->msg, st->lineno, s, k,
+                               "%d values, the first point had %d: every point has the band "
+                               "(5 values) or none does (3)",
+                               nv, cfg->calibration.band ? 5 : 3);
     cfg->calibration.point[i].depth_m = v[0];
     cfg->calibration.point[i].msr = v[1];
     cfg->calibration.point[i].f_hz = v[2];
+    cfg->calibration.point[i].sd_rel_msr = v[3];
+    cfg->calibration.point[i].sd_rel_f = v[4];
     int r = scd_config_check_cal_point(cfg, i, &st->msg, st->lineno);
     if (r < 0)
         return r;
@@ -507,9 +518,15 @@ static int print_locked(const struct scd_config *cfg, FILE *f)
         if (k->type == SCD_KT_CAL) {
             for (size_t j = 0; j < cfg->calibration.n && j < SCD_CONFIG_CAL_MAX; j++) {
                 const struct scd_config_cal_point *p = &cfg->calibration.point[j];
-                if (fprintf(f, "point = %s, %s, %s\n", scd_config_fmt_double(a, p->depth_m),
+                if (fprintf(f, "point = %s, %s, %s", scd_config_fmt_double(a, p->depth_m),
                             scd_config_fmt_double(b, p->msr),
                             scd_config_fmt_double(c, p->f_hz)) < 0)
+                    return -EIO;
+                if (cfg->calibration.band &&
+                    fprintf(f, ", %s, %s", scd_config_fmt_double(a, p->sd_rel_msr),
+                            scd_config_fmt_double(b, p->sd_rel_f)) < 0)
+                    return -EIO;
+                if (fputc('\n', f) == EOF)
                     return -EIO;
             }
             continue;

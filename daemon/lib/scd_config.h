@@ -89,6 +89,11 @@ struct scd_config_cal_point {
     double depth_m; /* scour depth at the pier, m; first point 0, strictly increasing, <= 100 */
     double msr;     /* MSR = phi1(S1)/phi1(S2) at that depth; nonzero, |x| <= 1000 */
     double f_hz;    /* first natural frequency at that depth, Hz; 0 < x <= 1000 */
+    /* Optional band (bridge-sim calibrate --bridge FITTED): standard deviations of the relative
+       changes msr/msr_0 - 1 and f/f_0 - 1 at that depth from the model fit; 0 <= x <= 1; every
+       point has them or none does (calibration.band) */
+    double sd_rel_msr;
+    double sd_rel_f;
 };
 
 struct scd_config {
@@ -158,7 +163,8 @@ struct scd_config {
                                          2..segments_per_window; default 6 [study] */
     } decision;
     struct {
-        size_t n; /* 0 (no depth estimate) or 2..SCD_CONFIG_CAL_MAX; default 0 */
+        size_t n;  /* 0 (no depth estimate) or 2..SCD_CONFIG_CAL_MAX; default 0 */
+        bool band; /* the points carry sd_rel_msr, sd_rel_f (5 values each) */
         struct scd_config_cal_point point[SCD_CONFIG_CAL_MAX]; /* [calibration] point lines,
                                                                   written by bridge-sim */
     } calibration;

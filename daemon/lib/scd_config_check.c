@@ -54,8 +54,15 @@ int scd_config_check_cal_point(const struct scd_config *cfg, size_t i,
     char a[32], b[32];
     const char *s = "calibration", *k = "point";
 
-    if (!isfinite(p[i].depth_m) || !isfinite(p[i].msr) || !isfinite(p[i].f_hz))
+    if (!isfinite(p[i].depth_m) || !isfinite(p[i].msr) || !isfinite(p[i].f_hz) ||
+        !isfinite(p[i].sd_rel_msr) || !isfinite(p[i].sd_rel_f))
         return scd_config_fail(m, line, s, k, "value is not a finite number");
+    if (!(p[i].sd_rel_msr >= 0 && p[i].sd_rel_msr <= 1 && p[i].sd_rel_f >= 0 && p[i].sd_rel_f <= 1))
+        return scd_config_fail(m, line, s, k,
+                               "sd_rel_msr %s, sd_rel_f %s out of range "
+                               "(0 <= x <= 1)",
+                               scd_config_fmt_double(a, p[i].sd_rel_msr),
+                               scd_config_fmt_double(b, p[i].sd_rel_f));
     if (i == 0 && p[i].depth_m != 0)
         return scd_config_fail(m, line, s, k, "depth %s: the first point must be at depth 0",
                                scd_config_fmt_double(a, p[i].depth_m));

@@ -110,7 +110,9 @@ static const char *type_doc(const struct scd_config_key *k, char *buf, size_t si
         snprintf(buf, size, "choice");
         break;
     case SCD_KT_CAL:
-        snprintf(buf, size, "depth_m, msr, f_hz (three reals); may be given once per depth");
+        snprintf(buf, size,
+                 "depth_m, msr, f_hz[, sd_rel_msr, sd_rel_f] (three or five reals); may be "
+                 "given once per depth");
         break;
     }
     return buf;

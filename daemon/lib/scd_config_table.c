@@ -232,7 +232,12 @@ const struct scd_config_key scd_config_keys[] = {
             "point at 0, then strictly increasing, at most 100), the MSR at that depth (nonzero, "
             "|x| <= 1000) and the first natural frequency in Hz (0 < x <= 1000); MSR and "
             "frequency each strictly monotone over the curve. Example: point = 0, 0.095, 1.425 "
-            "(scourd.conf(5), EXAMPLES, has a whole curve)."},
+            "(scourd.conf(5), EXAMPLES, has a whole curve). A curve of a fitted bridge "
+            "(bridge-sim calibrate --bridge FITTED) has two more values per point, sd_rel_msr "
+            "and sd_rel_f (0 <= x <= 1): the standard deviations of the relative changes "
+            "msr/msr_0 - 1 and f/f_0 - 1 at that depth from the fit; every point has them or "
+            "none does. With them the depth is reported as a 95 % interval (model band and "
+            "the measurement's own scatter)."},
 
     /* [mqtt] */
     {K_STR("mqtt", "host", mqtt.host), .flags = SCD_KF_NOSPACE, .def = "localhost",

@@ -1,5 +1,6 @@
 /* scd_decision: the decision engine (see scd_decision.h for the rules). */
 #include "daemon/lib/scd_decision.h"
+#include "daemon/lib/scd_depth.h"
 #include "daemon/lib/scd_decision_state.h"
 #include "daemon/lib/scd_decision_stats.h"
 
@@ -66,6 +67,9 @@ int scd_decision_params_check(const struct scd_decision_params *p)
             !isfinite(p->cal_f_hz[i]))
             return -EINVAL;
         if (i > 0 && !(p->cal_depth_m[i] > p->cal_depth_m[i - 1]))
+            return -EINVAL;
+        if (p->cal_band && !(p->cal_sd_rel_msr[i] >= 0 && isfinite(p->cal_sd_rel_msr[i]) &&
+                             p->cal_sd_rel_f[i] >= 0 && isfinite(p->cal_sd_rel_f[i])))
             return -EINVAL;
     }
     if (!column_monotone(p->cal_msr, p->n_cal))
@@ -244,6 +248,28 @@ static double depth_from(const struct scd_decision_params *p, const double *col,
     return p->cal_depth_m[n - 1];
 }
 
+/* The depth's 95 % interval when the curve has a band (scd_depth.h). */
+static void depth_interval(const struct scd_decision_params *p, struct scd_decision_result *r)
+{
+    r->depth_interval = false;
+    r->depth_lo_m = r->depth_hi_m = 0.0;
+    r->depth_hi_beyond = false;
+    if (!p->cal_band || r->depth_source == SCD_DECISION_DEPTH_NONE)
+        return;
+    bool msr = r->depth_source == SCD_DECISION_DEPTH_MSR;
+    const struct scd_decision_change *c = msr ? &r->msr_vs_baseline : &r->f_vs_baseline;
+    double s = scd_depth_rel_sd(c->rel, c->stat);
+    struct scd_depth_interval iv;
+    if (!isfinite(s) ||
+        scd_depth_interval(p->cal_depth_m, msr ? p->cal_msr : p->cal_f_hz,
+                           msr ? p->cal_sd_rel_msr : p->cal_sd_rel_f, p->n_cal, c->rel, s, &iv) < 0)
+        return;
+    r->depth_interval = true;
+    r->depth_lo_m = iv.lo_m;
+    r->depth_hi_m = iv.hi_m;
+    r->depth_hi_beyond = iv.hi_beyond;
+}
+
 static void estimate_depth(const struct scd_decision_params *p, struct scd_decision_result *r)
 {
     r->depth_source = SCD_DECISION_DEPTH_NONE;
@@ -259,6 +285,7 @@ static void estimate_depth(const struct scd_decision_params *p, struct scd_decis
         r->depth_source = SCD_DECISION_DEPTH_F;
         r->depth_m = depth_from(p, p->cal_f_hz, r->f_vs_baseline.rel, &r->depth_beyond);
     }
+    depth_interval(p, r);
 }
 
 static void push_event(struct scd_decision_result *r, enum scd_decision_event_type type, int slot,
@@ -283,6 +310,10 @@ static void push_event(struct scd_decision_result *r, enum scd_decision_event_ty
         e->depth_source = r->depth_source;
         e->depth_m = r->depth_m;
         e->depth_beyond = r->depth_beyond;
+        e->depth_interval = r->depth_interval;
+        e->depth_lo_m = r->depth_lo_m;
+        e->depth_hi_m = r->depth_hi_m;
+        e->depth_hi_beyond = r->depth_hi_beyond;
     }
 }
 

@@ -157,6 +157,12 @@ struct scd_decision_params {
     double cal_depth_m[SCD_DECISION_MAX_CAL];
     double cal_msr[SCD_DECISION_MAX_CAL];
     double cal_f_hz[SCD_DECISION_MAX_CAL];
+    /* Optional band of the curve (cal_band): standard deviations of the relative changes
+     * cal_msr[i]/cal_msr[0] - 1 and cal_f_hz[i]/cal_f_hz[0] - 1 from the model fit, >= 0.
+     * With it, the depth comes with a 95 % interval (daemon/lib/scd_depth.h). */
+    bool cal_band;
+    double cal_sd_rel_msr[SCD_DECISION_MAX_CAL];
+    double cal_sd_rel_f[SCD_DECISION_MAX_CAL];
 };
 
 /* One window's input. f_hz and msr have n_valid entries each (one per valid segment, the same
@@ -211,6 +217,9 @@ struct scd_decision_event {
     enum scd_decision_depth_source depth_source;
     double depth_m;
     bool depth_beyond;
+    bool depth_interval;           /* the curve has a band: depth_lo_m .. depth_hi_m is given */
+    double depth_lo_m, depth_hi_m; /* 95 % interval, m (scd_depth.h) */
+    bool depth_hi_beyond;          /* its upper end is beyond the curve */
 };
 
 #define SCD_DECISION_MAX_EVENTS 5 /* one per alertable class */
@@ -238,6 +247,11 @@ struct scd_decision_result {
     enum scd_decision_depth_source depth_source;
     double depth_m; /* m, valid when depth_source != NONE */
     bool depth_beyond;
+    /* With a calibration band (cal_band) and depth_source != NONE: the depth's 95 % interval
+     * from the curve's band and the change's own scatter (daemon/lib/scd_depth.h). */
+    bool depth_interval;
+    double depth_lo_m, depth_hi_m; /* m */
+    bool depth_hi_beyond;          /* the upper end is beyond the curve's deepest point */
     /* Alert events of this step, in class order. */
     size_t n_events;
     struct scd_decision_event events[SCD_DECISION_MAX_EVENTS];

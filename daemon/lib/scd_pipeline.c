@@ -94,7 +94,10 @@ void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decis
         ret->cal_depth_m[i] = cfg->calibration.point[i].depth_m;
         ret->cal_msr[i] = cfg->calibration.point[i].msr;
         ret->cal_f_hz[i] = cfg->calibration.point[i].f_hz;
+        ret->cal_sd_rel_msr[i] = cfg->calibration.point[i].sd_rel_msr;
+        ret->cal_sd_rel_f[i] = cfg->calibration.point[i].sd_rel_f;
     }
+    ret->cal_band = cfg->calibration.band;
 }
 
 static void set_node_layout(struct scd_pipeline *p)

@@ -87,6 +87,14 @@ static json_t *counters(const struct scd_pipeline_counters *c)
                      (json_int_t)c->late_samples, "dup_samples", (json_int_t)c->dup_samples);
 }
 
+/* depth_lo_m, depth_hi_m (null without a calibration band) and depth_hi_beyond. */
+static void add_interval(json_t *o, bool have, double lo, double hi, bool hi_beyond)
+{
+    json_object_set_new(o, "depth_lo_m", num(have ? lo : NAN));
+    json_object_set_new(o, "depth_hi_m", num(have ? hi : NAN));
+    json_object_set_new(o, "depth_hi_beyond", json_boolean(have && hi_beyond));
+}
+
 json_t *scd_report_window(const struct scd_pipeline_window *w, int with_segments)
 {
     const struct scd_decision_result *d = &w->dec;
@@ -129,6 +137,8 @@ json_t *scd_report_window(const struct scd_pipeline_window *w, int with_segments
         json_object_set_new(o, "depth_source",
                             json_string(scd_decision_depth_source_name(d->depth_source)));
         json_object_set_new(o, "depth_beyond", json_boolean(d->depth_beyond));
+        add_interval(o, has_depth && d->depth_interval, d->depth_lo_m, d->depth_hi_m,
+                     d->depth_hi_beyond);
     }
     json_object_set_new(o, "quality",
                         json_pack("{s:o, s:o, s:o, s:o, s:o}", "sv_ratio", num(w->sv_ratio_mean),
@@ -167,9 +177,16 @@ int scd_report_alert_text(const struct scd_decision_event *ev, char *buf, size_t
         return snprintf(buf, size, "Cleared: %s, alert %llu raised at window %llu.", what,
                         (unsigned long long)ev->alert_id, (unsigned long long)ev->raised_seq);
     char depth[96] = "";
-    if (ev->depth_source != SCD_DECISION_DEPTH_NONE)
+    if (ev->depth_source != SCD_DECISION_DEPTH_NONE && ev->depth_interval) {
+        /* the 95 % interval, rounded outwards to 0.1 m: what is known, not more */
+        double lo = floor(ev->depth_lo_m * 10.0 + 1e-9) / 10.0;
+        double hi = ceil(ev->depth_hi_m * 10.0 - 1e-9) / 10.0;
+        snprintf(depth, sizeof(depth), "; estimated scour depth %.1f%s%.1f m", lo,
+                 ev->depth_hi_beyond ? " m to beyond " : "-", hi);
+    } else if (ev->depth_source != SCD_DECISION_DEPTH_NONE) {
         snprintf(depth, sizeof(depth), "; estimated scour depth %s%.1f m",
                  ev->depth_beyond ? "beyond " : "", ev->depth_m);
+    }
     return snprintf(buf, size, "%s%s: frequency %+.2f %%, MSR %+.2f %% against %s, %u window%s%s.",
                     ev->type == SCD_DECISION_EV_RAISED ? "" : "Continuing: ", what,
                     ev->f_change.valid ? 100.0 * ev->f_change.rel : NAN,
@@ -183,7 +200,7 @@ json_t *scd_report_alert(const struct scd_decision_event *ev, const struct scd_p
     char text[400];
     scd_report_alert_text(ev, text, sizeof(text));
     bool has_depth = ev->depth_source != SCD_DECISION_DEPTH_NONE;
-    return json_pack(
+    json_t *o = json_pack(
         "{s:s, s:I, s:s, s:s, s:s, s:b, s:I, s:I, s:i, s:o, s:o, s:s, s:o, s:o, s:o, s:s, s:b, "
         "s:s, s:o, s:o}",
         "type", "alert", "alert_id", (json_int_t)ev->alert_id, "event",
@@ -197,6 +214,10 @@ json_t *scd_report_alert(const struct scd_decision_event *ev, const struct scd_p
         scd_decision_depth_source_name(ev->depth_source), "depth_beyond", ev->depth_beyond,
         "message", text, "window_start_utc", utc(w ? w->start_ns : 0), "window_end_utc",
         utc(w ? w->end_ns : 0));
+    if (o)
+        add_interval(o, has_depth && ev->depth_interval, ev->depth_lo_m, ev->depth_hi_m,
+                     ev->depth_hi_beyond);
+    return o;
 }
 
 json_t *scd_report_health(const struct scd_pipeline *p, const struct drv_input_stats *in,

@@ -246,11 +246,13 @@ static const struct bad_case bad_cases[] = {
     {"[can]\nsample_base_id = -0x10\n",
      "bad.conf:2: [can] sample_base_id: invalid integer '-0x10'"},
     {"[calibration]\npoint = 0, nan, 1.425\n",
-     "bad.conf:2: [calibration] point: expected 'depth_m, msr, f_hz', got '0, nan, 1.425'"},
+     "bad.conf:2: [calibration] point: expected 'depth_m, msr, f_hz[, sd_rel_msr, sd_rel_f]', got "
+     "'0, nan, 1.425'"},
     {"[calibration]\npoint = 0, 0.095, 1.425, 2\n",
-     "bad.conf:2: [calibration] point: expected 'depth_m, msr, f_hz', got '0, 0.095, 1.425, 2'"},
-    {"[calibration]\npoint = 0,, 1.425\n",
-     "bad.conf:2: [calibration] point: expected 'depth_m, msr, f_hz', got '0,, 1.425'"},
+     "bad.conf:2: [calibration] point: expected 'depth_m, msr, f_hz[, sd_rel_msr, sd_rel_f]', got "
+     "'0, 0.095, 1.425, 2'"},
+    {"[calibration]\npoint = 0,, 1.425\n", "bad.conf:2: [calibration] point: expected 'depth_m, "
+                                           "msr, f_hz[, sd_rel_msr, sd_rel_f]', got '0,, 1.425'"},
     {"[analysis]\nsegment_s = 1e999\n",
      "bad.conf:2: [analysis] segment_s: value 1e999 out of range (1 <= x <= 86400)"},
     {"[decision]\nalpha = 0.5000001\n",
@@ -330,8 +332,8 @@ static const struct bad_case bad_cases[] = {
      "bad.conf:3: [mqtt] password_file: '../p' is neither an absolute path nor a credential "
      "name ([A-Za-z0-9_.-], not starting with '.')"},
     /* calibration curve */
-    {"[calibration]\npoint = 0, 0.095\n",
-     "bad.conf:2: [calibration] point: expected 'depth_m, msr, f_hz', got '0, 0.095'"},
+    {"[calibration]\npoint = 0, 0.095\n", "bad.conf:2: [calibration] point: expected 'depth_m, "
+                                          "msr, f_hz[, sd_rel_msr, sd_rel_f]', got '0, 0.095'"},
     {"[calibration]\npoint = 0.5, 0.094, 1.42\n",
      "bad.conf:2: [calibration] point: depth 0.5: the first point must be at depth 0"},
     {"[calibration]\npoint = 0, 0.095, 1.425\npoint = 0.5, 0.094, 1.42\npoint = 0.5, 0.091, 1.41\n",
@@ -743,8 +745,10 @@ static void test_validate_struct(void **state)
 
     scd_config_defaults(&c);
     c.calibration.n = 2;
-    c.calibration.point[0] = (struct scd_config_cal_point){0, 0.095, 1.425};
-    c.calibration.point[1] = (struct scd_config_cal_point){1, 0.091, 1.425};
+    c.calibration.point[0] =
+        (struct scd_config_cal_point){.depth_m = 0, .msr = 0.095, .f_hz = 1.425};
+    c.calibration.point[1] =
+        (struct scd_config_cal_point){.depth_m = 1, .msr = 0.091, .f_hz = 1.425};
     assert_int_equal(scd_config_validate(&c, err, sizeof(err)), -EINVAL);
     assert_string_equal(err, "[calibration] point: f_hz 1.425 breaks the strictly monotone curve");
 
