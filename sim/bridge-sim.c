@@ -420,9 +420,8 @@ static int cmd_sweep(struct ctx *c, const struct opts *o)
     return 0;
 }
 
-/* The band of a fitted bridge (sim_calib.h), as comment lines after the points: the daemon
- * reads the points; the band is for the reader and for tools. */
-static int print_band(const struct opts *o, int rows)
+/* The band of a fitted bridge (sim_calib.h) at the calibrate depths: ret[rows], allocated. */
+static int compute_band(const struct opts *o, int rows, struct sim_calib_band **ret)
 {
     double *d = calloc((size_t)rows, sizeof(double));
     struct sim_calib_band *bd = calloc((size_t)rows, sizeof(*bd));
@@ -432,19 +431,14 @@ static int print_band(const struct opts *o, int rows)
             d[i] = depth_at(o, i);
         r = sim_calib_band(&o->bridge, &o->temp, d, (size_t)rows, bd);
     }
+    free(d);
     if (r < 0) {
         fprintf(stderr, "bridge-sim calibrate: uncertainty band: %s\n", strerror(-r));
-    } else {
-        printf("; uncertainty from the fit of %s (%d observations; 1 standard deviation):\n"
-               "; band = depth_m, msr_change, sd, f_change, sd, depth_sd_m\n",
-               o->bridge_path, o->bridge.n_observations);
-        for (int i = 0; i < rows; i++)
-            printf("; band = %.6g, %.6f, %.6f, %.6f, %.6f, %.3f\n", d[i], bd[i].r_msr,
-                   bd[i].sd_r_msr, bd[i].r_f, bd[i].sd_r_f, bd[i].sd_depth_m);
+        free(bd);
+        return r;
     }
-    free(d);
-    free(bd);
-    return r;
+    *ret = bd;
+    return 0;
 }
 
 /* The daemon's [calibration] section (daemon/lib/scd_config.h): one "point = depth_m, msr, f_hz"
@@ -466,30 +460,48 @@ static int cmd_calibrate(struct ctx *c, const struct opts *o)
            "; piles %g degC). point = depth_m, msr (phi(S1)/phi(S2)), f_hz\n",
            o->span_m, o->temp_spec, o->temp.deck_c, o->temp.pier_c, o->temp.abutment_c,
            o->temp.pile_c);
-    printf("[calibration]\n");
-    double prev_msr = 0.0, prev_f = 0.0;
-    int monotone = 1;
-    for (int i = 0; i < rows; i++) {
-        struct result res;
-        int r = analyse(c, o, depth_at(o, i), &res);
-        if (r < 0)
-            return r;
-        if (i > 0 && (res.modes.msr >= prev_msr || res.modes.f_sway_hz >= prev_f))
-            monotone = 0;
-        prev_msr = res.modes.msr;
-        prev_f = res.modes.f_sway_hz;
-        printf("point = %.6g, %.8g, %.8g\n", res.scour_m, res.modes.msr, res.modes.f_sway_hz);
-    }
+    struct sim_calib_band *band = NULL;
     if (o->bridge.fitted) {
-        int r = print_band(o, rows);
+        int r = compute_band(o, rows, &band);
         if (r < 0)
             return r;
+        printf("; fitted bridge %s (%d observations): each point also carries sd_rel_msr and\n"
+               "; sd_rel_f, the standard deviations of msr/msr_0 - 1 and f/f_0 - 1 from the "
+               "fit\n",
+               o->bridge_path, o->bridge.n_observations);
     } else if (o->bridge_path) {
         fprintf(stderr,
                 "bridge-sim calibrate: note: no uncertainty band: %s has no [fitted] section "
                 "(bridge-sim fit writes it)\n",
                 o->bridge_path);
     }
+    printf("[calibration]\n");
+    double prev_msr = 0.0, prev_f = 0.0;
+    int monotone = 1;
+    for (int i = 0; i < rows; i++) {
+        struct result res;
+        int r = analyse(c, o, depth_at(o, i), &res);
+        if (r < 0) {
+            free(band);
+            return r;
+        }
+        if (i > 0 && (res.modes.msr >= prev_msr || res.modes.f_sway_hz >= prev_f))
+            monotone = 0;
+        prev_msr = res.modes.msr;
+        prev_f = res.modes.f_sway_hz;
+        printf("point = %.6g, %.8g, %.8g", res.scour_m, res.modes.msr, res.modes.f_sway_hz);
+        if (band)
+            printf(", %.3g, %.3g", band[i].sd_r_msr, band[i].sd_r_f);
+        printf("\n");
+    }
+    if (band) {
+        printf("; depth standard uncertainty from the band (sd_rel_msr over the curve's slope), "
+               "m:\n;");
+        for (int i = 0; i < rows; i++)
+            printf(" %g: %.3f", depth_at(o, i), band[i].sd_depth_m);
+        printf("\n");
+    }
+    free(band);
     if (!monotone)
         fprintf(stderr, "bridge-sim calibrate: warning: MSR or f is not strictly decreasing "
                         "with depth; the daemon needs a monotone curve\n");

@@ -535,6 +535,10 @@ static void log_alert_event(const struct scd_decision_event *ev)
         scourd_fields_add(&f, "MSR_REL=%.6g", ev->msr_change.rel);
     if (ev->depth_source != SCD_DECISION_DEPTH_NONE)
         scourd_fields_add(&f, "DEPTH_M=%.3f", ev->depth_m);
+    if (ev->depth_source != SCD_DECISION_DEPTH_NONE && ev->depth_interval) {
+        scourd_fields_add(&f, "DEPTH_LO_M=%.3f", ev->depth_lo_m);
+        scourd_fields_add(&f, "DEPTH_HI_M=%.3f", ev->depth_hi_m);
+    }
     char text[400];
     scd_report_alert_text(ev, text, sizeof(text));
     scourd_logf(prio, f.v, "alert %llu %s: %s", (unsigned long long)ev->alert_id,
