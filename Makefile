@@ -270,12 +270,13 @@ DOCDIR      := $(PREFIX)/share/doc/scourwatch
 UNITDIR     := $(PREFIX)/lib/systemd/system
 INST_PROGS  := scourd scour-analyze bridge-sim
 # The user's documentation: the README, the bridge model the simulator and the defaults rest on,
-# the detection study that chose the defaults, the licence, and the simulator's scenarios
-# (bridge-sim --scenario). Man pages name installed paths as PREFIX/... in the source (the
-# documentation directory PREFIX/share/doc/scourwatch, the plotting module); install writes the
-# real prefix.
+# the detection study that chose the defaults, the licence, the simulator's scenarios
+# (bridge-sim --scenario) and bridge description files (bridge-sim --bridge). Man pages name
+# installed paths as PREFIX/... in the source (the documentation directory
+# PREFIX/share/doc/scourwatch, the plotting module); install writes the real prefix.
 DOC_FILES   := README.md sim/bridge-model.md tests/bench/DETECTION.md etc/LICENSE
 SCENARIOS   := $(wildcard sim/scenarios/*.scn)
+BRIDGES     := $(wildcard sim/bridges/*.ini)
 
 .PHONY: install uninstall
 install: all
@@ -307,6 +308,8 @@ install: all
 	$(INSTALL) -m 644 $(DOC_FILES) $(DESTDIR)$(DOCDIR)/
 	$(INSTALL) -d -m 755 $(DESTDIR)$(DOCDIR)/scenarios
 	$(INSTALL) -m 644 $(SCENARIOS) $(DESTDIR)$(DOCDIR)/scenarios/
+	$(INSTALL) -d -m 755 $(DESTDIR)$(DOCDIR)/bridges
+	$(INSTALL) -m 644 $(BRIDGES) $(DESTDIR)$(DOCDIR)/bridges/
 	@set -e; for f in etc/mosquitto/*; do \
 		[ -f "$$f" ] || continue; \
 		$(INSTALL) -d -m 755 $(DESTDIR)$(DOCDIR)/mosquitto; \
