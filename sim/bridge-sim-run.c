@@ -30,6 +30,8 @@
 #include "sim/sim_progress.h"
 #include "sim/sim_run.h"
 #include "sim/sim_scenario.h"
+#include "sim/sim_thermo.h"
+#include "sim/sim_weather.h"
 
 #define EXIT_FAIL   1
 #define EXIT_USAGE  64 /* EX_USAGE of <sysexits.h>, as scourd and scour-analyze */
@@ -52,6 +54,10 @@ static const char run_usage[] =
     "  --seed N              run seed: ambient streams, road profile, sensor noise\n"
     "                        (0 .. 2^63-1, default 1)\n"
     "  --scenario FILE       a timeline of states and loads (format: bridge-sim(1))\n"
+    "  --weather SPEC        member temperatures follow a daily air cycle: key=value words\n"
+    "                        (mean, amplitude, peak, drift, season, seed, every, ground,\n"
+    "                        deck_lag ..., deck_gain ...; bridge-sim(1)); the scenario's\n"
+    "                        starting weather\n"
     "model and integration:\n"
     "  --span M              span length, m (default 25)\n"
     "  --method M            wilson (direct Wilson-theta, default) or modal\n"
@@ -105,6 +111,8 @@ struct run_opts {
     double epoch_s;
     int json;
     int progress; /* 1 forced (--progress), -1 off (--quiet), 0 when stderr is a terminal */
+    int have_weather;
+    struct sim_weather_params weather;
 };
 
 enum {
@@ -136,7 +144,8 @@ enum {
     O_HELP,
     O_MLOAD,
     O_PROGRESS,
-    O_QUIET
+    O_QUIET,
+    O_WEATHER
 };
 
 static const struct option run_longopts[] = {
@@ -168,6 +177,7 @@ static const struct option run_longopts[] = {
     {"json", no_argument, NULL, O_JSON},
     {"progress", no_argument, NULL, O_PROGRESS},
     {"quiet", no_argument, NULL, O_QUIET},
+    {"weather", required_argument, NULL, O_WEATHER},
     {"help", no_argument, NULL, O_HELP},
     {NULL, 0, NULL, 0},
 };
@@ -412,6 +422,12 @@ static int parse(int argc, char **argv, struct run_opts *o)
             rc = 0;
         } else if (c == O_SCOUR) {
             rc = parse_scour(o, optarg);
+        } else if (c == O_WEATHER) {
+            char err[256];
+            rc = sim_weather_parse(optarg, NULL, &o->weather, err, sizeof(err));
+            if (rc < 0)
+                fprintf(stderr, "bridge-sim run: --weather '%s': %s\n", optarg, err);
+            o->have_weather = rc == 0;
         } else if (n) {
             rc = parse_num(o, n, optarg);
         } else if (c >= O_DUR && c <= O_QUIET) {
@@ -581,8 +597,11 @@ struct pipe {
     const struct run_opts *o;
     struct outputs *out;
     struct sim_noise *noise;
-    double *cal; /* [ncal x 3] clean samples held until the noise level is known */
+    double *cal;      /* [ncal x 3] clean samples held until the noise level is known */
+    double *cal_temp; /* [ncal x 2] their mounting temperatures (sim_run.h), deg C */
     long ncal, ccal;
+    struct sim_thermo *thermo; /* the nodes' temperature sensors */
+    const double *mount;       /* [n x 2] of the current sink call */
     int calibrated;
     long index; /* output sample index */
     double sum2[3];
@@ -604,7 +623,22 @@ static void progress(struct pipe *p, int final)
         fputc('\n', stderr);
 }
 
-static int emit(struct pipe *p, const double clean[3])
+/* The nodes' readings for the status frames due after this sample: S1 and S3 measure at the
+ * deck, S2 at the pier top. */
+static int node_temps(struct pipe *p, const double mount[2])
+{
+    for (int c = 0; c < 3; c++) {
+        int16_t centi = DRV_PROTO_TEMP_UNKNOWN;
+        int rc = sim_thermo_read(p->thermo, c, mount[c == 1], &centi);
+        if (rc < 0 && rc != -EDOM)
+            return rc;
+        if ((rc = sim_framer_set_temp(p->out->framer, c, centi)) < 0)
+            return rc;
+    }
+    return 0;
+}
+
+static int emit(struct pipe *p, const double clean[3], const double mount[2])
 {
     double x[3] = {clean[0], clean[1], clean[2]};
     sim_noise_apply(p->noise, x);
@@ -623,7 +657,9 @@ static int emit(struct pipe *p, const double clean[3])
             return -EIO;
     }
     if (p->out->framer) {
-        int rc = sim_framer_push(p->out->framer, x, t);
+        int rc = sim_framer_status_due(p->out->framer) ? node_temps(p, mount) : 0;
+        if (rc == 0)
+            rc = sim_framer_push(p->out->framer, x, t);
         if (rc < 0)
             return rc;
     }
@@ -636,7 +672,7 @@ static int calibrate_and_flush(struct pipe *p)
     int rc = sim_noise_calibrate(p->noise, p->cal, p->ccal);
     p->calibrated = 1;
     for (long i = 0; i < p->ccal && rc == 0; i++)
-        rc = emit(p, p->cal + 3 * i);
+        rc = emit(p, p->cal + 3 * i, p->cal_temp + 2 * i);
     p->ccal = 0;
     return rc;
 }
@@ -660,12 +696,14 @@ static int on_samples(void *ctx, const double *acc, long n, int warm)
         for (int c = 0; c < 3; c++)
             p->sum2[c] += a[c] * a[c];
         int rc = 0;
+        const double *m = p->mount + 2 * i;
         if (!p->calibrated) {
             memcpy(p->cal + 3 * p->ccal, a, 3 * sizeof(double));
+            memcpy(p->cal_temp + 2 * p->ccal, m, 2 * sizeof(double));
             if (++p->ccal == p->ncal)
                 rc = calibrate_and_flush(p);
         } else {
-            rc = emit(p, a);
+            rc = emit(p, a, m);
         }
         if (rc < 0)
             return rc;
@@ -673,15 +711,28 @@ static int on_samples(void *ctx, const double *acc, long n, int warm)
     return 0;
 }
 
+/* The mounting temperatures of the samples of the next on_samples call (sim_run.h). */
+static int on_mount(void *ctx, const double *mount_c, long n)
+{
+    (void)n;
+    ((struct pipe *)ctx)->mount = mount_c;
+    return 0;
+}
+
 static int pipe_init(struct pipe *p, const struct run_opts *o, struct outputs *out)
 {
     p->o = o;
     p->out = out;
+    struct sim_thermo_params tp;
+    sim_thermo_params_default(&tp);
     int rc = sim_noise_new(3, o->snr, o->seed, &p->noise);
+    if (rc == 0)
+        rc = sim_thermo_new(3, &tp, o->seed, &p->thermo);
     if (rc == 0 && o->snr > 0) {
         p->ncal = lround(o->noise_window_s * o->dp.fs);
         p->cal = malloc(sizeof(double) * 3 * (size_t)p->ncal);
-        if (!p->cal)
+        p->cal_temp = malloc(sizeof(double) * 2 * (size_t)p->ncal);
+        if (!p->cal || !p->cal_temp)
             rc = -ENOMEM;
     } else {
         p->calibrated = 1;
@@ -692,8 +743,10 @@ static int pipe_init(struct pipe *p, const struct run_opts *o, struct outputs *o
 static void pipe_done(struct pipe *p)
 {
     p->noise = sim_noise_free(p->noise);
+    p->thermo = sim_thermo_free(p->thermo);
     free(p->cal);
-    p->cal = NULL;
+    free(p->cal_temp);
+    p->cal = p->cal_temp = NULL;
 }
 
 /* ---- the summary ------------------------------------------------------------------------- */
@@ -807,6 +860,7 @@ static int build(struct run_opts *o, struct sim_scenario **scn, struct sim_model
         struct sim_scenario_limits lim;
         sim_scenario_limits_default(&lim);
         lim.max_scour_m = o->mp.pile_length_m;
+        lim.weather = o->have_weather ? &o->weather : NULL;
         if (sim_scenario_load(o->scenario, &o->state, &lim, scn, err, sizeof(err)) < 0) {
             fprintf(stderr, "bridge-sim run: scenario %s\n", err);
             return EXIT_USAGE;
@@ -836,6 +890,9 @@ static void run_params(const struct run_opts *o, const struct sim_scenario *scn,
     rp->start = o->state;
     rp->scn = scn;
     rp->duration_s = o->duration_s;
+    rp->weather = o->have_weather ? &o->weather : NULL;
+    rp->clock_s = fmod(o->epoch_s, SIM_WEATHER_DAY_S); /* UTC time of day of t = 0 */
+    rp->mount = on_mount;
     if (!scn && (o->loads & SIM_LOAD_TRUCK) && !o->have_duration)
         rp->duration_s = sim_run_truck_duration_s(&o->dp.truck, o->mp.span_m);
 }

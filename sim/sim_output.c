@@ -36,6 +36,7 @@ struct sim_framer {
     uint32_t invalid[3];
     uint32_t first; /* index of the first sample of the current frame */
     int clip[3];
+    int16_t temp[3]; /* temp_centi of the next status frames */
     double t_last;
     long samples, sframes, stframes, clipped;
 };
@@ -59,6 +60,8 @@ int sim_framer_new(const struct sim_framer_params *p, sim_frame_fn fn, void *ctx
     fr->ctx = ctx;
     fr->rate_code = rc;
     fr->fs_samples = lround(p->fs);
+    for (int c = 0; c < 3; c++)
+        fr->temp[c] = DRV_PROTO_TEMP_UNKNOWN;
     *ret = fr;
     return 0;
 }
@@ -100,7 +103,7 @@ static int emit_status(struct sim_framer *fr)
         struct drv_proto_status st = {
             .node = fr->p.ids.nodes[c],
             .counter = (uint32_t)fr->samples,
-            .temp_centi = DRV_PROTO_TEMP_UNKNOWN,
+            .temp_centi = fr->temp[c],
             .flags = fr->clip[c] ? DRV_PROTO_ST_CLIP : 0,
             .rate_code = (uint8_t)fr->rate_code,
         };
@@ -114,6 +117,19 @@ static int emit_status(struct sim_framer *fr)
         fr->stframes++;
     }
     return 3;
+}
+
+int sim_framer_set_temp(struct sim_framer *fr, int channel, int16_t temp_centi)
+{
+    if (!fr || channel < 0 || channel > 2)
+        return -EINVAL;
+    fr->temp[channel] = temp_centi;
+    return 0;
+}
+
+int sim_framer_status_due(const struct sim_framer *fr)
+{
+    return fr->p.status && (fr->samples + 1) % fr->fs_samples == 0;
 }
 
 int sim_framer_push(struct sim_framer *fr, const double acc[3], double t_s)

@@ -10,7 +10,8 @@
  * global sample index of its first sample, in node order; once per second of samples (every fs
  * samples, after the sample frames of that sample) one status frame per node (counter = index of
  * the next sample, the rate code of fs, the clip flag if a sample of that node saturated since
- * its last status frame). sim_framer_flush pads a partial frame with invalid samples (0x800000).
+ * its last status frame, temp_centi as last set by sim_framer_set_temp: DRV_PROTO_TEMP_UNKNOWN
+ * until then). sim_framer_flush pads a partial frame with invalid samples (0x800000).
  * Frame times: the time of the frame's last sample (status: of the last sample of the second).
  * Expected counts for N samples, when per_frame divides fs: sample frames 3 ceil(N / per_frame),
  * status frames 3 floor(N / fs).
@@ -50,6 +51,11 @@ struct sim_framer *sim_framer_free(struct sim_framer *fr); /* accepts NULL; retu
  * Returns the number of frames emitted (>= 0) or the consumer's / codec's -errno. */
 int sim_framer_push(struct sim_framer *fr, const double acc[3], double t_s);
 int sim_framer_flush(struct sim_framer *fr);
+/* The temperature (0.01 deg C, or DRV_PROTO_TEMP_UNKNOWN) the status frames of channel 0..2
+ * carry from now on. 0 or -EINVAL. */
+int sim_framer_set_temp(struct sim_framer *fr, int channel, int16_t temp_centi);
+/* 1 if the next sim_framer_push emits status frames (set their temperatures before it). */
+int sim_framer_status_due(const struct sim_framer *fr);
 /* Totals so far. */
 void sim_framer_counts(const struct sim_framer *fr, long *ret_samples, long *ret_sample_frames,
                        long *ret_status_frames, long *ret_clipped);

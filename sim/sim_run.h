@@ -7,6 +7,17 @@
  * total (lround(t fs)), so a timeline of many short steps does not drift. Ramps: at the start
  * of interval i of n the state is i/n of the way from the state before the ramp to its target
  * (scour rounded to the element mesh, so a scour ramp moves in mesh steps).
+ *
+ * Weather (sim_weather.h; `weather` scenario lines, or `weather` below from t = 0): while it is
+ * on, the member temperatures are the weather's, applied to the model at the start of the
+ * weather and then every `every_s` after it (t0 + k every_s), combined with the steps of a
+ * scour ramp where both fall due; the warm-up runs in the weather's state at t = 0. A timeline
+ * without weather runs exactly as before (the same samples to the bit).
+ *
+ * Mounting temperatures (for the nodes' temperature sensors): with a `mount` callback, before
+ * each sink call of output samples, mount_c[n x 2] per sample: [0] at the deck (S1, S3),
+ * [1] at the pier top (S2), deg C: the air at sample time i / fs while the weather is on, else
+ * the model's deck and pier temperatures (the member as a proxy of the air around it).
  */
 #ifndef SIM_RUN_H
 #define SIM_RUN_H
@@ -24,6 +35,11 @@ struct sim_run_params {
     const struct sim_scenario *scn; /* a timeline; NULL: one segment of duration_s */
     double duration_s;              /* without a scenario (1000) */
     long chunk;                     /* samples per advance and per sink call (256); the buffer */
+    const struct sim_weather_params *weather; /* on from t = 0, or NULL (off) */
+    double clock_s; /* time of day at t = 0, s after midnight (0), for the weather */
+    /* NULL, or called (with the sink's ctx) before each sink call of output samples: mount_c
+     * [n x 2] row-major, deg C (see above). Returns 0 or < 0 (an error, returned). */
+    int (*mount)(void *ctx, const double *mount_c, long n);
 };
 
 void sim_run_params_default(struct sim_run_params *ret);

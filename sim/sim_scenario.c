@@ -19,6 +19,7 @@ void sim_scenario_limits_default(struct sim_scenario_limits *ret)
     ret->mesh_m = 0.5;
     ret->max_scour_m = 15.0;
     ret->max_total_s = 1e8;
+    ret->weather = NULL;
 }
 
 int sim_scenario_duration(const char *a, const char *b, double *ret_s)
@@ -41,7 +42,9 @@ struct parser {
     const struct sim_scenario_limits *lim;
     struct sim_scenario *s;
     int cap;
-    struct sim_state cur;
+    struct sim_state cur; /* temperatures NAN where unknown (after 'weather off') */
+    int weather_on;
+    struct sim_weather_params weather; /* the last weather given (the start of a new one) */
     char *err;
     size_t errlen;
     int line;
@@ -114,10 +117,18 @@ static int parse_temps(struct parser *p, char **w, int n, struct sim_temps *ret)
         off += l;
     }
     spec[off] = '\0';
+    if (p->weather_on)
+        return fail(p, "temperature: the weather sets the temperatures (give 'weather off' "
+                       "first)");
     if (sim_temps_parse(spec, &p->cur.temp, ret) < 0)
         return fail(p,
                     "bad temperature spec '%s' (a preset T0 or Tk, or member=degC with "
                     "members deck, pier, abutment, piles, all; -60 .. 100 deg C)",
+                    spec);
+    if (isnan(ret->deck_c) || isnan(ret->pier_c) || isnan(ret->abutment_c) || isnan(ret->pile_c))
+        return fail(p,
+                    "temperature '%s': after 'weather off' name every member (T0, Tk, all=, "
+                    "or deck, pier, abutment and piles)",
                     spec);
     return 0;
 }
@@ -178,19 +189,21 @@ static int line_load(struct parser *p, char **w, int n)
     return 0;
 }
 
-/* A state change now (no ramp). */
-static int state_now(struct parser *p, const struct sim_state *target)
+/* A state change now (no ramp); temp_set: the temperatures are part of it. */
+static int state_now(struct parser *p, const struct sim_state *target, int temp_set)
 {
     p->cur = *target;
     struct sim_scn_event *e = push(p, SIM_SCN_STATE);
     if (!e)
         return -ENOMEM;
     e->state = *target;
+    e->temp_set = temp_set;
     return 0;
 }
 
 /* A run (steps 0) or ramp segment of dur seconds to target. */
-static int segment(struct parser *p, const struct sim_state *target, double dur, int steps)
+static int segment(struct parser *p, const struct sim_state *target, double dur, int steps,
+                   int temp_set)
 {
     int rc = add_duration(p, dur);
     if (rc < 0)
@@ -199,6 +212,7 @@ static int segment(struct parser *p, const struct sim_state *target, double dur,
     if (!e)
         return -ENOMEM;
     e->state = *target;
+    e->temp_set = temp_set;
     e->duration_s = dur;
     e->nsteps = steps;
     p->cur = *target;
@@ -216,11 +230,13 @@ static int line_run(struct parser *p, char **w, int n)
     if (!strcmp(w[0], "healthy")) {
         struct sim_state h;
         sim_state_default(&h);
-        if ((rc = state_now(p, &h)) < 0)
+        if (p->weather_on) /* scour 0; the weather keeps the temperatures */
+            h.temp = p->cur.temp;
+        if ((rc = state_now(p, &h, !p->weather_on)) < 0)
             return rc;
     }
     struct sim_state cur = p->cur;
-    return segment(p, &cur, dur, 0);
+    return segment(p, &cur, dur, 0, 0);
 }
 
 static int line_scour(struct parser *p, char **w, int n)
@@ -234,14 +250,14 @@ static int line_scour(struct parser *p, char **w, int n)
     struct sim_state target = p->cur;
     target.scour_m = d;
     if (n == 2)
-        return state_now(p, &target);
+        return state_now(p, &target, 0);
     if (strcmp(w[2], "ramp") != 0)
         return fail(p, "unexpected '%s' after the depth (expected 'ramp DURATION')", w[2]);
     if ((rc = need_duration(p, w, n, 3, &dur, &used)) < 0)
         return rc;
     if (3 + used != n)
         return fail(p, "unexpected '%s' after the duration", w[3 + used]);
-    return segment(p, &target, dur, (int)lround(fabs(d - p->cur.scour_m) / p->lim->mesh_m));
+    return segment(p, &target, dur, (int)lround(fabs(d - p->cur.scour_m) / p->lim->mesh_m), 0);
 }
 
 /* "every DURATION" at w[at] (if any): the ramp's update interval (60 s). */
@@ -270,7 +286,7 @@ static int line_temperature(struct parser *p, char **w, int n)
     if (rc < 0)
         return rc;
     if (r == n)
-        return state_now(p, &target);
+        return state_now(p, &target, 1);
     double dur = 0, every;
     if ((rc = need_duration(p, w, n, r + 1, &dur, &used)) < 0)
         return rc;
@@ -281,7 +297,44 @@ static int line_temperature(struct parser *p, char **w, int n)
         steps = 1;
     if (steps > 1000000)
         return fail(p, "ramp interval too short (more than 1e6 steps)");
-    return segment(p, &target, dur, steps);
+    return segment(p, &target, dur, steps, 1);
+}
+
+/* weather [key=value ...] | weather off */
+static int line_weather(struct parser *p, char **w, int n)
+{
+    struct sim_scn_event *e;
+    if (n == 2 && !strcmp(w[1], "off")) {
+        if (!p->weather_on)
+            return fail(p, "weather off: the weather is not on");
+        p->weather_on = 0;
+        p->cur.temp = (struct sim_temps){NAN, NAN, NAN, NAN}; /* where the weather left them */
+        if (!(e = push(p, SIM_SCN_WEATHER)))
+            return -ENOMEM;
+        return 0;
+    }
+    char spec[MAX_LINE] = "", msg[256];
+    size_t off = 0;
+    for (int i = 1; i < n; i++) {
+        size_t l = strlen(w[i]);
+        if (off + l + 2 > sizeof(spec))
+            return fail(p, "weather spec too long");
+        if (i > 1)
+            spec[off++] = ' ';
+        memcpy(spec + off, w[i], l);
+        off += l;
+        spec[off] = '\0';
+    }
+    struct sim_weather_params wp;
+    if (sim_weather_parse(spec, &p->weather, &wp, msg, sizeof(msg)) < 0)
+        return fail(p, "%s", msg);
+    p->weather = wp;
+    p->weather_on = 1;
+    if (!(e = push(p, SIM_SCN_WEATHER)))
+        return -ENOMEM;
+    e->weather_on = 1;
+    e->weather = wp;
+    return 0;
 }
 
 static int parse_line(struct parser *p, char **w, int n)
@@ -297,11 +350,14 @@ static int parse_line(struct parser *p, char **w, int n)
         {"healthy", line_run},
         {"scour", line_scour},
         {"temperature", line_temperature},
+        {"weather", line_weather},
     };
     for (size_t i = 0; i < sizeof(keys) / sizeof(keys[0]); i++)
         if (!strcmp(w[0], keys[i].key))
             return keys[i].fn(p, w, n);
-    return fail(p, "unknown keyword '%s' (seed, load, scour, temperature, run, hold, healthy)",
+    return fail(p,
+                "unknown keyword '%s' (seed, load, scour, temperature, weather, run, hold, "
+                "healthy)",
                 w[0]);
 }
 
@@ -323,6 +379,12 @@ int sim_scenario_parse(const char *text, size_t len, const struct sim_state *sta
         p.cur = *start;
     else
         sim_state_default(&p.cur);
+    if (lim->weather) {
+        p.weather = *lim->weather;
+        p.weather_on = 1;
+    } else {
+        sim_weather_params_default(&p.weather);
+    }
     p.s = calloc(1, sizeof(*p.s));
     if (!p.s)
         return -ENOMEM;

@@ -21,10 +21,20 @@
  *   temperature SPEC ramp DURATION [every DURATION]
  *                                   temperatures move linearly to SPEC, updated every 60 s (or
  *                                   the given interval), the last interval at SPEC
+ *   weather [key=value ...]         from now on the member temperatures follow the weather of
+ *                                   sim_weather.h (keys: sim_weather_parse), updated every
+ *                                   `every` (60 s) during the following run, healthy and scour
+ *                                   lines; healthy then means scour 0 only. temperature lines
+ *                                   are refused while it is on.
+ *   weather off                     the members keep the temperatures the weather left them
+ *                                   at; a following temperature line names every member (T0,
+ *                                   Tk, all=, or deck, pier, abutment and piles)
  *
  * Errors: sim_scenario_parse returns -EINVAL and writes "line N: what is wrong" into err (for
  * example "line 4: scour depth 0.3 m is not on the 0.5 m mesh", "line 2: unknown keyword
- * 'scoure'", "the scenario has no segment (run, healthy or ramp line)").
+ * 'scoure'", "line 3: weather: amplitude '-2': deg C, 0 .. 50", "the scenario has no segment
+ * (run, healthy or ramp line)"); sim_scenario_load puts the file name in front ("FILE: line
+ * N: ...").
  */
 #ifndef SIM_SCENARIO_H
 #define SIM_SCENARIO_H
@@ -33,6 +43,7 @@
 #include <stdint.h>
 
 #include "sim/sim_model.h"
+#include "sim/sim_weather.h"
 
 enum sim_scn_kind {
     SIM_SCN_SEED = 0, /* seed */
@@ -42,6 +53,8 @@ enum sim_scn_kind {
     SIM_SCN_RAMP,     /* from the current state to `state` over duration_s in nsteps steps: at
                          the start of interval i (1 .. nsteps) the state is current + i/nsteps of
                          the way (scour: the i-th mesh step) */
+    SIM_SCN_WEATHER,  /* weather_on: the weather `weather` from now on; 0: off (the members keep
+                         the temperatures it left them at) */
 };
 
 struct sim_scn_event {
@@ -49,9 +62,14 @@ struct sim_scn_event {
     int line; /* 1-based source line */
     uint64_t seed;
     unsigned loads;
-    struct sim_state state;
+    struct sim_state state; /* temperatures only meaningful where temp_set */
+    int temp_set;           /* STATE, RAMP: 1 if the line sets temperatures (temperature,
+                               healthy without weather); 0: they stay as they are (scour lines;
+                               while the weather is on, it sets them) */
     double duration_s;
-    int nsteps; /* SIM_SCN_RAMP */
+    int nsteps;                        /* SIM_SCN_RAMP */
+    int weather_on;                    /* SIM_SCN_WEATHER */
+    struct sim_weather_params weather; /* SIM_SCN_WEATHER, weather_on */
 };
 
 struct sim_scenario {
@@ -64,6 +82,9 @@ struct sim_scenario_limits {
     double mesh_m;      /* scour mesh (0.5) */
     double max_scour_m; /* deepest scour (15: the pile length) */
     double max_total_s; /* longest timeline accepted (1e8 s) */
+    /* The weather at the start of the timeline (bridge-sim run --weather), or NULL: none. A
+     * weather line without keys starts from it (else from the defaults of sim_weather.h). */
+    const struct sim_weather_params *weather;
 };
 
 void sim_scenario_limits_default(struct sim_scenario_limits *ret);
