@@ -195,6 +195,8 @@ static int segment_weather(struct exec *x, const struct sim_scn_event *e, double
     double t = t_start;
     for (;;) {
         int changed = 0, rc;
+        if (t >= t_end - T_EPS) /* what falls due at the end is the next segment's */
+            return 0;
         if (k <= n && t >= t_start + (k - 1) * step - T_EPS) {
             double f = (double)k / n, sc = from->scour_m + f * (e->state.scour_m - from->scour_m);
             x->cur.scour_m = round(sc / x->mesh_m) * x->mesh_m;
@@ -209,8 +211,6 @@ static int segment_weather(struct exec *x, const struct sim_scn_event *e, double
         }
         if (changed && (rc = set_state(x, &x->cur, line)) < 0)
             return rc;
-        if (t >= t_end - T_EPS)
-            return 0;
         double tn = t_end;
         if (k <= n && t_start + (k - 1) * step < tn)
             tn = t_start + (k - 1) * step;

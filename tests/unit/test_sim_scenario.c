@@ -10,7 +10,9 @@
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "sim/sim_dyn.h"
 #include "sim/sim_scenario.h"
@@ -148,6 +150,87 @@ static void test_durations(void **state)
     assert_string_equal(err, "line 1: seed '+5' is not a non-negative integer");
 }
 
+/* Weather lines: the events, what healthy and scour lines mean while it is on, and each
+ * misuse with the line and the key in the message. */
+static void test_weather(void **state)
+{
+    (void)state;
+    const char *text = "weather mean=12 amplitude=6 peak=15:00 drift=1.5/day seed=7\n"
+                       "healthy 1 d\n"
+                       "weather amplitude=3\n" /* starts from the previous weather */
+                       "scour 1.0 ramp 2 h\n"
+                       "weather off\n"
+                       "scour 0.5\n"
+                       "temperature all=15\n"
+                       "run 1 h\n";
+    struct sim_scenario *s = parse_ok(text);
+    assert_int_equal(s->n, 9);
+    assert_int_equal(s->ev[0].kind, SIM_SCN_WEATHER);
+    assert_int_equal(s->ev[0].weather_on, 1);
+    assert_true(s->ev[0].weather.mean_c == 12 && s->ev[0].weather.amplitude_c == 6);
+    assert_true(s->ev[0].weather.peak_s == 15 * 3600.0 && s->ev[0].weather.seed == 7);
+    assert_int_equal(s->ev[1].kind, SIM_SCN_STATE); /* healthy: scour 0 only */
+    assert_int_equal(s->ev[1].temp_set, 0);
+    assert_int_equal(s->ev[3].kind, SIM_SCN_WEATHER);
+    assert_true(s->ev[3].weather.amplitude_c == 3 && s->ev[3].weather.mean_c == 12);
+    assert_int_equal(s->ev[4].kind, SIM_SCN_RAMP);
+    assert_int_equal(s->ev[4].temp_set, 0);
+    assert_int_equal(s->ev[5].kind, SIM_SCN_WEATHER);
+    assert_int_equal(s->ev[5].weather_on, 0);
+    assert_int_equal(s->ev[6].temp_set, 0);
+    assert_int_equal(s->ev[7].temp_set, 1);
+    assert_true(s->ev[7].state.temp.pile_c == 15 && s->ev[7].state.scour_m == 0.5);
+    sim_scenario_free(s);
+
+    const struct {
+        const char *text, *expect;
+    } cases[] = {
+        {"weather amplitude=-2\nrun 1\n", "line 1: weather: amplitude '-2': deg C, 0 .. 50"},
+        {"run 1\nweather peak=25:00\n", "line 2: weather: peak '25:00': a time of day"},
+        {"weather sunshine=3\nrun 1\n", "line 1: weather: unknown key 'sunshine'"},
+        {"weather drift=2/week\nrun 1\n", "line 1: weather: drift '2/week'"},
+        {"weather\nrun 1\ntemperature Tk\n",
+         "line 3: temperature: the weather sets the temperatures (give 'weather off' first)"},
+        {"weather\ntemperature T0 ramp 1 h\n", "line 2: temperature: the weather sets"},
+        {"run 1\nweather off\n", "line 2: weather off: the weather is not on"},
+        {"weather\nrun 1\nweather off\ntemperature deck=20\nrun 1\n",
+         "line 4: temperature 'deck=20': after 'weather off' name every member"},
+    };
+    for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
+        struct sim_scenario *sc = NULL;
+        char err[256];
+        int rc = sim_scenario_parse(cases[i].text, strlen(cases[i].text), NULL, NULL, &sc, err,
+                                    sizeof(err));
+        if (rc != -EINVAL || !strstr(err, cases[i].expect))
+            print_message("# case %zu: rc %d, message '%s', expected '%s'\n", i, rc, err,
+                          cases[i].expect);
+        assert_int_equal(rc, -EINVAL);
+        assert_non_null(strstr(err, cases[i].expect));
+    }
+    /* --weather as the start: a temperature line is refused from line 1 */
+    struct sim_weather_params wp;
+    sim_weather_params_default(&wp);
+    struct sim_scenario_limits lim;
+    sim_scenario_limits_default(&lim);
+    lim.weather = &wp;
+    static const char t[] = "temperature Tk\nrun 1\n";
+    char err[256];
+    assert_int_equal(sim_scenario_parse(t, strlen(t), NULL, &lim, &s, err, sizeof(err)), -EINVAL);
+    assert_non_null(strstr(err, "line 1: temperature: the weather sets"));
+    /* a file: "FILE: line N: weather: key ..." */
+    char path[] = "/tmp/test_sim_scenario_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *f = fdopen(fd, "w");
+    fputs("seed 1\nweather mean=10 every=0s\nrun 1 h\n", f);
+    fclose(f);
+    assert_int_equal(sim_scenario_load(path, NULL, NULL, &s, err, sizeof(err)), -EINVAL);
+    unlink(path);
+    char want[128];
+    snprintf(want, sizeof(want), "%s: line 2: weather: every '0s': a duration, 1 s .. 1 d", path);
+    assert_string_equal(err, want);
+}
+
 /* A missing file names the file. */
 static void test_load_missing(void **state)
 {
@@ -162,10 +245,9 @@ static void test_load_missing(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_example),
-        cmocka_unit_test(test_bad_inputs),
-        cmocka_unit_test(test_durations),
-        cmocka_unit_test(test_load_missing),
+        cmocka_unit_test(test_example),   cmocka_unit_test(test_bad_inputs),
+        cmocka_unit_test(test_durations), cmocka_unit_test(test_load_missing),
+        cmocka_unit_test(test_weather),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
