@@ -386,6 +386,11 @@ static int check_opts(struct run_opts *o, const char *temp_spec)
             return bad("--temperature", temp_spec,
                        "T0, Tk or member=degC,... (deck, pier, abutment, piles, all)");
     }
+    if (temp_spec && o->have_weather) {
+        fprintf(stderr, "bridge-sim run: give --temperature or --weather, not both (the weather "
+                        "sets the temperatures)\n");
+        return -EINVAL;
+    }
     if (!o->csv && !o->candump && !o->can) {
         fprintf(stderr, "bridge-sim run: no output: give --csv FILE|-, --candump FILE|- or "
                         "--can IFACE\n");
