@@ -95,7 +95,10 @@ printf 'seed 5\nhealthy 240 s\nscour 3 ramp 60 s\nrun 180 s\n' >"$tmp/scour.scn"
 # Exact: the CSV holds the samples the frames carry (raw * 1e-5 m/s^2, printed with 10 digits
 # and read back to the nearest double, which is raw * 1e-5 again), so every member of every
 # window and alert message must be the same, but for start_utc, end_utc (a CSV has no receive
-# times) and the frame counters (no frames).
+# times), the frame counters (no frames) and temperature_c: the status frames carry the nodes'
+# temperatures (bridge-sim: the members' at T0, 10 deg C, plus each sensor's offset within
+# +-0.3 and its 0.05 noise), a CSV none: a window from the log has the mean of the nodes within
+# 0.31 deg C of 10, one from the CSV null.
 tap_check "--csv of the quantised samples == --candump of the same run: every window and alert member" \
     $PY - "$tmp/q.csv.jsonl" "$tmp/q.log.jsonl" <<'PY'
 import json, sys
@@ -111,7 +114,14 @@ def load(p):
             o.get("counters", {}).pop(k, None)
         out.append(o)
     return out
+def temps(p):
+    return [o["temperature_c"] for o in map(json.loads, open(p)) if o["type"] == "window"]
+tc, tl = temps(sys.argv[1]), temps(sys.argv[2])
+assert tc and all(t is None for t in tc), tc
+assert tl and all(t is not None and abs(t - 10) <= 0.31 for t in tl), tl
 a, b = load(sys.argv[1]), load(sys.argv[2])
+for o in a + b:
+    o.pop("temperature_c", None)
 wins = [x for x in b if x["type"] == "window" and x["complete"]]
 cls = [x["class"] for x in wins]
 alerts = [x for x in b if x["type"] == "alert"]
