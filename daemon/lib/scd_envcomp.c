@@ -1,0 +1,550 @@
+/* scd_envcomp: environmental compensation (see scd_envcomp.h for the model). */
+#include "daemon/lib/scd_envcomp.h"
+#include "daemon/lib/scd_envcomp_state.h"
+
+#include <errno.h>
+#include <lapacke.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define LDA (SCD_ENVCOMP_MAX_TRAIN + SCD_ENVCOMP_MAX_X)
+
+int scd_envcomp_params_check(const struct scd_envcomp_params *p)
+{
+    if (!p)
+        return -EINVAL;
+    if (p->mode < SCD_ENVCOMP_OFF || p->mode > SCD_ENVCOMP_AUTO)
+        return -EINVAL;
+    if (p->n_nodes > SCD_ENVCOMP_MAX_NODES || p->n_tau < 1 || p->n_tau > SCD_ENVCOMP_MAX_TAU)
+        return -EINVAL;
+    for (unsigned t = 0; t < p->n_tau; t++)
+        if (!(p->tau_s[t] >= 0.0) || !isfinite(p->tau_s[t]))
+            return -EINVAL;
+    if (!(p->dt_s > 0.0) || !isfinite(p->dt_s))
+        return -EINVAL;
+    if (p->train_windows < 2 || p->train_windows > SCD_ENVCOMP_MAX_TRAIN || p->min_per_param < 1)
+        return -EINVAL;
+    if (!(p->min_span_c >= 0.0) || !(p->ridge >= 0.0) || !(p->range_margin_c >= 0.0) ||
+        !(p->range_margin_rel >= 0.0) || !isfinite(p->min_span_c) || !isfinite(p->ridge) ||
+        !isfinite(p->range_margin_c) || !isfinite(p->range_margin_rel))
+        return -EINVAL;
+    if (!isfinite(p->temp_min_c) || !isfinite(p->temp_max_c) || !(p->temp_min_c < p->temp_max_c))
+        return -EINVAL;
+    if (p->stuck_windows < 2 || !(p->stuck_tol_c >= 0.0) || !isfinite(p->stuck_tol_c))
+        return -EINVAL;
+    return 0;
+}
+
+int scd_envcomp_new(const struct scd_envcomp_params *p, struct scd_envcomp **ret)
+{
+    int r = ret ? scd_envcomp_params_check(p) : -EINVAL;
+    if (r < 0)
+        return r;
+    struct scd_envcomp *e = calloc(1, sizeof(*e));
+    if (!e)
+        return -ENOMEM;
+    e->p = *p;
+    e->rows = calloc(SCD_ENVCOMP_MAX_TRAIN, sizeof(e->rows[0]));
+    e->rows_tmp = calloc(SCD_ENVCOMP_MAX_TRAIN, sizeof(e->rows[0]));
+    e->a = calloc((size_t)LDA * SCD_ENVCOMP_MAX_X, sizeof(double));
+    e->bm = calloc((size_t)LDA * SCD_ENVCOMP_NY, sizeof(double));
+    double wq = 0.0;
+    int info = -1;
+    if (e->rows && e->rows_tmp && e->a && e->bm)
+        info = LAPACKE_dgels_work(LAPACK_COL_MAJOR, 'N', LDA, SCD_ENVCOMP_MAX_X, SCD_ENVCOMP_NY,
+                                  e->a, LDA, e->bm, LDA, &wq, -1);
+    if (info == 0) {
+        e->lwork = (int)wq + 1;
+        e->work = malloc((size_t)e->lwork * sizeof(double));
+    }
+    if (!e->work) {
+        scd_envcomp_free(e);
+        return -ENOMEM;
+    }
+    *ret = e;
+    return 0;
+}
+
+struct scd_envcomp *scd_envcomp_free(struct scd_envcomp *e)
+{
+    if (e) {
+        free(e->rows);
+        free(e->rows_tmp);
+        free(e->a);
+        free(e->bm);
+        free(e->work);
+        free(e);
+    }
+    return NULL;
+}
+
+void scd_envcomp_reset(struct scd_envcomp *e)
+{
+    e->n_rows = 0;
+    e->trained = false;
+    e->model_mode = SCD_ENVCOMP_OFF;
+    e->used = 0;
+    e->alt_used = 0;
+    memset(e->fit, 0, sizeof(e->fit));
+}
+
+int scd_envcomp_set_params(struct scd_envcomp *e, const struct scd_envcomp_params *p)
+{
+    int r = scd_envcomp_params_check(p);
+    if (r < 0)
+        return r;
+    bool restart = p->mode != e->p.mode || p->n_nodes != e->p.n_nodes || p->n_tau != e->p.n_tau ||
+                   p->dt_s != e->p.dt_s || p->train_windows != e->p.train_windows ||
+                   memcmp(p->tau_s, e->p.tau_s, sizeof(p->tau_s)) != 0;
+    e->p = *p;
+    if (restart) {
+        scd_envcomp_reset(e);
+        memset(e->have_filt, 0, sizeof(e->have_filt));
+    }
+    e->alt_used = 0;
+    return 0;
+}
+
+/* ---- node checks and filters ---- */
+
+static void step_nodes(struct scd_envcomp *e, const struct scd_envcomp_input *in, uint64_t steps)
+{
+    const struct scd_envcomp_params *p = &e->p;
+    for (unsigned i = 0; i < p->n_nodes; i++) {
+        double t = in->temp_c ? in->temp_c[i] : NAN;
+        unsigned fl = 0;
+        if (!isfinite(t)) {
+            fl = SCD_ENVCOMP_NODE_MISSING;
+        } else if (t < p->temp_min_c || t > p->temp_max_c) {
+            fl = SCD_ENVCOMP_NODE_ABSURD;
+        } else {
+            if (e->have_ref[i] && fabs(t - e->stuck_ref[i]) <= p->stuck_tol_c) {
+                if (e->stuck_run[i] < UINT32_MAX)
+                    e->stuck_run[i]++;
+            } else {
+                e->stuck_ref[i] = t;
+                e->stuck_run[i] = 1;
+                e->have_ref[i] = true;
+            }
+            if (e->stuck_run[i] >= p->stuck_windows)
+                fl = SCD_ENVCOMP_NODE_STUCK;
+            /* the filters follow every plausible reading (a stuck one too: it is what the node
+             * says; the flag keeps it out of the model) */
+            for (unsigned k = 0; k < p->n_tau; k++) {
+                double a = p->tau_s[k] > 0.0 ? -expm1(-p->dt_s * (double)steps / p->tau_s[k]) : 1.0;
+                if (!e->have_filt[i])
+                    e->filt[i][k] = t;
+                else
+                    e->filt[i][k] += a * (t - e->filt[i][k]);
+            }
+            e->have_filt[i] = true;
+        }
+        e->flags[i] = fl;
+    }
+}
+
+static unsigned trusted_now(const struct scd_envcomp *e)
+{
+    unsigned m = 0;
+    for (unsigned i = 0; i < e->p.n_nodes; i++)
+        if (e->flags[i] == 0 && e->have_filt[i])
+            m |= 1u << i;
+    return m;
+}
+
+static void features_of(const struct scd_envcomp *e, const struct scd_envcomp_input *in, double *x,
+                        double *lf)
+{
+    for (unsigned i = 0; i < e->p.n_nodes; i++)
+        for (unsigned k = 0; k < e->p.n_tau; k++)
+            x[i * e->p.n_tau + k] = e->have_filt[i] ? e->filt[i][k] : NAN;
+    lf[0] = in->f2_hz > 0.0 && isfinite(in->f2_hz) ? log(in->f2_hz) : NAN;
+    lf[1] = in->f3_hz > 0.0 && isfinite(in->f3_hz) ? log(in->f3_hz) : NAN;
+}
+
+static double feat_of_row(const struct scd_envcomp_row *r, enum scd_envcomp_mode mode, int j)
+{
+    return mode == SCD_ENVCOMP_OUTPUT_ONLY ? r->lf[j] : r->x[j];
+}
+
+/* ---- fitting ---- */
+
+int scd_envcomp_fit_rows(struct scd_envcomp *e, enum scd_envcomp_mode mode, const int *feat,
+                         unsigned nf, struct scd_envcomp_fit *fit)
+{
+    unsigned n = e->n_rows;
+    if (nf > SCD_ENVCOMP_MAX_X || n < 2)
+        return -EINVAL;
+    struct scd_envcomp_fit f[SCD_ENVCOMP_NY];
+    memset(f, 0, sizeof(f));
+    /* features with spread; their means, scatters and ranges */
+    unsigned p = 0;
+    for (unsigned j = 0; j < nf; j++) {
+        double s = 0.0, lo = INFINITY, hi = -INFINITY;
+        for (unsigned r = 0; r < n; r++) {
+            double v = feat_of_row(&e->rows[r], mode, feat[j]);
+            if (!isfinite(v))
+                return -EINVAL;
+            s += v;
+            lo = fmin(lo, v);
+            hi = fmax(hi, v);
+        }
+        double m = s / n, ss = 0.0;
+        for (unsigned r = 0; r < n; r++) {
+            double d = feat_of_row(&e->rows[r], mode, feat[j]) - m;
+            ss += d * d;
+        }
+        double sd = sqrt(ss / (n - 1));
+        if (!(sd > 1e-12 * fmax(1.0, fabs(m))))
+            continue; /* constant: nothing to learn from it */
+        f[0].feat[p] = feat[j];
+        f[0].xbar[p] = m;
+        f[0].xsd[p] = sd;
+        f[0].xmin[p] = lo;
+        f[0].xmax[p] = hi;
+        p++;
+    }
+    if (n < e->p.min_per_param * (p + 1) || n < p + 2)
+        return -EDOM;
+    double ybar[SCD_ENVCOMP_NY], tss[SCD_ENVCOMP_NY];
+    for (int q = 0; q < SCD_ENVCOMP_NY; q++) {
+        double s = 0.0, ss = 0.0;
+        for (unsigned r = 0; r < n; r++)
+            s += e->rows[r].y[q];
+        ybar[q] = s / n;
+        for (unsigned r = 0; r < n; r++)
+            ss += (e->rows[r].y[q] - ybar[q]) * (e->rows[r].y[q] - ybar[q]);
+        tss[q] = ss;
+    }
+    double rss[SCD_ENVCOMP_NY] = {0.0, 0.0};
+    double bz[SCD_ENVCOMP_NY][SCD_ENVCOMP_MAX_X] = {{0}};
+    double rinv[SCD_ENVCOMP_MAX_X * SCD_ENVCOMP_MAX_X] = {0}; /* column-major, upper */
+    if (p > 0) {
+        double lambda = e->p.ridge * n;
+        unsigned m = n + (lambda > 0.0 ? p : 0);
+        for (unsigned j = 0; j < p; j++) {
+            double *col = e->a + (size_t)j * LDA;
+            for (unsigned r = 0; r < n; r++)
+                col[r] =
+                    (feat_of_row(&e->rows[r], mode, f[0].feat[j]) - f[0].xbar[j]) / f[0].xsd[j];
+            for (unsigned r = n; r < m; r++)
+                col[r] = r - n == j ? sqrt(lambda) : 0.0;
+        }
+        for (int q = 0; q < SCD_ENVCOMP_NY; q++) {
+            double *col = e->bm + (size_t)q * LDA;
+            for (unsigned r = 0; r < n; r++)
+                col[r] = e->rows[r].y[q] - ybar[q];
+            for (unsigned r = n; r < m; r++)
+                col[r] = 0.0;
+        }
+        int info = LAPACKE_dgels_work(LAPACK_COL_MAJOR, 'N', (int)m, (int)p, SCD_ENVCOMP_NY, e->a,
+                                      LDA, e->bm, LDA, e->work, e->lwork);
+        if (info != 0)
+            return info > 0 ? -EDOM : -EINVAL; /* info > 0: R singular (rank deficient) */
+        for (unsigned j = 0; j < p; j++)
+            for (unsigned i = 0; i <= j; i++)
+                rinv[i + j * SCD_ENVCOMP_MAX_X] = e->a[i + (size_t)j * LDA];
+        info = LAPACKE_dtrtri(LAPACK_COL_MAJOR, 'U', 'N', (int)p, rinv, SCD_ENVCOMP_MAX_X);
+        if (info != 0)
+            return info > 0 ? -EDOM : -EINVAL;
+        for (int q = 0; q < SCD_ENVCOMP_NY; q++)
+            for (unsigned j = 0; j < p; j++)
+                bz[q][j] = e->bm[j + (size_t)q * LDA];
+    }
+    for (int q = 0; q < SCD_ENVCOMP_NY; q++) {
+        for (unsigned r = 0; r < n; r++) {
+            double pr = 0.0;
+            for (unsigned j = 0; j < p; j++)
+                pr += bz[q][j] * (feat_of_row(&e->rows[r], mode, f[0].feat[j]) - f[0].xbar[j]) /
+                      f[0].xsd[j];
+            double res = e->rows[r].y[q] - ybar[q] - pr;
+            rss[q] += res * res;
+        }
+    }
+    for (int q = 0; q < SCD_ENVCOMP_NY; q++) {
+        if (q > 0)
+            memcpy(&f[q], &f[0], sizeof(f[0]));
+        f[q].p = p;
+        f[q].df = n - p - 1;
+        f[q].ybar = ybar[q];
+        double s2 = rss[q] / f[q].df;
+        f[q].sigma = sqrt(s2);
+        f[q].r2 = tss[q] > 0.0 ? 1.0 - rss[q] / tss[q] : 0.0;
+        /* cov (scaled units) = s2 Rinv Rinv^T */
+        for (unsigned i = 0; i < p; i++)
+            for (unsigned j = 0; j < p; j++) {
+                double s = 0.0;
+                for (unsigned k = (i > j ? i : j); k < p; k++)
+                    s += rinv[i + k * SCD_ENVCOMP_MAX_X] * rinv[j + k * SCD_ENVCOMP_MAX_X];
+                f[q].cov[i * p + j] = s2 * s;
+            }
+        for (unsigned j = 0; j < p; j++) {
+            f[q].b[j] = bz[q][j] / f[q].xsd[j];
+            f[q].b_se[j] = sqrt(f[q].cov[j * p + j]) / f[q].xsd[j];
+        }
+    }
+    memcpy(fit, f, sizeof(f));
+    return 0;
+}
+
+/* Feature list of a mode and node mask. */
+static unsigned feature_list(const struct scd_envcomp *e, enum scd_envcomp_mode mode,
+                             unsigned nodes, int *feat)
+{
+    unsigned nf = 0;
+    if (mode == SCD_ENVCOMP_OUTPUT_ONLY) {
+        feat[nf++] = 0;
+        feat[nf++] = 1;
+        return nf;
+    }
+    for (unsigned i = 0; i < e->p.n_nodes; i++)
+        if (nodes & (1u << i))
+            for (unsigned k = 0; k < e->p.n_tau; k++)
+                feat[nf++] = (int)(i * e->p.n_tau + k);
+    return nf;
+}
+
+/* Nodes trusted in every row and now, spanning min_span_c. */
+static unsigned covariate_nodes(const struct scd_envcomp *e)
+{
+    unsigned m = trusted_now(e);
+    for (unsigned r = 0; r < e->n_rows; r++)
+        m &= e->rows[r].trust;
+    for (unsigned i = 0; i < e->p.n_nodes; i++) {
+        if (!(m & (1u << i)))
+            continue;
+        double span = 0.0;
+        for (unsigned k = 0; k < e->p.n_tau; k++) {
+            double lo = INFINITY, hi = -INFINITY;
+            for (unsigned r = 0; r < e->n_rows; r++) {
+                lo = fmin(lo, e->rows[r].x[i * e->p.n_tau + k]);
+                hi = fmax(hi, e->rows[r].x[i * e->p.n_tau + k]);
+            }
+            span = fmax(span, hi - lo);
+        }
+        if (!(span >= e->p.min_span_c) || span == 0.0)
+            m &= ~(1u << i);
+    }
+    return m;
+}
+
+static bool rows_have_f23(const struct scd_envcomp *e)
+{
+    for (unsigned r = 0; r < e->n_rows; r++)
+        if (!isfinite(e->rows[r].lf[0]) || !isfinite(e->rows[r].lf[1]))
+            return false;
+    return e->n_rows > 0;
+}
+
+static bool try_fit(struct scd_envcomp *e)
+{
+    int feat[SCD_ENVCOMP_MAX_X];
+    enum scd_envcomp_mode want = e->p.mode;
+    if (want == SCD_ENVCOMP_COVARIATES || want == SCD_ENVCOMP_AUTO) {
+        unsigned nodes = covariate_nodes(e);
+        if (nodes) {
+            unsigned nf = feature_list(e, SCD_ENVCOMP_COVARIATES, nodes, feat);
+            if (scd_envcomp_fit_rows(e, SCD_ENVCOMP_COVARIATES, feat, nf, e->fit) == 0) {
+                e->model_mode = SCD_ENVCOMP_COVARIATES;
+                e->used = nodes;
+                return true;
+            }
+        }
+    }
+    if ((want == SCD_ENVCOMP_OUTPUT_ONLY || want == SCD_ENVCOMP_AUTO) && rows_have_f23(e)) {
+        unsigned nf = feature_list(e, SCD_ENVCOMP_OUTPUT_ONLY, 0, feat);
+        if (scd_envcomp_fit_rows(e, SCD_ENVCOMP_OUTPUT_ONLY, feat, nf, e->fit) == 0) {
+            e->model_mode = SCD_ENVCOMP_OUTPUT_ONLY;
+            e->used = 0;
+            return true;
+        }
+    }
+    return false;
+}
+
+/* ---- prediction ---- */
+
+static void predict(const struct scd_envcomp *e, const struct scd_envcomp_fit *fit, const double *x,
+                    const double *lf, struct scd_envcomp_output *ret)
+{
+    bool oo = e->model_mode == SCD_ENVCOMP_OUTPUT_ONLY;
+    double margin = oo ? e->p.range_margin_rel : e->p.range_margin_c;
+    const struct scd_envcomp_fit *f0 = &fit[0];
+    double z[SCD_ENVCOMP_MAX_X];
+    for (unsigned j = 0; j < f0->p; j++) {
+        double v = oo ? lf[f0->feat[j]] : x[f0->feat[j]];
+        if (!isfinite(v)) {
+            ret->status = SCD_ENVCOMP_ST_NO_INPUT;
+            return;
+        }
+        if (v < f0->xmin[j] - margin || v > f0->xmax[j] + margin) {
+            ret->status = SCD_ENVCOMP_ST_OUTSIDE_RANGE;
+            ret->outside_feature = f0->feat[j];
+            return;
+        }
+        z[j] = (v - f0->xbar[j]) / f0->xsd[j];
+    }
+    ret->status = SCD_ENVCOMP_ST_COMPENSATED;
+    unsigned n = f0->df + f0->p + 1;
+    for (int q = 0; q < SCD_ENVCOMP_NY; q++) {
+        const struct scd_envcomp_fit *f = &fit[q];
+        double pr = 0.0, v = f->sigma * f->sigma / n;
+        for (unsigned j = 0; j < f->p; j++) {
+            pr += f->b[j] * f->xsd[j] * z[j];
+            for (unsigned k = 0; k < f->p; k++)
+                v += z[j] * f->cov[j * f->p + k] * z[k];
+        }
+        ret->pred[q] = pr;
+        ret->pred_se[q] = sqrt(v);
+    }
+}
+
+int scd_envcomp_execute(struct scd_envcomp *e, const struct scd_envcomp_input *in,
+                        struct scd_envcomp_output *ret)
+{
+    if (!e || !in || !ret || (e->have_seq && in->seq <= e->last_seq))
+        return -EINVAL;
+    memset(ret, 0, sizeof(*ret));
+    ret->outside_feature = -1;
+    uint64_t steps = e->have_seq ? in->seq - e->last_seq : 1;
+    e->have_seq = true;
+    e->last_seq = in->seq;
+    step_nodes(e, in, steps);
+    double x[SCD_ENVCOMP_MAX_X], lf[2];
+    features_of(e, in, x, lf);
+    if (e->p.mode == SCD_ENVCOMP_OFF) {
+        ret->status = SCD_ENVCOMP_ST_OFF;
+        return 0;
+    }
+    if (!e->trained) {
+        ret->status = SCD_ENVCOMP_ST_TRAINING;
+        if (in->train && isfinite(in->y[0]) && isfinite(in->y[1])) {
+            if (e->n_rows == SCD_ENVCOMP_MAX_TRAIN) { /* still no fit: keep the newest */
+                memmove(e->rows, e->rows + 1, (e->n_rows - 1) * sizeof(e->rows[0]));
+                e->n_rows--;
+            }
+            struct scd_envcomp_row *r = &e->rows[e->n_rows++];
+            r->seq = in->seq;
+            memcpy(r->x, x, sizeof(r->x));
+            memcpy(r->lf, lf, sizeof(r->lf));
+            memcpy(r->y, in->y, sizeof(r->y));
+            r->trust = trusted_now(e);
+            if (e->n_rows >= e->p.train_windows && try_fit(e)) {
+                e->trained = true;
+                e->alt_used = 0;
+                ret->fitted_now = true;
+            }
+        }
+        ret->n_train = e->n_rows;
+        if (!e->trained)
+            return 0;
+    }
+    ret->n_train = e->n_rows;
+    ret->mode = e->model_mode;
+    const struct scd_envcomp_fit *fit = e->fit;
+    if (e->model_mode == SCD_ENVCOMP_COVARIATES) {
+        unsigned avail = e->used & trusted_now(e);
+        if (!avail) {
+            ret->status = SCD_ENVCOMP_ST_NO_INPUT;
+            return 0;
+        }
+        if (avail != e->used) { /* a node of the model went bad: the model without it */
+            if (e->alt_used != avail) {
+                int feat[SCD_ENVCOMP_MAX_X];
+                unsigned nf = feature_list(e, SCD_ENVCOMP_COVARIATES, avail, feat);
+                if (scd_envcomp_fit_rows(e, SCD_ENVCOMP_COVARIATES, feat, nf, e->alt) < 0) {
+                    ret->status = SCD_ENVCOMP_ST_NO_INPUT;
+                    return 0;
+                }
+                e->alt_used = avail;
+                ret->fitted_now = true;
+            }
+            fit = e->alt;
+        }
+    }
+    predict(e, fit, x, lf, ret);
+    return 0;
+}
+
+bool scd_envcomp_trained(const struct scd_envcomp *e)
+{
+    return e->trained;
+}
+
+enum scd_envcomp_mode scd_envcomp_model_mode(const struct scd_envcomp *e)
+{
+    return e->trained ? e->model_mode : SCD_ENVCOMP_OFF;
+}
+
+unsigned scd_envcomp_n_train(const struct scd_envcomp *e)
+{
+    return e->n_rows;
+}
+
+unsigned scd_envcomp_train_needed(const struct scd_envcomp *e)
+{
+    return e->p.train_windows;
+}
+
+const struct scd_envcomp_fit *scd_envcomp_get_fit(const struct scd_envcomp *e, int q)
+{
+    if (!e->trained || q < 0 || q >= SCD_ENVCOMP_NY)
+        return NULL;
+    return &e->fit[q];
+}
+
+unsigned scd_envcomp_node_flags(const struct scd_envcomp *e, unsigned node)
+{
+    return node < e->p.n_nodes ? e->flags[node] : 0;
+}
+
+bool scd_envcomp_node_used(const struct scd_envcomp *e, unsigned node)
+{
+    unsigned m = e->alt_used ? e->alt_used : e->used;
+    return e->trained && e->model_mode == SCD_ENVCOMP_COVARIATES && node < e->p.n_nodes &&
+           (m & (1u << node));
+}
+
+void scd_envcomp_feature_name(const struct scd_envcomp *e, int feat, char *buf, size_t len)
+{
+    if (e->model_mode == SCD_ENVCOMP_OUTPUT_ONLY || !e->p.n_tau) {
+        snprintf(buf, len, "%s", feat == 0 ? "ln_f2" : "ln_f3");
+        return;
+    }
+    unsigned i = (unsigned)feat / e->p.n_tau, k = (unsigned)feat % e->p.n_tau;
+    snprintf(buf, len, "s%u_tau%gh", i + 1, e->p.tau_s[k] / 3600.0);
+}
+
+const char *scd_envcomp_mode_name(enum scd_envcomp_mode m)
+{
+    switch (m) {
+    case SCD_ENVCOMP_OFF:
+        return "off";
+    case SCD_ENVCOMP_COVARIATES:
+        return "covariates";
+    case SCD_ENVCOMP_OUTPUT_ONLY:
+        return "output-only";
+    case SCD_ENVCOMP_AUTO:
+        return "auto";
+    }
+    return "unknown";
+}
+
+const char *scd_envcomp_status_name(enum scd_envcomp_status s)
+{
+    switch (s) {
+    case SCD_ENVCOMP_ST_OFF:
+        return "off";
+    case SCD_ENVCOMP_ST_TRAINING:
+        return "training";
+    case SCD_ENVCOMP_ST_COMPENSATED:
+        return "compensated";
+    case SCD_ENVCOMP_ST_OUTSIDE_RANGE:
+        return "outside_training_range";
+    case SCD_ENVCOMP_ST_NO_INPUT:
+        return "no_input";
+    }
+    return "unknown";
+}

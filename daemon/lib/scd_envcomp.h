@@ -1,0 +1,166 @@
+/* scd_envcomp: environmental compensation of the window means (issue 11, part 2).
+ *
+ * Learns, during commissioning, how the window means of f1 and of the MSR move with the
+ * environment, and predicts that part for later windows so that the decision engine tests only
+ * what the environment does not explain. One linear model per quantity (NY = 2):
+ *
+ *   y_q = ybar_q + sum_j b_qj (x_j - xbar_j) / sd_j + e,   y_0 = ln f1 (Hz), y_1 = ln |MSR|,
+ *
+ * with x the covariates of the mode:
+ *   SCD_ENVCOMP_COVARIATES: the nodes' air temperatures (degC), each through first-order
+ *     low-pass filters of time constants tau_s[0..n_tau-1] (0 = the temperature itself), so that
+ *     the regression finds the deck's and the pier's lags: feature j = node * n_tau + t;
+ *   SCD_ENVCOMP_OUTPUT_ONLY: ln f2 and ln f3 of the window (the deck's vertical modes, a
+ *     thermometer of the deck that scour hardly touches; bridges whose nodes report no
+ *     temperature): features 0, 1;
+ *   SCD_ENVCOMP_AUTO: covariates when at least one trusted node spans min_span_c during training,
+ *     else output-only when every training window has f2 and f3, else it keeps training.
+ *
+ * Fit: columns centred and scaled to unit standard deviation (constant columns dropped), ridge
+ * penalty lambda = ridge * N on the scaled coefficients (collinear deck nodes, lags), solved by
+ * LAPACK dgels on the augmented system [Z; sqrt(lambda) I]; coefficient covariance
+ * sigma^2 (R^T R)^-1 (R from that QR, inverted by dtrtri); sigma^2 = RSS / (N - p - 1); R^2 =
+ * 1 - RSS / TSS. The model is fitted when train_windows valid windows are in and N >=
+ * min_per_param * (p + 1) (overfitting guard); the training range of every feature is kept and a
+ * later window with a feature outside [min - margin, max + margin] is SCD_ENVCOMP_OUTSIDE_RANGE:
+ * no prediction, the caller says so instead of guessing.
+ *
+ * Bad temperatures: a node whose temperature is NaN (unknown), outside [temp_min_c, temp_max_c]
+ * (absurd) or has moved less than stuck_tol_c over stuck_windows consecutive windows (stuck) is
+ * not trusted: it is flagged (scd_envcomp_node_flags) and dropped from the model. A node not
+ * trusted in every training window is never used; a used node that goes bad later makes the
+ * model be refitted at once without it, from the kept training rows (no allocation). With no
+ * trusted node left the mode has no input: SCD_ENVCOMP_NO_INPUT.
+ *
+ * create / execute / destroy: scd_envcomp_new allocates everything (training rows, LAPACK
+ * workspace from an lwork = -1 query); scd_envcomp_execute never allocates.
+ */
+#ifndef SCD_ENVCOMP_H
+#define SCD_ENVCOMP_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#define SCD_ENVCOMP_MAX_NODES 3
+#define SCD_ENVCOMP_MAX_TAU   4
+#define SCD_ENVCOMP_MAX_X     (SCD_ENVCOMP_MAX_NODES * SCD_ENVCOMP_MAX_TAU) /* features */
+#define SCD_ENVCOMP_MAX_TRAIN 2000 /* training windows kept */
+#define SCD_ENVCOMP_NY        2    /* y: 0 = ln f1, 1 = ln |MSR| */
+
+enum scd_envcomp_mode {
+    SCD_ENVCOMP_OFF = 0,         /* "off" */
+    SCD_ENVCOMP_COVARIATES = 1,  /* "covariates" */
+    SCD_ENVCOMP_OUTPUT_ONLY = 2, /* "output-only" */
+    SCD_ENVCOMP_AUTO = 3,        /* "auto" (only as a requested mode) */
+};
+
+enum scd_envcomp_status {
+    SCD_ENVCOMP_ST_OFF = 0,           /* "off" */
+    SCD_ENVCOMP_ST_TRAINING = 1,      /* "training": no model yet */
+    SCD_ENVCOMP_ST_COMPENSATED = 2,   /* "compensated": prediction given */
+    SCD_ENVCOMP_ST_OUTSIDE_RANGE = 3, /* "outside_training_range": no prediction */
+    SCD_ENVCOMP_ST_NO_INPUT = 4,      /* "no_input": a covariate of the window is missing */
+};
+
+/* Node flags (bits of scd_envcomp_node_flags). */
+#define SCD_ENVCOMP_NODE_MISSING 1u /* no temperature */
+#define SCD_ENVCOMP_NODE_ABSURD  2u /* outside [temp_min_c, temp_max_c] */
+#define SCD_ENVCOMP_NODE_STUCK   4u /* moved < stuck_tol_c over stuck_windows windows */
+
+struct scd_envcomp_params {
+    enum scd_envcomp_mode mode;        /* requested mode; OFF: the object is not used */
+    unsigned n_nodes;                  /* temperature inputs per window, 0..MAX_NODES */
+    unsigned n_tau;                    /* 1..MAX_TAU */
+    double tau_s[SCD_ENVCOMP_MAX_TAU]; /* s, >= 0, filter time constants (0 = raw) */
+    double dt_s;                       /* s, > 0: time between consecutive sequence numbers */
+    unsigned train_windows;            /* valid windows before fitting, 2..MAX_TRAIN */
+    unsigned min_per_param;            /* training windows per fitted parameter, >= 1 */
+    double min_span_c;                 /* degC, >= 0: covariates need a trusted node spanning it */
+    double ridge;                      /* >= 0, lambda = ridge * N on unit-variance columns */
+    double range_margin_c;             /* degC, >= 0: tolerance on temperature features */
+    double range_margin_rel;           /* >= 0: tolerance on ln f2, ln f3 (0.005 = 0.5 %) */
+    double temp_min_c, temp_max_c;     /* degC: plausible air temperatures, min < max */
+    unsigned stuck_windows;            /* >= 2 */
+    double stuck_tol_c;                /* degC, >= 0 */
+};
+
+/* One window's input. */
+struct scd_envcomp_input {
+    uint64_t seq;             /* strictly increasing (filters step seq deltas) */
+    const double *temp_c;     /* degC, [n_nodes] (NaN = unknown), or NULL */
+    double f2_hz, f3_hz;      /* window means, Hz; <= 0 or NaN = not measured */
+    bool train;               /* the window may join the training set */
+    double y[SCD_ENVCOMP_NY]; /* ln f1, ln |MSR| of the window (when train) */
+};
+
+struct scd_envcomp_output {
+    enum scd_envcomp_status status;
+    enum scd_envcomp_mode mode; /* mode of the model (COVARIATES/OUTPUT_ONLY), OFF untrained */
+    unsigned n_train;           /* training windows so far (or of the model) */
+    bool fitted_now;            /* the model was (re)fitted at this call */
+    /* When status == COMPENSATED: the predicted deviation from the training mean, ln units
+     * (pred[q] = y_q(x) - ybar_q), and its standard error (intercept and coefficients). */
+    double pred[SCD_ENVCOMP_NY];
+    double pred_se[SCD_ENVCOMP_NY];
+    int outside_feature; /* OUTSIDE_RANGE: the first feature out of range, else -1 */
+};
+
+/* The fitted model of one quantity, as published (health) and persisted. */
+struct scd_envcomp_fit {
+    double ybar;                    /* ln units, mean of y over training */
+    double sigma;                   /* residual standard deviation, ln units (0.001 = 0.1 %) */
+    double r2;                      /* coefficient of determination */
+    unsigned df;                    /* N - p - 1 */
+    unsigned p;                     /* features used */
+    int feat[SCD_ENVCOMP_MAX_X];    /* [p] feature indices */
+    double xbar[SCD_ENVCOMP_MAX_X]; /* [p] feature means */
+    double xsd[SCD_ENVCOMP_MAX_X];  /* [p] feature standard deviations */
+    double b[SCD_ENVCOMP_MAX_X];    /* [p] per unit of the feature (ln y per degC or per ln f) */
+    double b_se[SCD_ENVCOMP_MAX_X]; /* [p] standard errors of b */
+    double cov[SCD_ENVCOMP_MAX_X * SCD_ENVCOMP_MAX_X];       /* [p x p] row-major, scaled units */
+    double xmin[SCD_ENVCOMP_MAX_X], xmax[SCD_ENVCOMP_MAX_X]; /* [p] training range */
+};
+
+struct scd_envcomp;
+
+/* 0 or -EINVAL (ranges above). */
+int scd_envcomp_params_check(const struct scd_envcomp_params *p);
+/* -EINVAL, -ENOMEM; *ret untouched on failure. */
+int scd_envcomp_new(const struct scd_envcomp_params *p, struct scd_envcomp **ret);
+struct scd_envcomp *scd_envcomp_free(struct scd_envcomp *e);
+/* New parameters; a change of the mode, nodes, time constants or training length restarts
+ * training (scd_envcomp_reset); other changes apply to the next window. 0 or -EINVAL. */
+int scd_envcomp_set_params(struct scd_envcomp *e, const struct scd_envcomp_params *p);
+
+/* One window: steps the filters, checks the nodes, trains or predicts. Fills *ret. 0, or
+ * -EINVAL (NULL, seq not increasing). No allocation. */
+int scd_envcomp_execute(struct scd_envcomp *e, const struct scd_envcomp_input *in,
+                        struct scd_envcomp_output *ret);
+
+/* Forget the model and the training rows (a rebaseline): training starts again; filters and
+ * node checks carry on. */
+void scd_envcomp_reset(struct scd_envcomp *e);
+
+bool scd_envcomp_trained(const struct scd_envcomp *e);
+enum scd_envcomp_mode scd_envcomp_model_mode(const struct scd_envcomp *e);
+unsigned scd_envcomp_n_train(const struct scd_envcomp *e);
+unsigned scd_envcomp_train_needed(const struct scd_envcomp *e);
+const struct scd_envcomp_fit *scd_envcomp_get_fit(const struct scd_envcomp *e, int q);
+unsigned scd_envcomp_node_flags(const struct scd_envcomp *e, unsigned node);
+bool scd_envcomp_node_used(const struct scd_envcomp *e, unsigned node);
+/* Feature name into buf ("s<node+1>_tau<h>h" or "ln_f2", "ln_f3"). */
+void scd_envcomp_feature_name(const struct scd_envcomp *e, int feat, char *buf, size_t len);
+
+/* State (jansson; scd_envcomp_json.c). to_json: malloc'ed compact JSON (caller frees), NULL on
+ * allocation failure. from_json: -EINVAL (object untouched) unless a consistent state of this
+ * version for these params. health_json: the published summary (mode, status, fits, training
+ * range, node flags), malloc'ed. */
+char *scd_envcomp_to_json(const struct scd_envcomp *e);
+int scd_envcomp_from_json(struct scd_envcomp *e, const char *json);
+char *scd_envcomp_health_json(const struct scd_envcomp *e);
+
+const char *scd_envcomp_mode_name(enum scd_envcomp_mode m);
+const char *scd_envcomp_status_name(enum scd_envcomp_status s);
+
+#endif

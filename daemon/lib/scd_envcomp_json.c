@@ -1,0 +1,287 @@
+/* scd_envcomp_json: the compensation state to and from JSON, and the health summary (jansson).
+ *
+ * State (version 1), every key required:
+ *   {"version":1, "have_seq":bool, "last_seq":N,
+ *    "nodes":[NODE x n_nodes], "rows":[ROW, ... oldest first],
+ *    "trained":bool, "mode":"covariates"|"output-only"|"off", "used":N (node bit mask),
+ *    "model":null|MODEL}
+ *   NODE  = {"filt":[x|null x n_tau] or null, "stuck_ref":x|null, "stuck_run":N, "flags":N}
+ *   ROW   = {"seq":N, "x":[x|null x n_nodes*n_tau], "lf":[x|null, x|null], "y":[x, x],
+ *            "trust":N}
+ *   MODEL = {"f":FIT, "msr":FIT} as in the health summary (written for the record; the model is
+ *           refitted from the rows on load, which gives the same numbers).
+ * Reals with 17 significant digits; NaN is null.
+ *
+ * Health summary: {"mode_requested", "mode", "status":"training"|"trained", "training_windows",
+ *   "training_needed", "nodes":[{"node":"s1", "flags":["stuck",...], "used":bool}],
+ *   "f":FIT|null, "msr":FIT|null}
+ *   FIT = {"ybar":x, "resid_sd":x, "r2":x, "df":N, "coef":[{"name":s, "b":x, "se":x,
+ *          "train_min":x, "train_max":x}]}   (b per degC, or per unit of ln f2 / ln f3)
+ */
+#include "daemon/lib/scd_envcomp.h"
+#include "daemon/lib/scd_envcomp_state.h"
+
+#include <errno.h>
+#include <jansson.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static json_t *num(double v)
+{
+    return isfinite(v) ? json_real(v) : json_null();
+}
+
+static json_t *num_array(const double *v, unsigned n)
+{
+    json_t *a = json_array();
+    for (unsigned i = 0; a && i < n; i++)
+        if (json_array_append_new(a, num(v[i])) < 0) {
+            json_decref(a);
+            return NULL;
+        }
+    return a;
+}
+
+static json_t *fit_to(const struct scd_envcomp *e, const struct scd_envcomp_fit *f)
+{
+    json_t *coef = json_array();
+    for (unsigned j = 0; coef && j < f->p; j++) {
+        char name[32];
+        scd_envcomp_feature_name(e, f->feat[j], name, sizeof(name));
+        json_array_append_new(coef, json_pack("{s:s, s:o, s:o, s:o, s:o}", "name", name, "b",
+                                              num(f->b[j]), "se", num(f->b_se[j]), "train_min",
+                                              num(f->xmin[j]), "train_max", num(f->xmax[j])));
+    }
+    return json_pack("{s:o, s:o, s:o, s:I, s:o}", "ybar", num(f->ybar), "resid_sd", num(f->sigma),
+                     "r2", num(f->r2), "df", (json_int_t)f->df, "coef", coef);
+}
+
+static json_t *model_to(const struct scd_envcomp *e)
+{
+    if (!e->trained)
+        return json_null();
+    return json_pack("{s:o, s:o}", "f", fit_to(e, &e->fit[0]), "msr", fit_to(e, &e->fit[1]));
+}
+
+char *scd_envcomp_to_json(const struct scd_envcomp *e)
+{
+    if (e->last_seq > INT64_MAX)
+        return NULL;
+    json_t *nodes = json_array(), *rows = json_array();
+    if (!nodes || !rows)
+        goto fail;
+    for (unsigned i = 0; i < e->p.n_nodes; i++) {
+        json_t *filt = e->have_filt[i] ? num_array(e->filt[i], e->p.n_tau) : json_null();
+        json_t *n = json_pack("{s:o, s:o, s:I, s:I}", "filt", filt, "stuck_ref",
+                              e->have_ref[i] ? num(e->stuck_ref[i]) : json_null(), "stuck_run",
+                              (json_int_t)e->stuck_run[i], "flags", (json_int_t)e->flags[i]);
+        if (json_array_append_new(nodes, n) < 0)
+            goto fail;
+    }
+    unsigned nx = e->p.n_nodes * e->p.n_tau;
+    for (unsigned r = 0; r < e->n_rows; r++) {
+        const struct scd_envcomp_row *w = &e->rows[r];
+        if (w->seq > INT64_MAX)
+            goto fail;
+        json_t *o = json_pack("{s:I, s:o, s:o, s:o, s:I}", "seq", (json_int_t)w->seq, "x",
+                              num_array(w->x, nx), "lf", num_array(w->lf, 2), "y",
+                              num_array(w->y, SCD_ENVCOMP_NY), "trust", (json_int_t)w->trust);
+        if (json_array_append_new(rows, o) < 0)
+            goto fail;
+    }
+    json_t *root = json_pack("{s:i, s:b, s:I, s:o, s:o, s:b, s:s, s:I, s:o}", "version", 1,
+                             "have_seq", e->have_seq, "last_seq", (json_int_t)e->last_seq, "nodes",
+                             nodes, "rows", rows, "trained", e->trained, "mode",
+                             scd_envcomp_mode_name(e->trained ? e->model_mode : SCD_ENVCOMP_OFF),
+                             "used", (json_int_t)e->used, "model", model_to(e));
+    if (!root)
+        return NULL;
+    char *out = json_dumps(root, JSON_COMPACT | JSON_REAL_PRECISION(17));
+    json_decref(root);
+    return out;
+fail:
+    json_decref(nodes);
+    json_decref(rows);
+    return NULL;
+}
+
+/* v: real, integer or null (NaN); 0 or -EINVAL. */
+static int get_num(json_t *v, bool allow_null, double *ret)
+{
+    if (json_is_null(v) && allow_null) {
+        *ret = NAN;
+        return 0;
+    }
+    if (!json_is_number(v))
+        return -EINVAL;
+    *ret = json_number_value(v);
+    return isfinite(*ret) ? 0 : -EINVAL;
+}
+
+static int get_nums(json_t *a, unsigned n, bool allow_null, double *ret)
+{
+    if (!json_is_array(a) || json_array_size(a) != n)
+        return -EINVAL;
+    for (unsigned i = 0; i < n; i++)
+        if (get_num(json_array_get(a, i), allow_null, &ret[i]) < 0)
+            return -EINVAL;
+    return 0;
+}
+
+static int get_uint(json_t *v, uint64_t max, uint64_t *ret)
+{
+    if (!json_is_integer(v) || json_integer_value(v) < 0 || (uint64_t)json_integer_value(v) > max)
+        return -EINVAL;
+    *ret = (uint64_t)json_integer_value(v);
+    return 0;
+}
+
+int scd_envcomp_from_json(struct scd_envcomp *e, const char *json)
+{
+    if (!e || !json)
+        return -EINVAL;
+    json_t *root = json_loads(json, JSON_REJECT_DUPLICATES, NULL);
+    if (!root)
+        return -EINVAL;
+    /* parse into a copy, the rows into the scratch area: e is untouched until all is valid */
+    struct scd_envcomp t = *e;
+    t.rows = e->rows_tmp;
+    t.rows_tmp = e->rows;
+    int rc = -EINVAL;
+    uint64_t u;
+    json_t *nodes = json_object_get(root, "nodes"), *rows = json_object_get(root, "rows");
+    if (!json_is_object(root) || json_object_size(root) != 9 ||
+        json_integer_value(json_object_get(root, "version")) != 1 ||
+        !json_is_integer(json_object_get(root, "version")) ||
+        !json_is_boolean(json_object_get(root, "have_seq")) ||
+        !json_is_boolean(json_object_get(root, "trained")) || !json_is_array(nodes) ||
+        json_array_size(nodes) != e->p.n_nodes || !json_is_array(rows) ||
+        json_array_size(rows) > SCD_ENVCOMP_MAX_TRAIN || !json_object_get(root, "model"))
+        goto out;
+    t.have_seq = json_is_true(json_object_get(root, "have_seq"));
+    if (get_uint(json_object_get(root, "last_seq"), INT64_MAX, &u) < 0)
+        goto out;
+    t.last_seq = u;
+    for (unsigned i = 0; i < e->p.n_nodes; i++) {
+        json_t *n = json_array_get(nodes, i), *f = json_object_get(n, "filt");
+        if (!json_is_object(n) || json_object_size(n) != 4)
+            goto out;
+        t.have_filt[i] = !json_is_null(f);
+        if (t.have_filt[i] && get_nums(f, e->p.n_tau, false, t.filt[i]) < 0)
+            goto out;
+        double sr;
+        if (get_num(json_object_get(n, "stuck_ref"), true, &sr) < 0)
+            goto out;
+        t.have_ref[i] = isfinite(sr);
+        t.stuck_ref[i] = t.have_ref[i] ? sr : 0.0;
+        if (get_uint(json_object_get(n, "stuck_run"), UINT32_MAX, &u) < 0)
+            goto out;
+        t.stuck_run[i] = (unsigned)u;
+        if (get_uint(json_object_get(n, "flags"), 7, &u) < 0)
+            goto out;
+        t.flags[i] = (unsigned)u;
+    }
+    const char *mode = json_string_value(json_object_get(root, "mode"));
+    if (!mode)
+        goto out;
+    if (strcmp(mode, "covariates") == 0)
+        t.model_mode = SCD_ENVCOMP_COVARIATES;
+    else if (strcmp(mode, "output-only") == 0)
+        t.model_mode = SCD_ENVCOMP_OUTPUT_ONLY;
+    else if (strcmp(mode, "off") == 0)
+        t.model_mode = SCD_ENVCOMP_OFF;
+    else
+        goto out;
+    t.trained = json_is_true(json_object_get(root, "trained"));
+    if (get_uint(json_object_get(root, "used"), (1u << e->p.n_nodes) - 1, &u) < 0)
+        goto out;
+    t.used = (unsigned)u;
+    if (t.trained != (t.model_mode != SCD_ENVCOMP_OFF) ||
+        (t.model_mode == SCD_ENVCOMP_COVARIATES) != (t.used != 0))
+        goto out;
+    /* rows: checked first, copied after */
+    unsigned nx = e->p.n_nodes * e->p.n_tau;
+    size_t nr = json_array_size(rows);
+    uint64_t prev = 0;
+    for (size_t r = 0; r < nr; r++) {
+        json_t *o = json_array_get(rows, r);
+        struct scd_envcomp_row w = {0};
+        if (!json_is_object(o) || json_object_size(o) != 5 ||
+            get_uint(json_object_get(o, "seq"), INT64_MAX, &u) < 0 || (r > 0 && u <= prev) ||
+            get_nums(json_object_get(o, "x"), nx, true, w.x) < 0 ||
+            get_nums(json_object_get(o, "lf"), 2, true, w.lf) < 0 ||
+            get_nums(json_object_get(o, "y"), SCD_ENVCOMP_NY, false, w.y) < 0)
+            goto out;
+        prev = u;
+        if (get_uint(json_object_get(o, "trust"), (1u << e->p.n_nodes) - 1, &u) < 0)
+            goto out;
+    }
+    if (t.have_seq && nr > 0 && prev > t.last_seq)
+        goto out;
+    for (size_t r = 0; r < nr; r++) {
+        json_t *o = json_array_get(rows, r);
+        struct scd_envcomp_row *w = &t.rows[r];
+        memset(w, 0, sizeof(*w));
+        w->seq = (uint64_t)json_integer_value(json_object_get(o, "seq"));
+        (void)get_nums(json_object_get(o, "x"), nx, true, w->x);
+        for (unsigned j = nx; j < SCD_ENVCOMP_MAX_X; j++)
+            w->x[j] = NAN;
+        (void)get_nums(json_object_get(o, "lf"), 2, true, w->lf);
+        (void)get_nums(json_object_get(o, "y"), SCD_ENVCOMP_NY, false, w->y);
+        w->trust = (unsigned)json_integer_value(json_object_get(o, "trust"));
+    }
+    t.n_rows = (unsigned)nr;
+    t.alt_used = 0;
+    if (t.trained) {
+        int feat[SCD_ENVCOMP_MAX_X];
+        unsigned nf = 0;
+        if (t.model_mode == SCD_ENVCOMP_OUTPUT_ONLY) {
+            feat[nf++] = 0;
+            feat[nf++] = 1;
+        } else {
+            for (unsigned i = 0; i < e->p.n_nodes; i++)
+                if (t.used & (1u << i))
+                    for (unsigned k = 0; k < e->p.n_tau; k++)
+                        feat[nf++] = (int)(i * e->p.n_tau + k);
+        }
+        struct scd_envcomp_fit fit[SCD_ENVCOMP_NY];
+        if (scd_envcomp_fit_rows(&t, t.model_mode, feat, nf, fit) < 0)
+            goto out; /* the rows do not make a model: not a state we wrote */
+        memcpy(t.fit, fit, sizeof(fit));
+    }
+    *e = t;
+    rc = 0;
+out:
+    json_decref(root);
+    return rc;
+}
+
+char *scd_envcomp_health_json(const struct scd_envcomp *e)
+{
+    static const char *const flag_names[] = {"missing", "absurd", "stuck"};
+    json_t *nodes = json_array();
+    for (unsigned i = 0; nodes && i < e->p.n_nodes; i++) {
+        json_t *fl = json_array();
+        for (unsigned b = 0; fl && b < 3; b++)
+            if (e->flags[i] & (1u << b))
+                json_array_append_new(fl, json_string(flag_names[b]));
+        char name[16];
+        snprintf(name, sizeof(name), "s%u", i + 1);
+        json_array_append_new(nodes, json_pack("{s:s, s:o, s:b}", "node", name, "flags", fl, "used",
+                                               scd_envcomp_node_used(e, i)));
+    }
+    json_t *root = json_pack(
+        "{s:s, s:s, s:s, s:I, s:I, s:o, s:o, s:o}", "mode_requested",
+        scd_envcomp_mode_name(e->p.mode), "mode", scd_envcomp_mode_name(scd_envcomp_model_mode(e)),
+        "status", e->trained ? "trained" : "training", "training_windows", (json_int_t)e->n_rows,
+        "training_needed", (json_int_t)e->p.train_windows, "nodes", nodes, "f",
+        e->trained ? fit_to(e, e->alt_used ? &e->alt[0] : &e->fit[0]) : json_null(), "msr",
+        e->trained ? fit_to(e, e->alt_used ? &e->alt[1] : &e->fit[1]) : json_null());
+    if (!root)
+        return NULL;
+    char *out = json_dumps(root, JSON_COMPACT | JSON_REAL_PRECISION(17));
+    json_decref(root);
+    return out;
+}

@@ -1,0 +1,53 @@
+/* scd_envcomp_state: the internal state of scd_envcomp, shared by scd_envcomp.c (the numbers)
+ * and scd_envcomp_json.c (persistence and the health summary). Not for other modules. */
+#ifndef SCD_ENVCOMP_STATE_H
+#define SCD_ENVCOMP_STATE_H
+
+#include "daemon/lib/scd_envcomp.h"
+
+/* One training window. */
+struct scd_envcomp_row {
+    uint64_t seq;
+    double x[SCD_ENVCOMP_MAX_X]; /* filtered temperatures, degC (NaN: node never seen) */
+    double lf[2];                /* ln f2, ln f3 (NaN: not measured) */
+    double y[SCD_ENVCOMP_NY];    /* ln f1, ln |MSR| */
+    unsigned trust;              /* bit i: node i trusted in this window */
+};
+
+struct scd_envcomp {
+    struct scd_envcomp_params p;
+    /* filters and node checks (carry on through a reset) */
+    bool have_seq;
+    uint64_t last_seq;
+    bool have_filt[SCD_ENVCOMP_MAX_NODES];
+    double filt[SCD_ENVCOMP_MAX_NODES][SCD_ENVCOMP_MAX_TAU]; /* degC */
+    bool have_ref[SCD_ENVCOMP_MAX_NODES];
+    double stuck_ref[SCD_ENVCOMP_MAX_NODES]; /* degC, start of the current still run */
+    unsigned stuck_run[SCD_ENVCOMP_MAX_NODES];
+    unsigned flags[SCD_ENVCOMP_MAX_NODES];
+    /* training rows, [n_rows] oldest first, capacity SCD_ENVCOMP_MAX_TRAIN */
+    unsigned n_rows;
+    struct scd_envcomp_row *rows;
+    struct scd_envcomp_row *rows_tmp; /* same capacity: scd_envcomp_from_json parses into it */
+    /* the model: fitted on `used` nodes (bit mask; covariates) or on ln f2, ln f3 */
+    bool trained;
+    enum scd_envcomp_mode model_mode;
+    unsigned used;
+    struct scd_envcomp_fit fit[SCD_ENVCOMP_NY];
+    /* the model refitted without nodes that went bad (not persisted: rebuilt from the rows) */
+    unsigned alt_used; /* 0 = none */
+    struct scd_envcomp_fit alt[SCD_ENVCOMP_NY];
+    /* LAPACK workspace, sized in _new */
+    double *a;  /* [lda x MAX_X] column-major */
+    double *bm; /* [lda x NY] */
+    double *work;
+    int lwork;
+};
+
+/* Fit both quantities on the rows with the features feat[0..nf-1] (columns with no spread are
+ * dropped) into fit[NY]. 0, -EDOM (too few rows for the features: the overfitting guard, or
+ * LAPACK refused a rank-deficient system), -EINVAL. */
+int scd_envcomp_fit_rows(struct scd_envcomp *e, enum scd_envcomp_mode mode, const int *feat,
+                         unsigned nf, struct scd_envcomp_fit *fit);
+
+#endif

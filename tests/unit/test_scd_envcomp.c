@@ -1,0 +1,435 @@
+/* Tests of the environmental compensation model (daemon/lib/scd_envcomp.h) against known
+ * answers: a synthetic linear temperature law with normal noise whose coefficients are known,
+ * so that the fitted coefficients must lie within their standard errors at the stated rate
+ * (normal theory: |b - b_true| < 2 SE in 95.4 % of fits); a scour step (f1 -2 %, MSR -5 %) must
+ * stand out of the prediction, a temperature swing inside the training range must not; a
+ * temperature outside the training range, stuck and absurd temperatures, the output-only mode
+ * and the state round trip. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include "daemon/lib/scd_envcomp.h"
+#include "tests/unit/test_scd_decision_rng.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define DAY 86400.0
+#define DT  1000.0
+
+/* the law: ln f1 = ln 1.4247 + BF1 * T1 + BF2 * T2, ln MSR = ln 0.0949 + BM1 T1 + BM2 T2 (per
+ * degC; from bridge-sim modes: deck +8 degC f1 -0.60 %, MSR +8.07 %; pier +8 degC f1 -1.10 %,
+ * MSR -4.65 %) */
+#define BF1 (log(1.0 - 0.0060) / 8.0)
+#define BF2 (log(1.0 - 0.0110) / 8.0)
+#define BM1 (log(1.0 + 0.0807) / 8.0)
+#define BM2 (log(1.0 - 0.0465) / 8.0)
+#define SF  0.003 /* window-mean noise of ln f1 */
+#define SM  0.012 /* of ln MSR */
+
+static void params_default(struct scd_envcomp_params *p, unsigned n_nodes)
+{
+    memset(p, 0, sizeof(*p));
+    p->mode = SCD_ENVCOMP_COVARIATES;
+    p->n_nodes = n_nodes;
+    p->n_tau = 1;
+    p->tau_s[0] = 0.0;
+    p->dt_s = DT;
+    p->train_windows = 87;
+    p->min_per_param = 5;
+    p->min_span_c = 3.0;
+    p->ridge = 0.0;
+    p->range_margin_c = 1.0;
+    p->range_margin_rel = 0.005;
+    p->temp_min_c = -50.0;
+    p->temp_max_c = 80.0;
+    p->stuck_windows = 12;
+    p->stuck_tol_c = 0.005;
+}
+
+/* Deck and pier air temperature at window k: the deck swings 6 degC a day, the pier 3 degC
+ * three hours later, plus a little independent scatter (the sensors). */
+static void temps_at(struct trng *g, uint64_t k, double *t)
+{
+    double ph = 2.0 * M_PI * (double)k * DT / DAY;
+    t[0] = 10.0 + 6.0 * sin(ph) + 0.3 * trng_normal(g);
+    t[1] = 10.0 + 3.0 * sin(ph - 2.0 * M_PI * 3.0 / 24.0) + 0.3 * trng_normal(g);
+    t[2] = t[0] + 0.2 * trng_normal(g);
+}
+
+static void window_in(struct trng *g, uint64_t k, double *t, double df, double dm, bool train,
+                      struct scd_envcomp_input *in)
+{
+    temps_at(g, k, t);
+    memset(in, 0, sizeof(*in));
+    in->seq = k + 1;
+    in->temp_c = t;
+    in->train = train;
+    in->y[0] = log(1.4247) + BF1 * t[0] + BF2 * t[1] + SF * trng_normal(g) + log1p(df);
+    in->y[1] = log(0.0949) + BM1 * t[0] + BM2 * t[1] + SM * trng_normal(g) + log1p(dm);
+}
+
+static void train(struct scd_envcomp *e, struct trng *g, uint64_t *k)
+{
+    struct scd_envcomp_output o;
+    double t[3];
+    struct scd_envcomp_input in;
+    for (unsigned i = 0; i < 87; i++, (*k)++) {
+        window_in(g, *k, t, 0, 0, true, &in);
+        assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+        assert_int_equal(o.fitted_now, i == 86);
+        assert_int_equal(o.status, i == 86 ? SCD_ENVCOMP_ST_COMPENSATED : SCD_ENVCOMP_ST_TRAINING);
+    }
+    assert_true(scd_envcomp_trained(e));
+}
+
+/* z of a window: (measured - predicted) / sqrt(sigma^2 + se^2), per quantity. */
+static void z_of(const struct scd_envcomp *e, const struct scd_envcomp_input *in,
+                 const struct scd_envcomp_output *o, double *z)
+{
+    for (int q = 0; q < 2; q++) {
+        const struct scd_envcomp_fit *f = scd_envcomp_get_fit(e, q);
+        double s = sqrt(f->sigma * f->sigma + o->pred_se[q] * o->pred_se[q]);
+        z[q] = (in->y[q] - f->ybar - o->pred[q]) / s;
+    }
+}
+
+static void test_coefficients_within_se(void **state)
+{
+    (void)state;
+    struct scd_envcomp_params p;
+    params_default(&p, 2);
+    int within = 0, total = 0;
+    double r2_min = 1.0;
+    for (uint64_t seed = 1; seed <= 200; seed++) {
+        struct scd_envcomp *e;
+        assert_int_equal(scd_envcomp_new(&p, &e), 0);
+        struct trng g;
+        trng_seed(&g, seed);
+        uint64_t k = 0;
+        train(e, &g, &k);
+        const double truth[2][2] = {{BF1, BF2}, {BM1, BM2}};
+        for (int q = 0; q < 2; q++) {
+            const struct scd_envcomp_fit *f = scd_envcomp_get_fit(e, q);
+            assert_int_equal(f->p, 2);
+            assert_int_equal(f->df, 87 - 3);
+            for (unsigned j = 0; j < 2; j++) {
+                total++;
+                within += fabs(f->b[j] - truth[q][f->feat[j]]) < 2.0 * f->b_se[j];
+            }
+            /* the residual scatter estimates the noise: chi-square with 84 df, 5 sigma */
+            double s = q == 0 ? SF : SM;
+            assert_true(fabs(f->sigma / s - 1.0) < 5.0 * sqrt(0.5 / 84));
+            if (q == 0 && f->r2 < r2_min)
+                r2_min = f->r2;
+        }
+        scd_envcomp_free(e);
+    }
+    double frac = (double)within / total;
+    print_message("coefficients within 2 SE: %d / %d = %.3f; R^2(f1) >= %.3f\n", within, total,
+                  frac, r2_min);
+    /* 800 coefficients (correlated in pairs): 95.4 % expected; [0.92, 0.985] is > 4 binomial
+     * standard errors wide each side */
+    assert_true(frac > 0.92 && frac < 0.985);
+    assert_true(r2_min > 0.5);
+}
+
+static void test_scour_detected_swing_not(void **state)
+{
+    (void)state;
+    struct scd_envcomp_params p;
+    params_default(&p, 3);
+    p.n_tau = 3;
+    p.tau_s[1] = 3 * 3600.0;
+    p.tau_s[2] = 12 * 3600.0;
+    p.ridge = 0.01;
+    struct scd_envcomp *e;
+    assert_int_equal(scd_envcomp_new(&p, &e), 0);
+    struct trng g;
+    trng_seed(&g, 7);
+    uint64_t k = 0;
+    train(e, &g, &k);
+    const struct scd_envcomp_fit *f = scd_envcomp_get_fit(e, 0);
+    assert_int_equal(f->p, 9);
+    struct scd_envcomp_input in;
+    struct scd_envcomp_output o;
+    double t[3], z[2], zmax = 0.0;
+    /* a second day of temperature swings: nothing beyond 4 sigma (one-sided tail 3e-5 per
+     * window and quantity) */
+    for (unsigned i = 0; i < 87; i++, k++) {
+        window_in(&g, k, t, 0, 0, false, &in);
+        assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+        if (o.status != SCD_ENVCOMP_ST_COMPENSATED)
+            continue; /* a sensor scatter outside the 1 degC margin */
+        z_of(e, &in, &o, z);
+        zmax = fmax(zmax, fmax(fabs(z[0]), fabs(z[1])));
+    }
+    assert_true(zmax < 4.0);
+    /* scour: f1 -2 %, MSR -5 % in the same weather: f 6.7 sigma, MSR 4.2 sigma down */
+    int caught_f = 0, caught_m = 0, n = 0;
+    for (unsigned i = 0; i < 40; i++, k++) {
+        window_in(&g, k, t, -0.02, -0.05, false, &in);
+        assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+        if (o.status != SCD_ENVCOMP_ST_COMPENSATED)
+            continue;
+        z_of(e, &in, &o, z);
+        n++;
+        caught_f += z[0] < -3.0;
+        caught_m += z[1] < -2.0;
+    }
+    print_message("second day |z| max %.2f; scour windows f z < -3: %d / %d, MSR z < -2: %d\n",
+                  zmax, caught_f, n, caught_m);
+    assert_true(n >= 30);
+    assert_true(caught_f >= n - 1);
+    assert_true(caught_m >= n * 3 / 4);
+    scd_envcomp_free(e);
+}
+
+static void test_outside_range(void **state)
+{
+    (void)state;
+    struct scd_envcomp_params p;
+    params_default(&p, 2);
+    struct scd_envcomp *e;
+    assert_int_equal(scd_envcomp_new(&p, &e), 0);
+    struct trng g;
+    trng_seed(&g, 3);
+    uint64_t k = 0;
+    train(e, &g, &k);
+    const struct scd_envcomp_fit *f = scd_envcomp_get_fit(e, 0);
+    double t[3] = {f->xmax[0] + 2.0, 10.0, 0};
+    struct scd_envcomp_input in = {.seq = ++k, .temp_c = t};
+    struct scd_envcomp_output o;
+    assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+    assert_int_equal(o.status, SCD_ENVCOMP_ST_OUTSIDE_RANGE);
+    assert_int_equal(o.outside_feature, f->feat[0]);
+    /* within the margin: a prediction */
+    t[0] = f->xmax[0] + 0.5;
+    in.seq = ++k;
+    assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+    assert_int_equal(o.status, SCD_ENVCOMP_ST_COMPENSATED);
+    scd_envcomp_free(e);
+}
+
+static void test_stuck_and_absurd(void **state)
+{
+    (void)state;
+    struct scd_envcomp_params p;
+    params_default(&p, 3);
+    struct scd_envcomp *e;
+    assert_int_equal(scd_envcomp_new(&p, &e), 0);
+    struct trng g;
+    trng_seed(&g, 11);
+    struct scd_envcomp_input in;
+    struct scd_envcomp_output o;
+    double t[3];
+    /* S3 stuck at 12.34 degC all through training: flagged, never used */
+    for (uint64_t k = 0; k < 87; k++) {
+        window_in(&g, k, t, 0, 0, true, &in);
+        t[2] = 12.34;
+        assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+        assert_int_equal(scd_envcomp_node_flags(e, 2),
+                         k + 1 >= p.stuck_windows ? SCD_ENVCOMP_NODE_STUCK : 0u);
+    }
+    assert_true(scd_envcomp_trained(e));
+    assert_true(scd_envcomp_node_used(e, 0));
+    assert_true(scd_envcomp_node_used(e, 1));
+    assert_false(scd_envcomp_node_used(e, 2));
+    assert_int_equal(scd_envcomp_get_fit(e, 0)->p, 2);
+    /* S1 reads 200 degC: absurd, dropped, the model refitted on S2 alone */
+    window_in(&g, 87, t, 0, 0, false, &in);
+    t[0] = 200.0;
+    t[2] = 12.34;
+    assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+    assert_int_equal(scd_envcomp_node_flags(e, 0), SCD_ENVCOMP_NODE_ABSURD);
+    assert_false(scd_envcomp_node_used(e, 0));
+    assert_true(scd_envcomp_node_used(e, 1));
+    assert_true(o.fitted_now);
+    assert_int_equal(o.status, SCD_ENVCOMP_ST_COMPENSATED);
+    char *h = scd_envcomp_health_json(e);
+    assert_non_null(h);
+    assert_non_null(strstr(h, "{\"node\":\"s1\",\"flags\":[\"absurd\"],\"used\":false}"));
+    assert_non_null(strstr(h, "{\"node\":\"s3\",\"flags\":[\"stuck\"],\"used\":false}"));
+    free(h);
+    /* S2 missing too: no input left */
+    t[1] = NAN;
+    in.seq = 89;
+    assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+    assert_int_equal(o.status, SCD_ENVCOMP_ST_NO_INPUT);
+    /* S1 back: the full model again (S1 and S2) */
+    window_in(&g, 89, t, 0, 0, false, &in);
+    t[2] = 12.34;
+    assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+    assert_int_equal(o.status, SCD_ENVCOMP_ST_COMPENSATED);
+    assert_true(scd_envcomp_node_used(e, 0));
+    scd_envcomp_free(e);
+}
+
+static void test_no_span_no_model(void **state)
+{
+    (void)state;
+    /* still air: every node constant (hence stuck), covariates never train; auto without
+     * f2/f3 neither */
+    struct scd_envcomp_params p;
+    params_default(&p, 3);
+    p.mode = SCD_ENVCOMP_AUTO;
+    struct scd_envcomp *e;
+    assert_int_equal(scd_envcomp_new(&p, &e), 0);
+    double t[3] = {10, 10, 10};
+    struct scd_envcomp_output o;
+    for (uint64_t k = 0; k < 200; k++) {
+        struct scd_envcomp_input in = {.seq = k + 1, .temp_c = t, .train = true, .y = {0.3, -2.3}};
+        assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+        assert_int_equal(o.status, SCD_ENVCOMP_ST_TRAINING);
+    }
+    assert_false(scd_envcomp_trained(e));
+    assert_int_equal(scd_envcomp_node_flags(e, 1), SCD_ENVCOMP_NODE_STUCK);
+    scd_envcomp_free(e);
+}
+
+static void test_output_only(void **state)
+{
+    (void)state;
+    /* f2, f3 follow the deck (bridge-sim modes: deck +8 degC: f2 -3.99 %, f3 -4.01 %), f1 and
+     * MSR follow the deck too (pier held at 10 degC): the model must learn f1 and MSR from f2,
+     * f3 alone */
+    struct scd_envcomp_params p;
+    params_default(&p, 0);
+    p.mode = SCD_ENVCOMP_AUTO;
+    p.ridge = 0.01;
+    struct scd_envcomp *e;
+    assert_int_equal(scd_envcomp_new(&p, &e), 0);
+    struct trng g;
+    trng_seed(&g, 5);
+    struct scd_envcomp_output o;
+    double zmax = 0.0;
+    int caught = 0;
+    for (uint64_t k = 0; k < 87 + 87 + 20; k++) {
+        double td = 6.0 * sin(2.0 * M_PI * (double)k * DT / DAY);
+        bool scour = k >= 174;
+        struct scd_envcomp_input in = {.seq = k + 1, .train = k < 87};
+        in.f2_hz = 5.6043 * exp(log(1 - 0.0399) / 8 * td + 0.001 * trng_normal(&g));
+        in.f3_hz = 7.6969 * exp(log(1 - 0.0401) / 8 * td + 0.001 * trng_normal(&g));
+        in.y[0] = log(1.4247) + BF1 * td + SF * trng_normal(&g) + (scour ? log(0.98) : 0);
+        in.y[1] = log(0.0949) + BM1 * td + SM * trng_normal(&g) + (scour ? log(0.95) : 0);
+        assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+        if (k < 86) {
+            assert_int_equal(o.status, SCD_ENVCOMP_ST_TRAINING);
+            continue;
+        }
+        assert_int_equal(o.mode, SCD_ENVCOMP_OUTPUT_ONLY);
+        if (o.status != SCD_ENVCOMP_ST_COMPENSATED)
+            continue;
+        double z[2];
+        z_of(e, &in, &o, z);
+        if (!scour)
+            zmax = fmax(zmax, fmax(fabs(z[0]), fabs(z[1])));
+        else
+            caught += z[0] < -3.0 && z[1] < -2.0;
+    }
+    const struct scd_envcomp_fit *f = scd_envcomp_get_fit(e, 1);
+    print_message("output-only: MSR R^2 %.3f, healthy |z| max %.2f, scour caught %d / 20\n", f->r2,
+                  zmax, caught);
+    assert_true(f->r2 > 0.9);
+    assert_true(zmax < 4.0);
+    assert_true(caught >= 14);
+    scd_envcomp_free(e);
+}
+
+static void test_state_round_trip(void **state)
+{
+    (void)state;
+    struct scd_envcomp_params p;
+    params_default(&p, 3);
+    p.n_tau = 2;
+    p.tau_s[1] = 3 * 3600.0;
+    p.ridge = 0.01;
+    struct scd_envcomp *a, *b;
+    assert_int_equal(scd_envcomp_new(&p, &a), 0);
+    assert_int_equal(scd_envcomp_new(&p, &b), 0);
+    struct trng g;
+    trng_seed(&g, 9);
+    struct scd_envcomp_input in;
+    struct scd_envcomp_output oa, ob;
+    double t[3];
+    for (int phase = 0; phase < 2; phase++) { /* half-way through training, then trained */
+        for (uint64_t k = phase * 50; k < (uint64_t)(phase ? 120 : 50); k++) {
+            window_in(&g, k, t, 0, 0, true, &in);
+            assert_int_equal(scd_envcomp_execute(a, &in, &oa), 0);
+        }
+        char *ja = scd_envcomp_to_json(a);
+        assert_non_null(ja);
+        assert_int_equal(scd_envcomp_from_json(b, ja), 0);
+        char *jb = scd_envcomp_to_json(b);
+        assert_string_equal(ja, jb);
+        free(jb);
+        /* corrupt documents leave b as it was */
+        char *bad = strdup(ja);
+        char *v = strstr(bad, "\"version\":1");
+        v[10] = '2';
+        assert_int_equal(scd_envcomp_from_json(b, bad), -EINVAL);
+        assert_int_equal(scd_envcomp_from_json(b, "{}"), -EINVAL);
+        assert_int_equal(scd_envcomp_from_json(b, "[1,2"), -EINVAL);
+        jb = scd_envcomp_to_json(b);
+        assert_string_equal(ja, jb);
+        free(jb);
+        free(bad);
+        free(ja);
+    }
+    assert_true(scd_envcomp_trained(b));
+    window_in(&g, 120, t, 0, 0, false, &in);
+    assert_int_equal(scd_envcomp_execute(a, &in, &oa), 0);
+    assert_int_equal(scd_envcomp_execute(b, &in, &ob), 0);
+    assert_int_equal(oa.status, SCD_ENVCOMP_ST_COMPENSATED);
+    assert_memory_equal(oa.pred, ob.pred, sizeof(oa.pred));
+    assert_memory_equal(oa.pred_se, ob.pred_se, sizeof(oa.pred_se));
+    /* a rebaseline retrains */
+    scd_envcomp_reset(b);
+    assert_false(scd_envcomp_trained(b));
+    assert_int_equal(scd_envcomp_n_train(b), 0);
+    scd_envcomp_free(a);
+    scd_envcomp_free(b);
+}
+
+static void test_params_check(void **state)
+{
+    (void)state;
+    struct scd_envcomp_params p;
+    params_default(&p, 3);
+    assert_int_equal(scd_envcomp_params_check(&p), 0);
+    struct scd_envcomp_params q = p;
+    q.n_tau = 0;
+    assert_int_equal(scd_envcomp_params_check(&q), -EINVAL);
+    q = p;
+    q.temp_min_c = q.temp_max_c;
+    assert_int_equal(scd_envcomp_params_check(&q), -EINVAL);
+    q = p;
+    q.train_windows = SCD_ENVCOMP_MAX_TRAIN + 1;
+    assert_int_equal(scd_envcomp_params_check(&q), -EINVAL);
+    q = p;
+    q.tau_s[0] = -1;
+    assert_int_equal(scd_envcomp_params_check(&q), -EINVAL);
+    struct scd_envcomp *e = NULL;
+    assert_int_equal(scd_envcomp_new(&q, &e), -EINVAL);
+    assert_null(e);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_coefficients_within_se),
+        cmocka_unit_test(test_scour_detected_swing_not),
+        cmocka_unit_test(test_outside_range),
+        cmocka_unit_test(test_stuck_and_absurd),
+        cmocka_unit_test(test_no_span_no_model),
+        cmocka_unit_test(test_output_only),
+        cmocka_unit_test(test_state_round_trip),
+        cmocka_unit_test(test_params_check),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
