@@ -450,7 +450,9 @@ int scd_envcomp_execute(struct scd_envcomp *e, const struct scd_envcomp_input *i
             ret->status = SCD_ENVCOMP_ST_NO_INPUT;
             return 0;
         }
-        if (avail != e->used) { /* a node of the model went bad: the model without it */
+        if (avail == e->used) {
+            e->alt_used = 0;
+        } else { /* a node of the model went bad: the model without it */
             if (e->alt_used != avail) {
                 int feat[SCD_ENVCOMP_MAX_X];
                 unsigned nf = feature_list(e, SCD_ENVCOMP_COVARIATES, avail, feat);
