@@ -61,6 +61,14 @@ enum scd_cfg_test {
     SCD_CFG_TEST_TTEST,  /* two-sample (Welch) t-test at level alpha */
 };
 
+/* [compensation] mode (values as enum scd_envcomp_mode). */
+enum scd_cfg_comp_mode {
+    SCD_CFG_COMP_OFF = 0,
+    SCD_CFG_COMP_COVARIATES = 1,
+    SCD_CFG_COMP_OUTPUT_ONLY = 2,
+    SCD_CFG_COMP_AUTO = 3,
+};
+
 /* [mqtt] commands: when scourd acts on the commands it receives (scourd(8), COMMANDS). */
 enum scd_cfg_commands {
     SCD_CFG_COMMANDS_AUTHENTICATED, /* only with username, password_file and tls set: a broker
@@ -157,6 +165,22 @@ struct scd_config {
         unsigned min_window_segments; /* valid segments a window needs for a verdict;
                                          2..segments_per_window; default 6 [study] */
     } decision;
+    struct {
+        enum scd_cfg_comp_mode mode; /* default auto (scd_decision.h "Compensation") */
+        double training_h;           /* commissioning that trains the model, h; 1..500; 24 */
+        double tau_fast_h, tau_mid_h, tau_slow_h; /* smoothing time constants, h; 0..240;
+                                                     0, 3, 12 */
+        unsigned min_windows_per_param;           /* overfitting guard; 1..100; default 5 */
+        double min_span_c;                        /* degC; 0..50; default 3 */
+        double ridge;                             /* fraction of the windows; 0..10; default 0.01 */
+        double range_margin_c;                    /* degC; 0..20; default 1 */
+        double range_margin_rel;                  /* fraction; 0..0.5; default 0.005 */
+        double temp_min_c, temp_max_c;            /* degC; -100..100; default -50, 80 */
+        unsigned stuck_windows;                   /* 2..10000; default 22 */
+        double stuck_tol_c;                       /* degC; 0..1; default 0.005 */
+        double f2_band_low_hz, f2_band_high_hz;   /* second FDD band (f2), Hz; default 4.6, 6.6 */
+        double f3_band_low_hz, f3_band_high_hz;   /* third (f3), Hz; default 6.6, 9.0 */
+    } compensation;
     struct {
         size_t n; /* 0 (no depth estimate) or 2..SCD_CONFIG_CAL_MAX; default 0 */
         struct scd_config_cal_point point[SCD_CONFIG_CAL_MAX]; /* [calibration] point lines,

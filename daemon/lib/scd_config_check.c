@@ -213,6 +213,35 @@ static int check_mqtt(const struct scd_config *cfg, const struct scd_config_msg 
     return 0;
 }
 
+/* [compensation]: temperature limits in order, f2/f3 bands ordered and below Nyquist. */
+static int check_compensation(const struct scd_config *cfg, const struct scd_config_msg *m)
+{
+    const char *s = "compensation";
+    char a[32], b[32];
+    if (!(cfg->compensation.temp_min_c < cfg->compensation.temp_max_c))
+        return scd_config_fail(m, blame(m, s, "temp_min_c", "temp_max_c"), s, "temp_min_c",
+                               "value %s out of range (-100 <= x < temp_max_c = %s)",
+                               scd_config_fmt_double(a, cfg->compensation.temp_min_c),
+                               scd_config_fmt_double(b, cfg->compensation.temp_max_c));
+    double nyq = cfg->analysis.sample_rate_hz / cfg->analysis.decimation / 2;
+    const double lo[2] = {cfg->compensation.f2_band_low_hz, cfg->compensation.f3_band_low_hz};
+    const double hi[2] = {cfg->compensation.f2_band_high_hz, cfg->compensation.f3_band_high_hz};
+    static const char *const klo[2] = {"f2_band_low_hz", "f3_band_low_hz"};
+    static const char *const khi[2] = {"f2_band_high_hz", "f3_band_high_hz"};
+    for (int i = 0; i < 2; i++) {
+        if (!(lo[i] < hi[i]))
+            return scd_config_fail(m, blame(m, s, klo[i], khi[i]), s, klo[i],
+                                   "value %s out of range (0 < x < %s = %s)",
+                                   scd_config_fmt_double(a, lo[i]), khi[i],
+                                   scd_config_fmt_double(b, hi[i]));
+        if (!(hi[i] < nyq))
+            return scd_config_fail(m, blame(m, s, khi[i], khi[i]), s, khi[i],
+                                   "value %s out of range (x < sample_rate_hz/decimation/2 = %s)",
+                                   scd_config_fmt_double(a, hi[i]), scd_config_fmt_double(b, nyq));
+    }
+    return 0;
+}
+
 int scd_config_check_all(const struct scd_config *cfg, const struct scd_config_msg *m)
 {
     int r;
@@ -234,7 +263,8 @@ int scd_config_check_all(const struct scd_config *cfg, const struct scd_config_m
         return scd_config_fail(m, m->cal_lines ? m->cal_lines[0] : 0, "calibration", "point",
                                "a curve needs at least 2 points");
     if ((r = check_can(cfg, m)) < 0 || (r = check_analysis(cfg, m)) < 0 ||
-        (r = check_decision(cfg, m)) < 0 || (r = check_mqtt(cfg, m)) < 0)
+        (r = check_decision(cfg, m)) < 0 || (r = check_compensation(cfg, m)) < 0 ||
+        (r = check_mqtt(cfg, m)) < 0)
         return r;
     return 0;
 }

@@ -22,6 +22,9 @@ static const char *const msr_names[] = {"svd", "cross", "crossref", NULL};
 static const int msr_vals[] = {SCD_CFG_MSR_SVD, SCD_CFG_MSR_CROSS, SCD_CFG_MSR_CROSSREF};
 static const char *const test_names[] = {"ksigma", "ttest", NULL};
 static const int test_vals[] = {SCD_CFG_TEST_KSIGMA, SCD_CFG_TEST_TTEST};
+static const char *const comp_names[] = {"off", "covariates", "output-only", "auto", NULL};
+static const int comp_vals[] = {SCD_CFG_COMP_OFF, SCD_CFG_COMP_COVARIATES, SCD_CFG_COMP_OUTPUT_ONLY,
+                                SCD_CFG_COMP_AUTO};
 static const char *const commands_names[] = {"authenticated", "always", "never", NULL};
 static const int commands_vals[] = {SCD_CFG_COMMANDS_AUTHENTICATED, SCD_CFG_COMMANDS_ALWAYS,
                                     SCD_CFG_COMMANDS_NEVER};
@@ -60,6 +63,9 @@ const struct scd_config_section scd_config_sections[] = {
     {"sensors", "Per sensor S1, S2, S3: a name, the scale of its samples and its orientation."},
     {"analysis", "Segments, windows and the Frequency Domain Decomposition of each segment."},
     {"decision", "The verdict of each window against the commissioning baseline (scourd(8))."},
+    {"compensation",
+     "Temperature compensation of the verdict: a model of how f1 and the MSR move with the "
+     "environment, learnt during commissioning (scourd(8), COMPENSATION)."},
     {"calibration",
      "Optional calibration curve for the scour depth estimate, as printed by bridge-sim "
      "calibrate for this bridge. Either no points (no depth estimate: the default) or 2..64."},
@@ -220,6 +226,86 @@ const struct scd_config_key scd_config_keys[] = {
      .def = "6", .unit = "segments", .range = "2..segments_per_window", .live = true, .study = true,
      .sets = "scd_decision_params.min_valid_segments",
      .doc = "A window with fewer valid segments gives no verdict (class invalid)."},
+
+    /* [compensation] */
+    {K_ENUM("compensation", "mode", compensation.mode, comp_names, comp_vals), .def = "auto",
+     .sets = "scd_decision_params.comp.mode",
+     .doc = "off: the verdict compares every window with the commissioning baseline as it is. "
+            "covariates: a model of f1 and the MSR on the nodes' air temperatures (smoothed "
+            "with the three time constants below) is learnt during commissioning and the "
+            "verdict tests what it does not explain. output-only: the same with f2 and f3 of "
+            "the deck (bands below) in place of temperatures, for nodes that report none. auto: "
+            "covariates when the trusted node temperatures span min_span_c during training, "
+            "else output-only. Until the model is trained the verdict is that of off, and the "
+            "window message says training."},
+    {K_NUM("compensation", "training_h", SCD_KT_DOUBLE, compensation.training_h, 1, 500),
+     .def = "24", .unit = "h", .sets = "scd_decision_params.comp.train_windows",
+     .doc = "Commissioning time that trains the model (whole windows, rounded up); it must span "
+            "the temperatures the bridge will see: a window outside the training range gets no "
+            "verdict (outside_training_range) until a rebaseline retrains over a wider range."},
+    {K_NUM("compensation", "tau_fast_h", SCD_KT_DOUBLE, compensation.tau_fast_h, 0, 240),
+     .def = "0", .unit = "h", .sets = "scd_decision_params.comp.tau_s[0]",
+     .doc = "Time constant of the first low-pass filter of each node's temperature (0 = the "
+            "temperature itself)."},
+    {K_NUM("compensation", "tau_mid_h", SCD_KT_DOUBLE, compensation.tau_mid_h, 0, 240), .def = "3",
+     .unit = "h", .sets = "scd_decision_params.comp.tau_s[1]",
+     .doc = "The second filter (the deck's lag behind the air)."},
+    {K_NUM("compensation", "tau_slow_h", SCD_KT_DOUBLE, compensation.tau_slow_h, 0, 240),
+     .def = "12", .unit = "h", .sets = "scd_decision_params.comp.tau_s[2]",
+     .doc = "The third filter (the pier's lag)."},
+    {K_NUM("compensation", "min_windows_per_param", SCD_KT_UINT, compensation.min_windows_per_param,
+           1, 100),
+     .def = "5", .unit = "windows", .sets = "scd_decision_params.comp.min_per_param",
+     .doc = "Overfitting guard: the model is fitted only with at least this many training "
+            "windows per coefficient."},
+    {K_NUM("compensation", "min_span_c", SCD_KT_DOUBLE, compensation.min_span_c, 0, 50), .def = "3",
+     .unit = "degC", .sets = "scd_decision_params.comp.min_span_c",
+     .doc = "A node's temperature is a covariate only if it spanned at least this during "
+            "training."},
+    {K_NUM("compensation", "ridge", SCD_KT_DOUBLE, compensation.ridge, 0, 10), .def = "0.01",
+     .unit = "fraction", .sets = "scd_decision_params.comp.ridge",
+     .doc = "Ridge penalty on the coefficients of the standardised covariates, as a fraction "
+            "of the training windows (deck nodes and filters are nearly collinear)."},
+    {K_NUM("compensation", "range_margin_c", SCD_KT_DOUBLE, compensation.range_margin_c, 0, 20),
+     .def = "1", .unit = "degC", .live = true, .sets = "scd_decision_params.comp.range_margin_c",
+     .doc = "A window whose covariate lies more than this outside its training range gets no "
+            "verdict."},
+    {K_NUM("compensation", "range_margin_rel", SCD_KT_DOUBLE, compensation.range_margin_rel, 0,
+           0.5),
+     .def = "0.005", .unit = "fraction", .live = true,
+     .sets = "scd_decision_params.comp.range_margin_rel",
+     .doc = "The same for f2 and f3 in output-only mode (0.005 = 0.5 %)."},
+    {K_NUM("compensation", "temp_min_c", SCD_KT_DOUBLE, compensation.temp_min_c, -100, 100),
+     .def = "-50", .unit = "degC", .range = "-100 <= x < temp_max_c", .live = true,
+     .sets = "scd_decision_params.comp.temp_min_c",
+     .doc = "A node temperature below this is absurd: flagged in health and not used."},
+    {K_NUM("compensation", "temp_max_c", SCD_KT_DOUBLE, compensation.temp_max_c, -100, 100),
+     .def = "80", .unit = "degC", .live = true, .sets = "scd_decision_params.comp.temp_max_c",
+     .doc = "A node temperature above this is absurd."},
+    {K_NUM("compensation", "stuck_windows", SCD_KT_UINT, compensation.stuck_windows, 2, 10000),
+     .def = "22", .unit = "windows", .live = true, .sets = "scd_decision_params.comp.stuck_windows",
+     .doc = "A node temperature that moved at most stuck_tol_c over this many consecutive "
+            "windows (22 of 1000 s: about 6 h) is stuck: flagged in health and not used."},
+    {K_NUM("compensation", "stuck_tol_c", SCD_KT_DOUBLE, compensation.stuck_tol_c, 0, 1),
+     .def = "0.005", .unit = "degC", .live = true, .sets = "scd_decision_params.comp.stuck_tol_c",
+     .doc = "See stuck_windows (the status frames carry 0.01 degC steps)."},
+    {K_NUM("compensation", "f2_band_low_hz", SCD_KT_DOUBLE, compensation.f2_band_low_hz, 0, 1000),
+     .flags = SCD_KF_MIN_EXCL, .def = "4.6", .unit = "Hz", .range = "0 < x < f2_band_high_hz",
+     .sets = "the pipeline's f2 peak search",
+     .doc = "Band of the second mode (the deck's first vertical mode, 5.60 Hz on the standard "
+            "bridge by bridge-sim modes), searched in each segment's spectrum for f2."},
+    {K_NUM("compensation", "f2_band_high_hz", SCD_KT_DOUBLE, compensation.f2_band_high_hz, 0, 1000),
+     .flags = SCD_KF_MIN_EXCL, .def = "6.6", .unit = "Hz",
+     .range = "f2_band_low_hz < x < sample_rate_hz/decimation/2",
+     .sets = "the pipeline's f2 peak search", .doc = "Upper end of the f2 band."},
+    {K_NUM("compensation", "f3_band_low_hz", SCD_KT_DOUBLE, compensation.f3_band_low_hz, 0, 1000),
+     .flags = SCD_KF_MIN_EXCL, .def = "6.6", .unit = "Hz", .range = "0 < x < f3_band_high_hz",
+     .sets = "the pipeline's f3 peak search",
+     .doc = "Band of the third mode (7.70 Hz on the standard bridge)."},
+    {K_NUM("compensation", "f3_band_high_hz", SCD_KT_DOUBLE, compensation.f3_band_high_hz, 0, 1000),
+     .flags = SCD_KF_MIN_EXCL, .def = "9", .unit = "Hz",
+     .range = "f3_band_low_hz < x < sample_rate_hz/decimation/2",
+     .sets = "the pipeline's f3 peak search", .doc = "Upper end of the f3 band."},
 
     /* [calibration] */
     {.section = "calibration",

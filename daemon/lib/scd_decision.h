@@ -83,6 +83,27 @@
  * Source: MSR for scour and for indeterminate with MSR down; f for the masking case (f down,
  * MSR flat), where MSR is blind.
  *
+ * Compensation (params.comp, scd_envcomp.h). With a mode other than off the engine also feeds
+ * every window to an scd_envcomp model (node temperatures through the smoothing filters, or f2
+ * and f3), trained on the first comp.train_windows valid windows (from the start or from a
+ * rebaseline). Until it is trained the engine works exactly as without it (comp.status
+ * "training"). From the window after the fit, the reference of the class is the model: each
+ * pooled window's segments are divided by exp(pred), its predicted deviation from the training
+ * mean (ln units), and the compensated pooled mean m_c is compared with the training mean
+ * exp(ybar) (sign of the MSR kept): L = ln(|m_c| / exp(ybar)),
+ *   se^2 = max(sigma^2 / P_c, s_c^2 / (n_c m_c^2)) + mean pred_se^2,
+ * sigma the model's residual scatter of a window mean (ln units), P_c the windows pooled, s_c
+ * and n_c the pooled compensated segments (the window's own standard error, when it is worse
+ * than the model's scatter), pred_se the prediction's standard error; ksigma: z = |L| / se > k;
+ * ttest: t = L / se with the model's residual degrees of freedom, p < alpha; and |rel| >= the
+ * minimum relative change as before. f_vs_baseline / msr_vs_baseline then hold the compensated
+ * change (ref_mean = the training mean), comp.*_raw_rel and comp.*_temp_rel the raw change and
+ * the part temperature explains. The pool is restarted when the model takes over; the episode
+ * reference and vs-previous work on the same (compensated / raw) values as the pool. A window
+ * whose covariates lie outside the training range (or are missing) gets no verdict: class
+ * invalid with comp.status saying why; like an invalid window it neither raises nor clears an
+ * alert, so a scour alert does not clear while the scour is there. A rebaseline retrains.
+ *
  * Defaults (those of the config table: scd_pipeline_decision_defaults) are the operating point
  * chosen by the detection study (figures, method and the command that reproduces them in
  * tests/bench/DETECTION.md):
@@ -95,6 +116,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
+
+#include "daemon/lib/scd_envcomp.h"
 
 #define SCD_DECISION_MAX_CAL            64   /* calibration curve entries */
 #define SCD_DECISION_MAX_POOL           16   /* current windows pooled, P */
@@ -157,6 +180,9 @@ struct scd_decision_params {
     double cal_depth_m[SCD_DECISION_MAX_CAL];
     double cal_msr[SCD_DECISION_MAX_CAL];
     double cal_f_hz[SCD_DECISION_MAX_CAL];
+    /* Environmental compensation (see "Compensation" above). comp.mode == SCD_ENVCOMP_OFF (a
+     * zeroed struct): the engine of before, bit for bit; the other fields are then unchecked. */
+    struct scd_envcomp_params comp;
 };
 
 /* One window's input. f_hz and msr have n_valid entries each (one per valid segment, the same
@@ -169,6 +195,27 @@ struct scd_decision_window {
     const double *msr;  /* dimensionless, [n_valid] */
     size_t n_valid;
     size_t n_invalid;
+    /* Compensation inputs (ignored when comp.mode is off): the nodes' air temperatures, degC,
+     * [n_temp] with n_temp == comp.n_nodes (NaN = unknown), or NULL / 0; the window means of f2
+     * and f3 (Hz; 0 or NaN = not measured). */
+    const double *temp_c;
+    size_t n_temp;
+    double f2_hz, f3_hz;
+};
+
+/* What the compensation did for a window. */
+struct scd_decision_comp {
+    enum scd_envcomp_status status; /* off, training, compensated, outside_training_range,
+                                       no_input (the last two: no verdict, class invalid) */
+    enum scd_envcomp_mode mode;     /* of the model (off while training) */
+    unsigned training_windows;      /* training windows so far / of the model */
+    unsigned training_needed;
+    /* When status == compensated: the changes of the pooled current sample against the model's
+     * reference (the training mean), relative (0.01 = 1 %): raw = what was measured, temp = the
+     * part the model explains (raw - temp is the compensated change, f_vs_baseline.rel). */
+    double f_raw_rel, msr_raw_rel;
+    double f_temp_rel, msr_temp_rel;
+    double f_resid_sd, msr_resid_sd; /* the model's residual scatter, ln units */
 };
 
 /* Segment statistics of one quantity. std = 0 when n < 2. */
@@ -238,6 +285,8 @@ struct scd_decision_result {
     enum scd_decision_depth_source depth_source;
     double depth_m; /* m, valid when depth_source != NONE */
     bool depth_beyond;
+    /* Environmental compensation of this window. */
+    struct scd_decision_comp comp;
     /* Alert events of this step, in class order. */
     size_t n_events;
     struct scd_decision_event events[SCD_DECISION_MAX_EVENTS];
@@ -291,6 +340,8 @@ uint64_t scd_decision_next_alert_id(const struct scd_decision *d);
  * 0, or -EINVAL for another class. */
 int scd_decision_alert_get(const struct scd_decision *d, enum scd_decision_class cls,
                            struct scd_decision_alert *ret);
+/* The compensation model (NULL when comp.mode is off), for the health summary. */
+const struct scd_envcomp *scd_decision_envcomp(const struct scd_decision *d);
 
 /* State persistence (jansson). to_json: a malloc'ed NUL-terminated compact JSON object (caller
  * frees), doubles printed with 17 significant digits so the round trip is exact; NULL on

@@ -5,11 +5,14 @@
  *    "baseline":{"ready":bool, "windows":N, "f":SUM, "msr":SUM},
  *    "clear_pending":bool, "previous":null|WSUM, "pool":[WSUM, ...oldest first],
  *    "next_alert_id":N, "episode":null|WSUM (optional: absent = null),
+ *    "compensation":COMP (optional: absent = compensation off, or a state from before it),
  *    "alerts":{"scour":SLOT, "warming":SLOT, "refilling":SLOT, "cooling":SLOT,
  *              "indeterminate":SLOT}}
  *   SUM  = {"n":N, "mean":x, "m2":x}     (n segments, mean, sum of squared deviations)
  *   WSUM = {"seq":N, "f":SUM, "msr":SUM}
  *   SLOT = {"active":bool, "id":N, "raised_seq":N, "windows":N, "agree_run":N, "other_run":N}
+ *   COMP = {"comp_pool":bool, "pool_pred":[[pf, pm, se_f, se_m] per pool window],
+ *           "model":ENVCOMP}   (predictions in ln units; ENVCOMP: scd_envcomp_json.c)
  * Reals are printed with 17 significant digits, so a double survives the round trip exactly.
  */
 #include "daemon/lib/scd_decision.h"
@@ -44,6 +47,21 @@ static json_t *slot_to(const struct scd_decision_slot *sl)
                      (json_int_t)sl->other_run);
 }
 
+static int comp_to(const struct scd_decision *d, json_t *root)
+{
+    char *m = scd_envcomp_to_json(d->ec);
+    json_t *model = m ? json_loads(m, 0, NULL) : NULL;
+    free(m);
+    json_t *pp = json_array();
+    for (unsigned i = 0; pp && i < d->s.n_pool; i++) {
+        const double *v = d->s.pool_pred[i];
+        json_array_append_new(pp, json_pack("[f, f, f, f]", v[0], v[1], v[2], v[3]));
+    }
+    json_t *c =
+        json_pack("{s:b, s:o, s:o}", "comp_pool", d->s.comp_pool, "pool_pred", pp, "model", model);
+    return c ? json_object_set_new(root, "compensation", c) : -ENOMEM;
+}
+
 char *scd_decision_state_to_json(const struct scd_decision *d)
 {
     const struct scd_decision_st *s = &d->s;
@@ -73,6 +91,10 @@ char *scd_decision_state_to_json(const struct scd_decision *d)
     /* json_pack's "o" steals the references, also on failure */
     if (!root)
         return NULL;
+    if (d->ec && comp_to(d, root) < 0) {
+        json_decref(root);
+        return NULL;
+    }
     char *out = json_dumps(root, JSON_COMPACT | JSON_REAL_PRECISION(17));
     json_decref(root);
     return out;
@@ -199,15 +221,50 @@ static int consistent(const struct scd_decision_st *s)
     return 0;
 }
 
-static int state_from(json_t *root, struct scd_decision_st *s)
+/* The compensation part: pool predictions into s, the model into ec (untouched on failure). */
+static int comp_from(json_t *c, struct scd_decision_st *s, struct scd_envcomp *ec)
+{
+    int comp_pool;
+    json_t *pp, *model;
+    if (json_unpack(c, "{s:b, s:o, s:o !}", "comp_pool", &comp_pool, "pool_pred", &pp, "model",
+                    &model) < 0)
+        return -EINVAL;
+    if (!json_is_array(pp) || json_array_size(pp) != s->n_pool)
+        return -EINVAL;
+    for (unsigned i = 0; i < s->n_pool; i++) {
+        json_t *v = json_array_get(pp, i);
+        if (!json_is_array(v) || json_array_size(v) != 4)
+            return -EINVAL;
+        for (unsigned k = 0; k < 4; k++) {
+            json_t *x = json_array_get(v, k);
+            if (!json_is_number(x) || !isfinite(json_number_value(x)))
+                return -EINVAL;
+            s->pool_pred[i][k] = json_number_value(x);
+        }
+    }
+    s->comp_pool = comp_pool;
+    if (!ec)
+        return 0; /* compensation off now: the saved model is dropped */
+    char *m = json_dumps(model, JSON_COMPACT | JSON_REAL_PRECISION(17));
+    if (!m)
+        return -ENOMEM;
+    int r = scd_envcomp_from_json(ec, m);
+    free(m);
+    if (r == 0 && s->comp_pool && !scd_envcomp_trained(ec))
+        return -EINVAL;
+    return r;
+}
+
+static int state_from(json_t *root, struct scd_decision_st *s, struct scd_envcomp *ec)
 {
     int version, have_seq, clear_pending;
     json_int_t seen, last, next_id;
-    json_t *base, *prev, *pool, *alerts, *episode = NULL;
-    if (json_unpack(root, "{s:i, s:I, s:b, s:I, s:o, s:b, s:o, s:o, s:I, s:o, s?o !}", "version",
-                    &version, "windows_seen", &seen, "have_seq", &have_seq, "last_seq", &last,
-                    "baseline", &base, "clear_pending", &clear_pending, "previous", &prev, "pool",
-                    &pool, "next_alert_id", &next_id, "alerts", &alerts, "episode", &episode) < 0)
+    json_t *base, *prev, *pool, *alerts, *episode = NULL, *comp = NULL;
+    if (json_unpack(root, "{s:i, s:I, s:b, s:I, s:o, s:b, s:o, s:o, s:I, s:o, s?o, s?o !}",
+                    "version", &version, "windows_seen", &seen, "have_seq", &have_seq, "last_seq",
+                    &last, "baseline", &base, "clear_pending", &clear_pending, "previous", &prev,
+                    "pool", &pool, "next_alert_id", &next_id, "alerts", &alerts, "episode",
+                    &episode, "compensation", &comp) < 0)
         return -EINVAL;
     if (version != SCD_DECISION_STATE_JSON_VERSION || seen < 0 || last < 0 || next_id < 1)
         return -EINVAL;
@@ -242,7 +299,14 @@ static int state_from(json_t *root, struct scd_decision_st *s)
         if (!j || slot_from(j, &s->slots[i]) < 0)
             return -EINVAL;
     }
-    return consistent(s);
+    int r = consistent(s);
+    if (r < 0)
+        return r;
+    if (comp)
+        return comp_from(comp, s, ec); /* last: ec changes only when all else is valid */
+    if (ec)
+        scd_envcomp_reset(ec); /* a state without compensation: training starts again */
+    return 0;
 }
 
 int scd_decision_state_from_json(struct scd_decision *d, const char *json)
@@ -258,7 +322,7 @@ int scd_decision_state_from_json(struct scd_decision *d, const char *json)
         json_decref(root);
         return -ENOMEM;
     }
-    int r = state_from(root, s);
+    int r = state_from(root, s, d->ec);
     json_decref(root);
     if (r == 0) {
         scd_decision_state_adapt(s, &d->p);

@@ -47,11 +47,16 @@ struct scd_decision_st {
     bool have_episode;
     struct scd_decision_wsum episode;
     struct scd_decision_slot slots[SCD_DECISION_N_SLOTS];
+    /* Compensation: the pool holds compensated windows (the model has taken over), and each
+     * pooled window's prediction (ln units): pred[i][0..1] f, MSR; pred[i][2..3] their SEs. */
+    bool comp_pool;
+    double pool_pred[SCD_DECISION_MAX_POOL][4];
 };
 
 struct scd_decision {
     struct scd_decision_params p;
     struct scd_decision_st s;
+    struct scd_envcomp *ec; /* NULL when comp.mode is off */
 };
 
 /* Slot index of an alertable class, or -1. */

@@ -494,7 +494,7 @@ const struct scd_envcomp_fit *scd_envcomp_get_fit(const struct scd_envcomp *e, i
 {
     if (!e->trained || q < 0 || q >= SCD_ENVCOMP_NY)
         return NULL;
-    return &e->fit[q];
+    return e->alt_used ? &e->alt[q] : &e->fit[q];
 }
 
 unsigned scd_envcomp_node_flags(const struct scd_envcomp *e, unsigned node)

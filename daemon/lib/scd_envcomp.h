@@ -146,6 +146,8 @@ bool scd_envcomp_trained(const struct scd_envcomp *e);
 enum scd_envcomp_mode scd_envcomp_model_mode(const struct scd_envcomp *e);
 unsigned scd_envcomp_n_train(const struct scd_envcomp *e);
 unsigned scd_envcomp_train_needed(const struct scd_envcomp *e);
+/* The model in use for quantity q (0 = f1, 1 = MSR; the refit without a dropped node while one
+ * is), NULL untrained. */
 const struct scd_envcomp_fit *scd_envcomp_get_fit(const struct scd_envcomp *e, int q);
 unsigned scd_envcomp_node_flags(const struct scd_envcomp *e, unsigned node);
 bool scd_envcomp_node_used(const struct scd_envcomp *e, unsigned node);

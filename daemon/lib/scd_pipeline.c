@@ -29,6 +29,8 @@ struct scd_pipeline {
     uint64_t window;              /* number of the window being collected */
     struct scd_pipeline_seg *seg; /* [nseg] */
     double *f_valid, *msr_valid;  /* [nseg] */
+    bool f23;                     /* search f2 and f3 (compensation on) */
+    size_t f23_lo[2], f23_hi[2];  /* their bands, spectral lines [lo, hi) */
 
     /* sample index <-> receive time, from the latest accepted sample frame */
     uint64_t ts_ref_index, ts_ref_ns;
@@ -89,6 +91,30 @@ void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decis
     ret->raise_windows = cfg->decision.raise_windows;
     ret->clear_windows = cfg->decision.clear_windows;
     ret->min_valid_segments = cfg->decision.min_window_segments;
+    if (cfg->compensation.mode != SCD_CFG_COMP_OFF) {
+        struct scd_envcomp_params *c = &ret->comp;
+        double win_s = cfg->analysis.segment_s * cfg->analysis.segments_per_window;
+        double nt = ceil(cfg->compensation.training_h * 3600.0 / win_s - 1e-9);
+        c->mode = (enum scd_envcomp_mode)cfg->compensation.mode;
+        c->n_nodes = NCH;
+        c->n_tau = 3;
+        c->tau_s[0] = cfg->compensation.tau_fast_h * 3600.0;
+        c->tau_s[1] = cfg->compensation.tau_mid_h * 3600.0;
+        c->tau_s[2] = cfg->compensation.tau_slow_h * 3600.0;
+        c->dt_s = win_s;
+        c->train_windows = nt < 2                       ? 2
+                           : nt > SCD_ENVCOMP_MAX_TRAIN ? SCD_ENVCOMP_MAX_TRAIN
+                                                        : (unsigned)nt;
+        c->min_per_param = cfg->compensation.min_windows_per_param;
+        c->min_span_c = cfg->compensation.min_span_c;
+        c->ridge = cfg->compensation.ridge;
+        c->range_margin_c = cfg->compensation.range_margin_c;
+        c->range_margin_rel = cfg->compensation.range_margin_rel;
+        c->temp_min_c = cfg->compensation.temp_min_c;
+        c->temp_max_c = cfg->compensation.temp_max_c;
+        c->stuck_windows = cfg->compensation.stuck_windows;
+        c->stuck_tol_c = cfg->compensation.stuck_tol_c;
+    }
     ret->n_cal = cfg->calibration.n;
     for (size_t i = 0; i < cfg->calibration.n && i < SCD_DECISION_MAX_CAL; i++) {
         ret->cal_depth_m[i] = cfg->calibration.point[i].depth_m;
@@ -109,6 +135,22 @@ static void set_node_layout(struct scd_pipeline *p)
     }
 }
 
+/* f2 and f3: the highest peak of s1 in each of their bands, from the same spectral density
+ * matrix (one decomposition of the lines of both bands). */
+static void find_f23(struct scd_pipeline *p, struct scd_pipeline_seg *ps)
+{
+    int err = 0;
+    struct dsp_fdd *fdd = dsp_segment_decompose(p->dsp, p->f23_lo[0], p->f23_hi[1], &err);
+    if (!fdd)
+        return;
+    double df = dsp_segment_df(p->dsp);
+    struct dsp_peak pk;
+    if (dsp_fdd_peak(fdd, p->f23_lo[0], p->f23_hi[0], df, &pk) == 0)
+        ps->f2_hz = pk.f_hz;
+    if (dsp_fdd_peak(fdd, p->f23_lo[1], p->f23_hi[1], df, &pk) == 0)
+        ps->f3_hz = pk.f_hz;
+}
+
 static void on_segment(void *ctx, const struct scd_segment *s);
 
 static void window_reset(struct scd_pipeline *p, uint64_t w)
@@ -116,6 +158,28 @@ static void window_reset(struct scd_pipeline *p, uint64_t w)
     p->have_window = true;
     p->window = w;
     memset(p->seg, 0, sizeof(p->seg[0]) * p->nseg);
+    for (unsigned i = 0; i < p->nseg; i++)
+        p->seg[i].f2_hz = p->seg[i].f3_hz = NAN;
+}
+
+/* The f2 / f3 bands of cfg as spectral lines of p->dsp (the config checks them below Nyquist). */
+static void set_f23(struct scd_pipeline *p, const struct scd_config *cfg)
+{
+    p->f23 = cfg->compensation.mode != SCD_CFG_COMP_OFF;
+    double df = dsp_segment_df(p->dsp);
+    size_t nf = dsp_segment_nf(p->dsp);
+    const double lo[2] = {cfg->compensation.f2_band_low_hz, cfg->compensation.f3_band_low_hz};
+    const double hi[2] = {cfg->compensation.f2_band_high_hz, cfg->compensation.f3_band_high_hz};
+    for (int i = 0; i < 2; i++) {
+        p->f23_lo[i] = (size_t)floor(lo[i] / df);
+        p->f23_hi[i] = (size_t)ceil(hi[i] / df) + 1;
+        if (p->f23_hi[i] > nf)
+            p->f23_hi[i] = nf;
+        if (p->f23_hi[i] < p->f23_lo[i] + 3)
+            p->f23 = false;
+    }
+    if (p->f23_lo[1] < p->f23_lo[0] || p->f23_hi[1] < p->f23_hi[0])
+        p->f23 = false; /* one decomposition from f2's band to f3's: f3 above f2 */
 }
 
 int scd_pipeline_new(const struct scd_config *cfg, scd_pipeline_window_fn on_window, void *ctx,
@@ -182,6 +246,7 @@ int scd_pipeline_new(const struct scd_config *cfg, scd_pipeline_window_fn on_win
                  dsp_strerror(r));
         goto fail;
     }
+    set_f23(p, cfg);
     struct scd_decision_params decp;
     scd_pipeline_decision_params(cfg, &decp);
     r = scd_decision_new(&decp, &p->dec);
@@ -273,6 +338,22 @@ static void finish_window(struct scd_pipeline *p, bool complete)
             nt++;
         }
     w.temp_c_mean = nt ? ts / nt : NAN;
+    double t23[2][SCD_PIPELINE_MAX_SEG];
+    size_t n23[2] = {0, 0};
+    for (unsigned i = 0; i < p->nseg; i++) {
+        const struct scd_pipeline_seg *sg = &p->seg[i];
+        if (!sg->analysed || !sg->r.valid || sg->clipped)
+            continue;
+        if (isfinite(sg->f2_hz))
+            t23[0][n23[0]++] = sg->f2_hz;
+        if (isfinite(sg->f3_hz))
+            t23[1][n23[1]++] = sg->f3_hz;
+    }
+    w.f2_hz_mean = mean_of(t23[0], n23[0]);
+    w.f3_hz_mean = mean_of(t23[1], n23[1]);
+    double temps[NCH];
+    for (unsigned i = 0; i < NCH; i++)
+        temps[i] = p->node[i].temp_c;
     if (complete) {
         struct scd_decision_window dw = {
             .seq = w.seq,
@@ -280,6 +361,10 @@ static void finish_window(struct scd_pipeline *p, bool complete)
             .msr = p->msr_valid,
             .n_valid = nv,
             .n_invalid = p->nseg - nv,
+            .temp_c = temps,
+            .n_temp = NCH,
+            .f2_hz = w.f2_hz_mean,
+            .f3_hz = w.f3_hz_mean,
         };
         if (w.seq > scd_decision_last_seq(p->dec) && scd_decision_step(p->dec, &dw, &w.dec) == 0) {
             p->c.windows++;
@@ -322,6 +407,8 @@ static void on_segment(void *ctx, const struct scd_segment *s)
         ps->analysed = true;
         dsp_segment_execute(p->dsp, s->x, NULL, &ps->r);
         ps->clipped = ps->r.clip_fraction > 0;
+        if (p->f23 && ps->r.valid && !ps->clipped)
+            find_f23(p, ps);
         if (ps->r.valid && !ps->clipped)
             p->c.segments_valid++;
     }
@@ -503,6 +590,7 @@ int scd_pipeline_reconfigure(struct scd_pipeline *p, const struct scd_config *cf
     }
     dsp_segment_free(p->dsp);
     p->dsp = nd;
+    set_f23(p, cfg);
     p->cfg = *cfg;
     set_node_layout(p); /* scales and signs may change */
     return 0;

@@ -39,6 +39,8 @@ struct scd_pipeline_seg {
     bool clipped; /* analysed, with samples at a node's full scale (r.clip_fraction > 0): the
                      estimate is not used (a saturated sensor is not a linear one) */
     double valid_fraction; /* minimum over channels, after interpolation */
+    double f2_hz, f3_hz;   /* Hz, peaks in the [compensation] f2 / f3 bands (NaN: compensation
+                              off, not analysed, or no peak) */
     uint32_t n_interp;     /* samples interpolated, all channels */
 };
 
@@ -89,6 +91,7 @@ struct scd_pipeline_window {
     /* Means over the valid segments of quality figures (NaN when none). */
     double sv_ratio_mean, prominence_db_mean, msr_phase_abs_mean, zeta_mean, msr_s3_mean;
     double temp_c_mean;                    /* mean of the nodes' last temperatures (NaN: none) */
+    double f2_hz_mean, f3_hz_mean;         /* Hz, means over the valid segments (NaN: none) */
     struct scd_pipeline_counters counters; /* cumulative at the end of the window */
 };
 
