@@ -433,6 +433,11 @@ static void update_alerts(const struct scd_decision_params *p, struct scd_decisi
         /* the scour alert follows the class against the baseline (see "scour episode") */
         enum scd_decision_class c =
             slot_classes[i] == SCD_DECISION_SCOUR ? r->cls_baseline : r->cls;
+        /* compensated: f down with the MSR short of significance (masking) is no evidence that
+         * an active scour is gone (the MSR test has the model's scatter to beat): held */
+        if (slot_classes[i] == SCD_DECISION_SCOUR && sl->active &&
+            r->comp.status == SCD_ENVCOMP_ST_COMPENSATED && r->masking)
+            continue;
         if (slot_classes[i] == c) {
             if (sl->agree_run < UINT32_MAX)
                 sl->agree_run++;

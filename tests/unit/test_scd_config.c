@@ -107,6 +107,15 @@ static void test_defaults_match_design(void **state)
     assert_int_equal(c.decision.current_windows, 2);  /* DESIGN: latest 2 tested together */
     assert_int_equal(c.decision.test, SCD_CFG_TEST_TTEST);
     assert_true(c.decision.alpha == 0.01);
+    assert_int_equal(c.compensation.mode, SCD_CFG_COMP_AUTO);
+    assert_true(c.compensation.training_h == 24); /* issue 11: at least a day */
+    assert_true(c.compensation.tau_fast_h == 0 && c.compensation.tau_mid_h == 3 &&
+                c.compensation.tau_slow_h == 12);
+    assert_int_equal(c.compensation.min_windows_per_param, 5);
+    assert_true(c.compensation.ridge == 0.01);
+    assert_true(c.compensation.temp_min_c == -50 && c.compensation.temp_max_c == 80);
+    assert_int_equal(c.compensation.stuck_windows, 22);
+    assert_true(c.compensation.f2_band_low_hz == 4.6 && c.compensation.f3_band_high_hz == 9);
     assert_int_equal(c.calibration.n, 0);
     assert_string_equal(c.mqtt.host, "localhost");
     assert_int_equal(c.mqtt.port, 1883);
@@ -629,6 +638,25 @@ static const char NON_DEFAULT[] = "[can]\n"
                                   "raise_windows = 3\n"
                                   "clear_windows = 4\n"
                                   "min_window_segments = 8\n"
+                                  "[compensation]\n"
+                                  "mode = covariates\n"
+                                  "training_h = 48\n"
+                                  "tau_fast_h = 0.5\n"
+                                  "tau_mid_h = 4\n"
+                                  "tau_slow_h = 24\n"
+                                  "min_windows_per_param = 8\n"
+                                  "min_span_c = 5\n"
+                                  "ridge = 0.1\n"
+                                  "range_margin_c = 2\n"
+                                  "range_margin_rel = 0.01\n"
+                                  "temp_min_c = -40\n"
+                                  "temp_max_c = 60\n"
+                                  "stuck_windows = 30\n"
+                                  "stuck_tol_c = 0.01\n"
+                                  "f2_band_low_hz = 4\n"
+                                  "f2_band_high_hz = 6\n"
+                                  "f3_band_low_hz = 7\n"
+                                  "f3_band_high_hz = 9.5\n"
                                   "[calibration]\n"
                                   "point = 0, 0.095, 1.425\n"
                                   "point = 1, 0.091, 1.4\n"

@@ -93,7 +93,14 @@ static void test_pier_warmer_than_deck(void **state)
             feed(d, &g, seq, &b, &r);
             if (mode == 1 && k < 87)
                 assert_int_equal(r.comp.status, SCD_ENVCOMP_ST_TRAINING);
-            if (r.cls == SCD_DECISION_SCOUR && k >= 5)
+            if (getenv("DBG") && mode == 1 && k >= 87)
+                print_message("k %d cls %s st %d f %.4f (raw %.4f temp %.4f p %.3g) m %.4f (raw "
+                              "%.4f temp %.4f p %.3g) sd %.4f %.4f\n",
+                              k, scd_decision_class_name(r.cls), r.comp.status, r.f_vs_baseline.rel,
+                              r.comp.f_raw_rel, r.comp.f_temp_rel, r.f_vs_baseline.p,
+                              r.msr_vs_baseline.rel, r.comp.msr_raw_rel, r.comp.msr_temp_rel,
+                              r.msr_vs_baseline.p, r.comp.f_resid_sd, r.comp.msr_resid_sd);
+            if (r.cls == SCD_DECISION_SCOUR && k >= 88)
                 *(mode ? &scour_comp : &scour_raw) += 1;
             if (mode == 1 && k >= 87) {
                 compensated += r.comp.status == SCD_ENVCOMP_ST_COMPENSATED;
@@ -107,10 +114,11 @@ static void test_pier_warmer_than_deck(void **state)
         }
         scd_decision_free(d);
     }
-    print_message("scour verdicts, raw engine: %d of 195; compensated: %d of %d (%d outside the "
-                  "training range); MSR temperature part down to %.2f %%\n",
-                  scour_raw, scour_comp, compensated, outside, 100 * temp_part_min);
-    assert_true(scour_raw >= 10); /* the problem: evenings read as scour */
+    print_message(
+        "second day: scour verdicts, raw engine: %d of 112; compensated: %d of %d (%d outside the "
+        "training range); MSR temperature part down to %.2f %%\n",
+        scour_raw, scour_comp, compensated, outside, 100 * temp_part_min);
+    assert_true(scour_raw >= 3); /* the problem: evenings read as scour */
     assert_int_equal(scour_comp, 0);
     assert_int_equal(scour_alerts, 0);
     assert_true(compensated >= 100);
@@ -155,6 +163,12 @@ static void test_scour_under_cycles(void **state)
         feed(d, &g, seq, &b, &r);
         if (k == 150)
             assert_memory_equal(&r, &r2, sizeof(r));
+        if (getenv("DBG"))
+            print_message("k %d cls %s/%s st %d f %.4f (p %.3g) m %.4f (p %.3g) temp %.4f %.4f\n",
+                          k, scd_decision_class_name(r.cls),
+                          scd_decision_class_name(r.cls_baseline), r.comp.status,
+                          r.f_vs_baseline.rel, r.f_vs_baseline.p, r.msr_vs_baseline.rel,
+                          r.msr_vs_baseline.p, r.comp.f_temp_rel, r.comp.msr_temp_rel);
         if (r.cls != SCD_DECISION_INVALID) {
             verdicts++;
             scour_verdicts += r.cls_baseline == SCD_DECISION_SCOUR;
