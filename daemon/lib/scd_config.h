@@ -166,7 +166,7 @@ struct scd_config {
                                          2..segments_per_window; default 6 [study] */
     } decision;
     struct {
-        enum scd_cfg_comp_mode mode; /* default auto (scd_decision.h "Compensation") */
+        enum scd_cfg_comp_mode mode; /* default off (scd_decision.h "Compensation") */
         double training_h;           /* commissioning that trains the model, h; 1..500; 24 */
         double tau_fast_h, tau_mid_h, tau_slow_h; /* smoothing time constants, h; 0..240;
                                                      0, 3, 12 */

@@ -228,7 +228,7 @@ const struct scd_config_key scd_config_keys[] = {
      .doc = "A window with fewer valid segments gives no verdict (class invalid)."},
 
     /* [compensation] */
-    {K_ENUM("compensation", "mode", compensation.mode, comp_names, comp_vals), .def = "auto",
+    {K_ENUM("compensation", "mode", compensation.mode, comp_names, comp_vals), .def = "off",
      .sets = "scd_decision_params.comp.mode",
      .doc = "off: the verdict compares every window with the commissioning baseline as it is. "
             "covariates: a model of f1 and the MSR on the nodes' air temperatures (smoothed "

@@ -136,6 +136,25 @@ json_t *scd_report_window(const struct scd_pipeline_window *w, int with_segments
                                   num(w->msr_phase_abs_mean), "zeta", num(w->zeta_mean), "msr_s3",
                                   num(w->msr_s3_mean)));
     json_object_set_new(o, "temperature_c", num(w->temp_c_mean));
+    if (w->complete && w->dec.comp.status != SCD_ENVCOMP_ST_OFF) {
+        const struct scd_decision_comp *c = &w->dec.comp;
+        bool on = c->status == SCD_ENVCOMP_ST_COMPENSATED;
+        json_object_set_new(o, "f2_hz", num(w->f2_hz_mean));
+        json_object_set_new(o, "f3_hz", num(w->f3_hz_mean));
+        json_object_set_new(
+            o, "compensation",
+            json_pack("{s:s, s:s, s:I, s:I, s:o, s:o, s:o, s:o, s:o, s:o, s:o, s:o}", "status",
+                      scd_envcomp_status_name(c->status), "mode", scd_envcomp_mode_name(c->mode),
+                      "training_windows", (json_int_t)c->training_windows, "training_needed",
+                      (json_int_t)c->training_needed, "f_comp_rel",
+                      num(on ? w->dec.f_vs_baseline.rel : NAN), "msr_comp_rel",
+                      num(on ? w->dec.msr_vs_baseline.rel : NAN), "f_temp_rel",
+                      num(on ? c->f_temp_rel : NAN), "msr_temp_rel",
+                      num(on ? c->msr_temp_rel : NAN), "f_raw_rel", num(on ? c->f_raw_rel : NAN),
+                      "msr_raw_rel", num(on ? c->msr_raw_rel : NAN), "f_resid_sd",
+                      num(on ? c->f_resid_sd : NAN), "msr_resid_sd",
+                      num(on ? c->msr_resid_sd : NAN)));
+    }
     if (with_segments)
         json_object_set_new(o, "segments", segments(w));
     json_object_set_new(o, "counters", counters(&w->counters));
@@ -233,6 +252,12 @@ json_t *scd_report_health(const struct scd_pipeline *p, const struct drv_input_s
                   (json_int_t)progress, "counters", counters(c), "can_errors", "busoff",
                   (json_int_t)c->err_busoff, "controller", (json_int_t)c->err_ctrl, "protocol",
                   (json_int_t)c->err_prot, "other", (json_int_t)c->err_other, "nodes", nodes);
+    const struct scd_envcomp *ec =
+        scd_decision_envcomp(scd_pipeline_decision((struct scd_pipeline *)p));
+    char *ecj = o && ec ? scd_envcomp_health_json(ec) : NULL;
+    if (ecj)
+        json_object_set_new(o, "compensation", json_loads(ecj, 0, NULL));
+    free(ecj);
     if (o && in)
         json_object_set_new(o, "input",
                             json_pack("{s:I, s:I, s:I, s:I, s:I, s:I, s:I}", "frames",

@@ -107,8 +107,8 @@ static void test_defaults_match_design(void **state)
     assert_int_equal(c.decision.current_windows, 2);  /* DESIGN: latest 2 tested together */
     assert_int_equal(c.decision.test, SCD_CFG_TEST_TTEST);
     assert_true(c.decision.alpha == 0.01);
-    assert_int_equal(c.compensation.mode, SCD_CFG_COMP_AUTO);
-    assert_true(c.compensation.training_h == 24); /* issue 11: at least a day */
+    assert_int_equal(c.compensation.mode, SCD_CFG_COMP_OFF); /* until the study */
+    assert_true(c.compensation.training_h == 24);            /* issue 11: at least a day */
     assert_true(c.compensation.tau_fast_h == 0 && c.compensation.tau_mid_h == 3 &&
                 c.compensation.tau_slow_h == 12);
     assert_int_equal(c.compensation.min_windows_per_param, 5);

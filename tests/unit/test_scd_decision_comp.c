@@ -64,12 +64,13 @@ static void params(struct scd_decision_params *p, bool comp)
     p->comp.mode = comp ? SCD_ENVCOMP_COVARIATES : SCD_ENVCOMP_OFF;
     if (!comp)
         return;
-    /* the shipped [compensation] defaults (checked against the config table below) */
-    struct scd_decision_params def;
-    scd_pipeline_decision_defaults(&def);
-    p->comp = def.comp;
-    p->comp.mode = SCD_ENVCOMP_COVARIATES;
-    p->comp.n_nodes = 3;
+    /* the config table's [compensation] defaults, mode covariates */
+    struct scd_config cfg;
+    scd_config_defaults(&cfg);
+    cfg.compensation.mode = SCD_CFG_COMP_COVARIATES;
+    scd_pipeline_decision_params(&cfg, p);
+    assert_int_equal(p->comp.train_windows, 87); /* 24 h of 1000 s windows */
+    assert_int_equal(p->comp.n_nodes, 3);
 }
 
 static void test_pier_warmer_than_deck(void **state)
