@@ -135,20 +135,49 @@ static void set_node_layout(struct scd_pipeline *p)
     }
 }
 
-/* f2 and f3: the highest peak of s1 in each of their bands, from the same spectral density
- * matrix (one decomposition of the lines of both bands). */
+int scd_pipeline_band_peak(struct dsp_segment *dsp, size_t lo, size_t hi, double *ret_hz)
+{
+    size_t nf = dsp_segment_nf(dsp);
+    if (hi > nf)
+        hi = nf;
+    if (hi < lo + 3)
+        return -EINVAL;
+    const double complex *g = dsp_segment_G(dsp);
+    size_t best = 0;
+    double bv = -1.0, prev = -1.0, cur = -1.0;
+    for (size_t l = lo; l < hi; l++) { /* interior local maxima of the trace */
+        double t = 0.0;
+        for (unsigned c = 0; c < NCH; c++)
+            t += creal(g[(l * NCH + c) * NCH + c]);
+        if (l >= lo + 2 && cur > prev && cur >= t && cur > bv) {
+            bv = cur;
+            best = l - 1;
+        }
+        prev = cur;
+        cur = t;
+    }
+    if (bv < 0.0)
+        return -ENOENT;
+    size_t a = best >= lo + 3 ? best - 3 : lo, b = best + 4 <= hi ? best + 4 : hi;
+    int err = 0;
+    struct dsp_fdd *fdd = dsp_segment_decompose(dsp, a, b, &err);
+    if (!fdd)
+        return err < 0 ? err : -EIO;
+    struct dsp_peak pk;
+    int r = dsp_fdd_peak(fdd, a, b, dsp_segment_df(dsp), &pk);
+    if (r < 0)
+        return r;
+    *ret_hz = pk.f_hz;
+    return 0;
+}
+
 static void find_f23(struct scd_pipeline *p, struct scd_pipeline_seg *ps)
 {
-    int err = 0;
-    struct dsp_fdd *fdd = dsp_segment_decompose(p->dsp, p->f23_lo[0], p->f23_hi[1], &err);
-    if (!fdd)
-        return;
-    double df = dsp_segment_df(p->dsp);
-    struct dsp_peak pk;
-    if (dsp_fdd_peak(fdd, p->f23_lo[0], p->f23_hi[0], df, &pk) == 0)
-        ps->f2_hz = pk.f_hz;
-    if (dsp_fdd_peak(fdd, p->f23_lo[1], p->f23_hi[1], df, &pk) == 0)
-        ps->f3_hz = pk.f_hz;
+    double f;
+    if (scd_pipeline_band_peak(p->dsp, p->f23_lo[0], p->f23_hi[0], &f) == 0)
+        ps->f2_hz = f;
+    if (scd_pipeline_band_peak(p->dsp, p->f23_lo[1], p->f23_hi[1], &f) == 0)
+        ps->f3_hz = f;
 }
 
 static void on_segment(void *ctx, const struct scd_segment *s);
@@ -178,8 +207,6 @@ static void set_f23(struct scd_pipeline *p, const struct scd_config *cfg)
         if (p->f23_hi[i] < p->f23_lo[i] + 3)
             p->f23 = false;
     }
-    if (p->f23_lo[1] < p->f23_lo[0] || p->f23_hi[1] < p->f23_hi[0])
-        p->f23 = false; /* one decomposition from f2's band to f3's: f3 above f2 */
 }
 
 int scd_pipeline_new(const struct scd_config *cfg, scd_pipeline_window_fn on_window, void *ctx,

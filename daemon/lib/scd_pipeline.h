@@ -142,6 +142,13 @@ void scd_pipeline_decision_defaults(struct scd_decision_params *ret);
 /* The dsp segment parameters the config gives. */
 void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_params *ret);
 
+/* f2 / f3 of the last dsp_segment_execute of dsp: the highest interior local maximum of the
+ * trace of the spectral density matrix in lines [lo, hi), refined as the FDD peak (first
+ * singular value, dsp_fdd_peak) of the 7 lines around it: a mode frequency for the
+ * compensation without decomposing the whole band (a tenth of the cost). 0, -ENOENT (no
+ * interior peak), -EINVAL. */
+int scd_pipeline_band_peak(struct dsp_segment *dsp, size_t lo, size_t hi, double *ret_hz);
+
 /* The Welch lengths of cfg's analysis carried over to the sample rate fs_hz: welch_nperseg and
  * welch_nfft keep their duration (scaled by fs_hz / sample_rate_hz), each rounded to the
  * nearest power of two (ties up), nperseg at least 16 and nfft at least nperseg. The defaults,
