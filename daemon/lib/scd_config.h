@@ -166,20 +166,19 @@ struct scd_config {
                                          2..segments_per_window; default 6 [study] */
     } decision;
     struct {
-        enum scd_cfg_comp_mode mode; /* default off (scd_decision.h "Compensation") */
-        double training_h;           /* commissioning that trains the model, h; 1..500; 24 */
-        double tau_fast_h, tau_mid_h, tau_slow_h; /* smoothing time constants, h; 0..240;
-                                                     0, 3, 12 */
+        enum scd_cfg_comp_mode mode; /* default auto [study] (scd_decision.h "Compensation") */
+        double training_h;           /* training commissioning, h; 1..500; 48 [study] */
+        double tau_fast_h, tau_mid_h, tau_slow_h; /* filter time constants, h; 0..240; 0, 3, 12 */
         unsigned min_windows_per_param;           /* overfitting guard; 1..100; default 5 */
         double min_span_c;                        /* degC; 0..50; default 3 */
-        double ridge;                             /* fraction of the windows; 0..10; default 0.01 */
-        double range_margin_c;                    /* degC; 0..20; default 1 */
-        double range_margin_rel;                  /* fraction; 0..0.5; default 0.005 */
-        double temp_min_c, temp_max_c;            /* degC; -100..100; default -50, 80 */
-        unsigned stuck_windows;                   /* 2..10000; default 22 */
-        double stuck_tol_c;                       /* degC; 0..1; default 0.005 */
-        double f2_band_low_hz, f2_band_high_hz;   /* second FDD band (f2), Hz; default 4.6, 6.6 */
-        double f3_band_low_hz, f3_band_high_hz;   /* third (f3), Hz; default 6.6, 9.0 */
+        double ridge;                  /* fraction of the windows; 0..10; default 0.01 [study] */
+        double range_margin_c;         /* degC; 0..20; default 2 [study] */
+        double range_margin_rel;       /* fraction; 0..0.5; default 0.01 [study] */
+        double temp_min_c, temp_max_c; /* degC; -100..100; default -50, 80 */
+        unsigned stuck_windows;        /* 2..10000; default 22 */
+        double stuck_tol_c;            /* degC; 0..1; default 0.005 */
+        double f2_band_low_hz, f2_band_high_hz; /* second FDD band (f2), Hz; default 4.6, 6.6 */
+        double f3_band_low_hz, f3_band_high_hz; /* third (f3), Hz; default 6.6, 9.0 */
     } compensation;
     struct {
         size_t n; /* 0 (no depth estimate) or 2..SCD_CONFIG_CAL_MAX; default 0 */

@@ -228,7 +228,7 @@ const struct scd_config_key scd_config_keys[] = {
      .doc = "A window with fewer valid segments gives no verdict (class invalid)."},
 
     /* [compensation] */
-    {K_ENUM("compensation", "mode", compensation.mode, comp_names, comp_vals), .def = "off",
+    {K_ENUM("compensation", "mode", compensation.mode, comp_names, comp_vals), .def = "auto",
      .sets = "scd_decision_params.comp.mode",
      .doc = "off: the verdict compares every window with the commissioning baseline as it is. "
             "covariates: a model of f1 and the MSR on the nodes' air temperatures (smoothed "
@@ -239,7 +239,7 @@ const struct scd_config_key scd_config_keys[] = {
             "else output-only. Until the model is trained the verdict is that of off, and the "
             "window message says training."},
     {K_NUM("compensation", "training_h", SCD_KT_DOUBLE, compensation.training_h, 1, 500),
-     .def = "24", .unit = "h", .sets = "scd_decision_params.comp.train_windows",
+     .def = "48", .study = true, .unit = "h", .sets = "scd_decision_params.comp.train_windows",
      .doc = "Commissioning time that trains the model (whole windows, rounded up); it must span "
             "the temperatures the bridge will see: a window outside the training range gets no "
             "verdict (outside_training_range) until a rebaseline retrains over a wider range."},
@@ -263,18 +263,19 @@ const struct scd_config_key scd_config_keys[] = {
      .doc = "A node's temperature is a covariate only if it spanned at least this during "
             "training."},
     {K_NUM("compensation", "ridge", SCD_KT_DOUBLE, compensation.ridge, 0, 10), .def = "0.01",
-     .unit = "fraction", .sets = "scd_decision_params.comp.ridge",
+     .study = true, .unit = "fraction", .sets = "scd_decision_params.comp.ridge",
      .doc = "Ridge penalty on the coefficients of the standardised covariates, as a fraction "
             "of the training windows (deck nodes and filters are nearly collinear)."},
     {K_NUM("compensation", "range_margin_c", SCD_KT_DOUBLE, compensation.range_margin_c, 0, 20),
-     .def = "1", .unit = "degC", .live = true, .sets = "scd_decision_params.comp.range_margin_c",
+     .def = "2", .study = true, .unit = "degC", .live = true,
+     .sets = "scd_decision_params.comp.range_margin_c",
      .doc = "A window whose covariate lies more than this outside its training range gets no "
             "verdict."},
     {K_NUM("compensation", "range_margin_rel", SCD_KT_DOUBLE, compensation.range_margin_rel, 0,
            0.5),
-     .def = "0.005", .unit = "fraction", .live = true,
+     .def = "0.01", .unit = "fraction", .live = true, .study = true,
      .sets = "scd_decision_params.comp.range_margin_rel",
-     .doc = "The same for f2 and f3 in output-only mode (0.005 = 0.5 %)."},
+     .doc = "The same for f2 and f3 in output-only mode (0.01 = 1 %)."},
     {K_NUM("compensation", "temp_min_c", SCD_KT_DOUBLE, compensation.temp_min_c, -100, 100),
      .def = "-50", .unit = "degC", .range = "-100 <= x < temp_max_c", .live = true,
      .sets = "scd_decision_params.comp.temp_min_c",

@@ -107,8 +107,9 @@ static void test_defaults_match_design(void **state)
     assert_int_equal(c.decision.current_windows, 2);  /* DESIGN: latest 2 tested together */
     assert_int_equal(c.decision.test, SCD_CFG_TEST_TTEST);
     assert_true(c.decision.alpha == 0.01);
-    assert_int_equal(c.compensation.mode, SCD_CFG_COMP_OFF); /* until the study */
-    assert_true(c.compensation.training_h == 24);            /* issue 11: at least a day */
+    assert_int_equal(c.compensation.mode, SCD_CFG_COMP_AUTO); /* the study */
+    assert_true(c.compensation.training_h == 48); /* issue 11: at least a day; the study */
+    assert_true(c.compensation.range_margin_c == 2 && c.compensation.range_margin_rel == 0.01);
     assert_true(c.compensation.tau_fast_h == 0 && c.compensation.tau_mid_h == 3 &&
                 c.compensation.tau_slow_h == 12);
     assert_int_equal(c.compensation.min_windows_per_param, 5);
@@ -640,15 +641,15 @@ static const char NON_DEFAULT[] = "[can]\n"
                                   "min_window_segments = 8\n"
                                   "[compensation]\n"
                                   "mode = covariates\n"
-                                  "training_h = 48\n"
+                                  "training_h = 36\n"
                                   "tau_fast_h = 0.5\n"
                                   "tau_mid_h = 4\n"
                                   "tau_slow_h = 24\n"
                                   "min_windows_per_param = 8\n"
                                   "min_span_c = 5\n"
                                   "ridge = 0.1\n"
-                                  "range_margin_c = 2\n"
-                                  "range_margin_rel = 0.01\n"
+                                  "range_margin_c = 1.5\n"
+                                  "range_margin_rel = 0.02\n"
                                   "temp_min_c = -40\n"
                                   "temp_max_c = 60\n"
                                   "stuck_windows = 30\n"

@@ -68,6 +68,8 @@ static void params(struct scd_decision_params *p, bool comp)
     struct scd_config cfg;
     scd_config_defaults(&cfg);
     cfg.compensation.mode = SCD_CFG_COMP_COVARIATES;
+    cfg.compensation.training_h = 24; /* one day of cycles (the shipped 48 h: two) */
+    cfg.compensation.range_margin_c = 1;
     scd_pipeline_decision_params(&cfg, p);
     assert_int_equal(p->comp.train_windows, 87); /* 24 h of 1000 s windows */
     assert_int_equal(p->comp.n_nodes, 3);
