@@ -213,7 +213,9 @@ static int check_mqtt(const struct scd_config *cfg, const struct scd_config_msg 
     return 0;
 }
 
-/* [compensation]: temperature limits in order, f2/f3 bands ordered and below Nyquist. */
+/* [compensation]: temperature limits in order, f2/f3 bands ordered, and below Nyquist when
+ * mode output-only needs them (otherwise a band above it only means no f2 / f3: a record at a
+ * low rate, scour-analyze --csv at 10 Hz). */
 static int check_compensation(const struct scd_config *cfg, const struct scd_config_msg *m)
 {
     const char *s = "compensation";
@@ -234,10 +236,12 @@ static int check_compensation(const struct scd_config *cfg, const struct scd_con
                                    "value %s out of range (0 < x < %s = %s)",
                                    scd_config_fmt_double(a, lo[i]), khi[i],
                                    scd_config_fmt_double(b, hi[i]));
-        if (!(hi[i] < nyq))
-            return scd_config_fail(m, blame(m, s, khi[i], khi[i]), s, khi[i],
-                                   "value %s out of range (x < sample_rate_hz/decimation/2 = %s)",
-                                   scd_config_fmt_double(a, hi[i]), scd_config_fmt_double(b, nyq));
+        if (cfg->compensation.mode == SCD_CFG_COMP_OUTPUT_ONLY && !(hi[i] < nyq))
+            return scd_config_fail(
+                m, blame(m, s, khi[i], khi[i]), s, khi[i],
+                "value %s out of range (x < sample_rate_hz/decimation/2 = %s with "
+                "mode output-only)",
+                scd_config_fmt_double(a, hi[i]), scd_config_fmt_double(b, nyq));
     }
     return 0;
 }

@@ -197,6 +197,7 @@ static void set_f23(struct scd_pipeline *p, const struct scd_config *cfg)
     p->f23 = cfg->compensation.mode != SCD_CFG_COMP_OFF;
     double df = dsp_segment_df(p->dsp);
     size_t nf = dsp_segment_nf(p->dsp);
+    double nyq = df * (double)(nf - 1);
     const double lo[2] = {cfg->compensation.f2_band_low_hz, cfg->compensation.f3_band_low_hz};
     const double hi[2] = {cfg->compensation.f2_band_high_hz, cfg->compensation.f3_band_high_hz};
     for (int i = 0; i < 2; i++) {
@@ -204,8 +205,8 @@ static void set_f23(struct scd_pipeline *p, const struct scd_config *cfg)
         p->f23_hi[i] = (size_t)ceil(hi[i] / df) + 1;
         if (p->f23_hi[i] > nf)
             p->f23_hi[i] = nf;
-        if (p->f23_hi[i] < p->f23_lo[i] + 3)
-            p->f23 = false;
+        if (p->f23_hi[i] < p->f23_lo[i] + 3 || !(hi[i] < nyq))
+            p->f23 = false; /* above Nyquist (a low-rate record): no f2 / f3 */
     }
 }
 
