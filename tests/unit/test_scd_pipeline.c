@@ -235,6 +235,20 @@ static void test_node_silent_window_invalid(void **state)
     json_t *h = scd_report_health(p, NULL, "up", 0);
     json_t *n0 = json_array_get(json_object_get(h, "nodes"), 0);
     assert_string_equal(json_string_value(json_object_get(n0, "state")), "silent");
+    /* the compensation (shipped default auto): training; no status frame here, so every
+     * node's temperature is missing, flagged and unused */
+    json_t *comp = json_object_get(h, "compensation");
+    assert_string_equal(json_string_value(json_object_get(comp, "mode_requested")), "auto");
+    assert_string_equal(json_string_value(json_object_get(comp, "status")), "training");
+    assert_int_equal(json_integer_value(json_object_get(comp, "training_windows")), 2);
+    json_t *cn = json_object_get(comp, "nodes");
+    assert_int_equal(json_array_size(cn), 3);
+    for (size_t i = 0; i < 3; i++) {
+        json_t *fl = json_object_get(json_array_get(cn, i), "flags");
+        assert_string_equal(json_string_value(json_array_get(fl, 0)), "missing");
+        assert_false(json_is_true(json_object_get(json_array_get(cn, i), "used")));
+    }
+    assert_true(json_is_null(json_object_get(comp, "f")));
     json_decref(h);
     scd_pipeline_free(p);
 }
