@@ -39,6 +39,8 @@ struct scd_pipeline_seg {
     bool clipped; /* analysed, with samples at a node's full scale (r.clip_fraction > 0): the
                      estimate is not used (a saturated sensor is not a linear one) */
     double valid_fraction; /* minimum over channels, after interpolation */
+    double f2_hz, f3_hz;   /* Hz, peaks in the [compensation] f2 / f3 bands (NaN: compensation
+                              off, not analysed, or no peak) */
     uint32_t n_interp;     /* samples interpolated, all channels */
 };
 
@@ -89,6 +91,7 @@ struct scd_pipeline_window {
     /* Means over the valid segments of quality figures (NaN when none). */
     double sv_ratio_mean, prominence_db_mean, msr_phase_abs_mean, zeta_mean, msr_s3_mean;
     double temp_c_mean;                    /* mean of the nodes' last temperatures (NaN: none) */
+    double f2_hz_mean, f3_hz_mean;         /* Hz, means over the valid segments (NaN: none) */
     struct scd_pipeline_counters counters; /* cumulative at the end of the window */
 };
 
@@ -138,6 +141,13 @@ void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decis
 void scd_pipeline_decision_defaults(struct scd_decision_params *ret);
 /* The dsp segment parameters the config gives. */
 void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_params *ret);
+
+/* f2 / f3 of the last dsp_segment_execute of dsp: the highest interior local maximum of the
+ * trace of the spectral density matrix in lines [lo, hi), refined as the FDD peak (first
+ * singular value, dsp_fdd_peak) of the 7 lines around it: a mode frequency for the
+ * compensation without decomposing the whole band (a tenth of the cost). 0, -ENOENT (no
+ * interior peak), -EINVAL. */
+int scd_pipeline_band_peak(struct dsp_segment *dsp, size_t lo, size_t hi, double *ret_hz);
 
 /* The Welch lengths of cfg's analysis carried over to the sample rate fs_hz: welch_nperseg and
  * welch_nfft keep their duration (scaled by fs_hz / sample_rate_hz), each rounded to the
