@@ -19,7 +19,8 @@ struct dsp_segment {
     double fs_dec, df;
     double *xin;       /* [n x nch] cleaned copy (masked rows -> NaN) */
     double *xd;        /* [n_dec x nch] decimated (NULL without decimation: xin is used) */
-    double complex *G; /* [nf x nch x nch] */
+    double complex *G; /* [nf x nch x nch]; lines [g_lo, g_hi) from the last Welch run */
+    size_t g_lo, g_hi; /* g_hi == 0: no Welch run on the current input (no G) */
     struct dsp_decim *decim;
     struct dsp_welch *welch;
     struct dsp_fdd *fdd;  /* band decomposition of each execute */
@@ -234,9 +235,24 @@ const double complex *dsp_segment_G(const struct dsp_segment *s)
     return s->G;
 }
 
+/* The input of the Welch runs: the decimated rows, or the cleaned copy. */
+static const double *welch_input(const struct dsp_segment *s)
+{
+    return s->decim ? s->xd : s->xin;
+}
+
 struct dsp_fdd *dsp_segment_decompose(struct dsp_segment *s, size_t lo, size_t hi, int *ret_err)
 {
-    int err = s ? dsp_fdd_execute(s->full, s->G, lo, hi) : -EINVAL;
+    int err = s && s->g_hi && lo < hi && hi <= s->nf ? 0 : -EINVAL;
+    if (err == 0 && (lo < s->g_lo || hi > s->g_hi)) { /* the lines beyond the band, from the
+                                                        same input: the same numbers */
+        size_t a = lo < s->g_lo ? lo : s->g_lo, b = hi > s->g_hi ? hi : s->g_hi;
+        err = dsp_welch_execute_lines(s->welch, welch_input(s), s->n_dec, NULL, a, b, s->G);
+        s->g_lo = a;
+        s->g_hi = b;
+    }
+    if (err >= 0)
+        err = dsp_fdd_execute(s->full, s->G, lo, hi);
     if (ret_err)
         *ret_err = err;
     return err < 0 ? NULL : s->full;
@@ -322,18 +338,20 @@ int dsp_segment_execute(struct dsp_segment *s, const double *x, const uint8_t *v
     const int s1 = s->p.ch_s1, s2 = s->p.ch_s2, s3 = s->p.ch_s3;
     clear_result(ret, nch);
     ret->reason = DSP_SEG_OK;
+    s->g_hi = 0;
     if (load_input(s, x, valid, ret)) {
         ret->reason = DSP_SEG_FLAT_CHANNEL;
         return 0;
     }
-    const double *xw = s->xin;
-    if (s->decim) {
+    if (s->decim)
         dsp_decim_execute(s->decim, s->xin, s->xd);
-        xw = s->xd;
-    }
-    int used = dsp_welch_execute(s->welch, xw, s->n_dec, NULL, s->G);
+    /* the band's lines only: the analysis reads no other (dsp_segment_decompose adds them) */
+    int used =
+        dsp_welch_execute_lines(s->welch, welch_input(s), s->n_dec, NULL, s->lo, s->hi, s->G);
     if (used < 0)
         return used;
+    s->g_lo = s->lo;
+    s->g_hi = used > 0 ? s->hi : 0;
     size_t nb = dsp_welch_nblocks(s->welch, s->n_dec);
     ret->block_fraction = nb ? (double)used / (double)nb : 0.0;
     if (used == 0 || ret->block_fraction < s->p.min_valid_blocks) {

@@ -109,13 +109,17 @@ struct dsp_segment *dsp_segment_free(struct dsp_segment *s); /* accepts NULL; re
 int dsp_segment_execute(struct dsp_segment *s, const double *x, const uint8_t *valid,
                         struct dsp_segment_result *ret);
 
-/* Spectra of the last execute (pointers into the object, valid until the next execute/free). */
+/* Spectra of the last execute (pointers into the object, valid until the next execute/free).
+ * execute computes the cross-spectra of the search band's lines only (all it reads); the other
+ * lines of G are written by dsp_segment_decompose over them. */
 size_t dsp_segment_nf(const struct dsp_segment *s);               /* lines, nfft/2 + 1 */
 double dsp_segment_df(const struct dsp_segment *s);               /* Hz per line */
 const double complex *dsp_segment_G(const struct dsp_segment *s); /* [nf x nch x nch] */
-/* Decomposes lines [lo, hi) of the last G (e.g. the whole spectrum for a plot) and returns the
- * FDD object holding them; the band results of the last execute are unaffected. Returns NULL
- * with *ret_err set on failure (-EINVAL, DSP_ESVD). Never allocates. */
+/* Decomposes lines [lo, hi) of the last G (e.g. the whole spectrum for a plot; the lines beyond
+ * the band are computed first, from the last execute's input, with the same numbers a full
+ * Welch run gives) and returns the FDD object holding them; the band results of the last
+ * execute are unaffected. Returns NULL with *ret_err set on failure (-EINVAL: also no usable
+ * Welch block in the last execute, or lo >= hi or hi > nf; DSP_ESVD). Never allocates. */
 struct dsp_fdd *dsp_segment_decompose(struct dsp_segment *s, size_t lo, size_t hi, int *ret_err);
 
 #endif

@@ -122,19 +122,26 @@ static int load_block(struct dsp_welch *w, const double *x, const uint8_t *valid
 int dsp_welch_execute(struct dsp_welch *w, const double *x, size_t n, const uint8_t *valid,
                       double complex *ret_G)
 {
-    if (!w || !x || !ret_G || n < w->p.nperseg)
+    return w ? dsp_welch_execute_lines(w, x, n, valid, 0, w->nf, ret_G) : -EINVAL;
+}
+
+int dsp_welch_execute_lines(struct dsp_welch *w, const double *x, size_t n, const uint8_t *valid,
+                            size_t lo, size_t hi, double complex *ret_G)
+{
+    if (!w || !x || !ret_G || n < w->p.nperseg || lo >= hi || hi > w->nf)
         return -EINVAL;
     const size_t nch = w->p.nch, nf = w->nf, step = w->p.nperseg - w->p.noverlap;
     const size_t nb = dsp_welch_nblocks(w, n);
+    double complex *G0 = ret_G + lo * nch * nch;
     size_t used = 0;
     for (size_t b = 0; b < nb; b++) {
         if (!load_block(w, x, valid, b * step))
             continue;
         fftw_execute(w->plan);
         if (used == 0)
-            memset(ret_G, 0, nf * nch * nch * sizeof(double complex));
+            memset(G0, 0, (hi - lo) * nch * nch * sizeof(double complex));
         used++;
-        for (size_t k = 0; k < nf; k++) {
+        for (size_t k = lo; k < hi; k++) {
             const double complex *X = w->spec + k * nch;
             double complex *G = ret_G + k * nch * nch;
             for (size_t i = 0; i < nch; i++) {
@@ -146,7 +153,7 @@ int dsp_welch_execute(struct dsp_welch *w, const double *x, size_t n, const uint
     }
     if (used == 0)
         return 0;
-    for (size_t k = 0; k < nf; k++) {
+    for (size_t k = lo; k < hi; k++) {
         int edge = k == 0 || k == nf - 1;
         double s = w->scale * (edge ? 1.0 : 2.0) / (double)used;
         double complex *G = ret_G + k * nch * nch;

@@ -45,5 +45,11 @@ size_t dsp_welch_nblocks(const struct dsp_welch *w, size_t n); /* blocks that fi
  * (n < nperseg, NULL). Never allocates. */
 int dsp_welch_execute(struct dsp_welch *w, const double *x, size_t n, const uint8_t *valid,
                       double complex *ret_G);
+/* The same for lines [lo, hi) only (lo < hi <= nf): the other lines of ret_G are not written,
+ * and the lines written are the same numbers as dsp_welch_execute's. The FFTs are the same;
+ * what a narrow band saves is the accumulation and scaling of the cross-spectra (a segment
+ * analyses 0.8-3 Hz, about 190 of 4097 lines). -EINVAL also for a bad range. */
+int dsp_welch_execute_lines(struct dsp_welch *w, const double *x, size_t n, const uint8_t *valid,
+                            size_t lo, size_t hi, double complex *ret_G);
 
 #endif

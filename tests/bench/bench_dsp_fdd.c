@@ -112,8 +112,11 @@ int main(int argc, char **argv)
         if (dsp_segment_new(&p, &s) < 0)
             return 1;
         dsp_segment_execute(s, x, NULL, &r[0]);
-        const double complex *G = dsp_segment_G(s);
         size_t nf = dsp_segment_nf(s);
+        int err;
+        if (!dsp_segment_decompose(s, 1, nf, &err)) /* G of every line */
+            return 1;
+        const double complex *G = dsp_segment_G(s);
         double us[2];
         for (int solver = 0; solver < 2; solver++) {
             struct dsp_fdd_params fp = {.nch = 3, .nf = nf, .solver = solver};
