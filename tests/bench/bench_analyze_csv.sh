@@ -4,10 +4,11 @@
 # print the JSON lines. Baseline in the same run: numpy/scipy doing the same job
 # (tests/bench/analyze_csv_scipy.py: numpy.loadtxt, then dsp_fdd_scipy.py's per-segment FDD).
 # Both are timed as whole processes in CPU seconds (user + sys from getrusage; the median of
-# RUNS runs of C, RUNS/3 of Python), which is what a user waits for; the Python job's own CPU time without the
-# interpreter's start and imports is printed too (py_job_ms). Checks that both give the same f
-# per segment (relative 1e-6) and the same MSR of the SVD estimator, and the target: the
-# process ratio >= 20x.
+# RUNS runs of C, RUNS/3 of Python, interleaved: a Python run after every third C run, so that
+# a load that comes and goes on a shared machine weighs on both alike), which is what a user
+# waits for; the Python job's own CPU time without the interpreter's start and imports is
+# printed too (py_job_ms). Checks that both give the same f per segment (relative 1e-6) and the
+# same MSR of the SVD estimator, and the target: the process ratio >= 20x (exit 1 if missed).
 set -u
 BUILD=${BUILD:-build}
 top=${SCOURWATCH_TOP:-$(cd "$(dirname "$0")/../.." && pwd)}
@@ -20,29 +21,34 @@ tmp=$(mktemp -d) || exit 1
 trap 'rm -rf "$tmp"' EXIT
 "$bin/bridge-sim" run --duration 1000 --snr 20 --method modal --csv "$tmp/sim.csv" 2>/dev/null ||
     { echo "bridge-sim failed"; exit 1; }
-# cpu OUT CMD...: the CPU time (user + sys, from getrusage of the child: microseconds, where GNU
-# time has 10 ms steps) of each of RUNS runs, one per line, into OUT; the last run's stdout in
-# $tmp/out.txt.
-cpu() {
-    local out=$1; shift
-    /usr/bin/python3 - "$out" "$tmp/out.txt" "$RUNS" "$@" <<'PY'
-import resource, subprocess, sys
-out, stdout, runs, cmd = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4:]
-with open(out, "a") as o:
-    for _ in range(runs):
-        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        with open(stdout, "w") as so:
-            if subprocess.run(cmd, stdout=so, stderr=subprocess.DEVNULL).returncode:
-                sys.exit(1)
-        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        o.write(f"{r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime:.6f}\n")
+# CPU time (user + sys, from getrusage of the child: microseconds, where GNU time has 10 ms
+# steps) of RUNS runs of C and (RUNS + 2) / 3 of Python, interleaved, one per line into
+# $tmp/c.txt and $tmp/py.txt; the last runs' stdout in $tmp/c.json and $tmp/py1.out.
+/usr/bin/python3 - "$tmp" "$RUNS" "$bin/scour-analyze" "$top/tests/bench/analyze_csv_scipy.py" <<'PY' ||
+import os, resource, subprocess, sys
+tmp, runs, sa, py = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
+jobs = {"c": ([sa, "--csv", f"{tmp}/sim.csv", "--json"], f"{tmp}/c.json", {}),
+        "py": (["/usr/bin/python3", py, f"{tmp}/sim.csv"], f"{tmp}/py1.out", {"NREP": "1"})}
+times = {"c": [], "py": []}
+def run(name):
+    cmd, stdout, env = jobs[name]
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    with open(stdout, "w") as so:
+        if subprocess.run(cmd, stdout=so, stderr=subprocess.DEVNULL,
+                          env={**os.environ, **env}).returncode:
+            sys.exit(f"{name} run failed")
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    times[name].append(r1.ru_utime - r0.ru_utime + r1.ru_stime - r0.ru_stime)
+for i in range(runs):
+    run("c")
+    if i % 3 == 0:
+        run("py")
+for name in times:
+    with open(f"{tmp}/{name}.txt", "w") as o:
+        o.writelines(f"{t:.6f}\n" for t in times[name])
 PY
-}
+    { echo "scour-analyze or the scipy baseline failed"; exit 1; }
 median() { sort -n "$1" | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; }
-cpu "$tmp/c.txt" "$bin/scour-analyze" --csv "$tmp/sim.csv" --json || { echo "scour-analyze failed"; exit 1; }
-cp "$tmp/out.txt" "$tmp/c.json"
-RUNS=$(( (RUNS + 2) / 3 )) NREP=1 cpu "$tmp/py.txt" /usr/bin/python3 "$top/tests/bench/analyze_csv_scipy.py" \
-    "$tmp/sim.csv" || { echo "scipy baseline failed"; exit 1; }
 NREP=3 /usr/bin/python3 "$top/tests/bench/analyze_csv_scipy.py" "$tmp/sim.csv" >"$tmp/py.out"
 tc=$(median "$tmp/c.txt")
 tp=$(median "$tmp/py.txt")
