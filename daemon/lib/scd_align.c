@@ -186,9 +186,15 @@ int scd_align_put(struct scd_align *a, unsigned ch, uint64_t idx, const double *
         return -EINVAL;
     const uint32_t len = a->p.seg_len;
     int stored = 0;
+    /* sample j = idx + i is row off of segment s: one division per call, not two per sample */
+    uint64_t s = idx / len;
+    size_t off = (size_t)(idx % len);
     for (unsigned i = 0; i < n; i++) {
         uint64_t j = idx + i;
-        uint64_t s = j / len;
+        if (i > 0 && ++off == len) {
+            off = 0;
+            s++;
+        }
         if (!a->started)
             start_at(a, s);
         if (s < a->oldest) {
@@ -198,7 +204,7 @@ int scd_align_put(struct scd_align *a, unsigned ch, uint64_t idx, const double *
         if (s >= a->oldest + SCD_ALIGN_SLOTS)
             advance_to(a, s);
         struct slot *sl = slot_of(a, s);
-        size_t k = (size_t)(j % len) * a->p.nch + ch;
+        size_t k = off * a->p.nch + ch;
         if (sl->filled[k]) {
             a->st.dup++;
             continue;
