@@ -5,7 +5,9 @@
  * at 100 Hz: 0.5 m for 100 samples, then 1.0 m; state changes and segments counted by hand);
  * a sink's stop value ends the run at once, in the warm-up too; a state the model rejects is
  * reported with its scenario line; the truck case lasts 58.66 s (sim/README.md: the rear axle
- * leaves at 18.66 s, plus 40 s). */
+ * leaves at 18.66 s, plus 40 s); with weather, the mounting temperatures are the analytic air
+ * at each sample's time and the state changes and the temperatures kept after 'weather off'
+ * are those the rules of sim_run.h give. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -175,6 +177,84 @@ static void test_truck_duration(void **state)
     assert_true(fabs(t - 58.66) < 0.005);
 }
 
+/* Weather: the mounting temperatures are the air at each sample's time i / fs (the analytic
+ * 10 + 8 cos(w (t - peak)), within 1e-12) while it is on, the model's deck and pier after
+ * 'weather off'; the state changes fall where the executor's rules put them (ramp steps at 0
+ * and 1.5 s, weather looks at 0 and 2 s, the first two together: 3); after 'weather off' the
+ * model keeps the members' temperatures of the last update (an independent sim_weather at 2 s). */
+struct wrec {
+    long n, bad_air, bad_after;
+    double fs, last_deck, last_pier;
+    const double *mount;
+    struct sim_dyn *d;
+};
+
+static int wmount(void *ctx, const double *m, long n)
+{
+    (void)n;
+    ((struct wrec *)ctx)->mount = m;
+    return 0;
+}
+
+static int wsink(void *ctx, const double *acc, long n, int warm)
+{
+    (void)acc;
+    struct wrec *r = ctx;
+    if (warm)
+        return 0;
+    struct sim_state st;
+    sim_model_state(sim_dyn_model(r->d), &st);
+    for (long i = 0; i < n; i++, r->n++) {
+        double t = r->n / r->fs, air = 10 + 8 * cos(2 * M_PI / 86400 * (t - 3600));
+        const double *m = r->mount + 2 * i;
+        if (t < 3.0 - 1e-9)
+            r->bad_air += !(fabs(m[0] - air) < 1e-12 && m[1] == m[0]);
+        else
+            r->bad_after += !(m[0] == st.temp.deck_c && m[1] == st.temp.pier_c);
+    }
+    return 0;
+}
+
+static void test_weather(void **state)
+{
+    (void)state;
+    static const char text[] = "weather mean=10 amplitude=8 peak=01:00 every=2s step=0 "
+                               "deck_lag=10s pier_lag=20s abutment_lag=30s\n"
+                               "scour 1.0 ramp 3 s\n"
+                               "weather off\n"
+                               "run 1 s\n";
+    struct sim_scenario *scn = NULL;
+    char err[256];
+    assert_int_equal(sim_scenario_parse(text, strlen(text), NULL, NULL, &scn, err, sizeof(err)), 0);
+    struct sim_model *m = model_new();
+    struct sim_dyn *d = dyn_new(m, 1);
+    struct wrec r = {.fs = 100, .d = d};
+    struct sim_run_params p;
+    sim_run_params_default(&p);
+    p.scn = scn;
+    p.mount = wmount;
+    struct sim_run_stats st;
+    assert_int_equal(sim_run_exec(d, &p, wsink, &r, &st), 0);
+    assert_int_equal(r.n, 400);
+    assert_int_equal(r.bad_air, 0);
+    assert_int_equal(r.bad_after, 0);
+    assert_int_equal(st.state_changes, 3);
+    struct sim_weather *w = NULL;
+    assert_int_equal(sim_weather_new(&scn->ev[0].weather, 0, 0, &w), 0);
+    struct sim_weather_out o;
+    assert_int_equal(sim_weather_at(w, 2.0, &o), 0);
+    struct sim_state s;
+    sim_model_state(m, &s);
+    assert_true(s.scour_m == 1.0);
+    assert_true(fabs(s.temp.deck_c - o.temp.deck_c) < 1e-12);
+    assert_true(fabs(s.temp.pier_c - o.temp.pier_c) < 1e-12);
+    assert_true(fabs(s.temp.pile_c - 10.0) < 1e-12);
+    sim_weather_free(w);
+    sim_scenario_free(scn);
+    sim_dyn_free(d);
+    sim_model_free(m);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -182,6 +262,7 @@ int main(void)
         cmocka_unit_test(test_scenario_ramp),
         cmocka_unit_test(test_stop_and_reject),
         cmocka_unit_test(test_truck_duration),
+        cmocka_unit_test(test_weather),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
