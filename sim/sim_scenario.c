@@ -309,9 +309,7 @@ static int line_weather(struct parser *p, char **w, int n)
             return fail(p, "weather off: the weather is not on");
         p->weather_on = 0;
         p->cur.temp = (struct sim_temps){NAN, NAN, NAN, NAN}; /* where the weather left them */
-        if (!(e = push(p, SIM_SCN_WEATHER)))
-            return -ENOMEM;
-        return 0;
+        return push(p, SIM_SCN_WEATHER) ? 0 : -ENOMEM;
     }
     char spec[MAX_LINE] = "", msg[256];
     size_t off = 0;

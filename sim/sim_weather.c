@@ -290,8 +290,10 @@ int sim_weather_at(struct sim_weather *w, double t_s, struct sim_weather_out *re
 {
     if (!w || !ret || !isfinite(t_s) || t_s < w->t)
         return -EINVAL;
-    double air;
-    sim_weather_air(w, t_s, &air);
+    double air = 0;
+    int rc = sim_weather_air(w, t_s, &air);
+    if (rc < 0)
+        return rc;
     step_to(w, t_s);
     ret->air_c = air;
     ret->temp.deck_c = w->T[SIM_WX_DECK];

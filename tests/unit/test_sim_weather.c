@@ -238,7 +238,8 @@ static void test_thermo(void **state)
     tp.noise_c = 0;
     assert_int_equal(sim_thermo_new(3, &tp, 42, &th), 0);
     double off = sim_thermo_offset(th, 2);
-    for (double t = -20; t < 40; t += 0.0037) {
+    for (int k = 0; k < 16000; k++) {
+        double t = -20 + 0.0037 * k;
         assert_int_equal(sim_thermo_read(th, 2, t, &r), 0);
         assert_true(fabs(r / 100.0 - (t + off)) <= 0.005 + 1e-9); /* nearest 0.01 */
     }
