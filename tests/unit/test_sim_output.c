@@ -79,7 +79,8 @@ static void test_classic_odd(void **state)
 
 /* CAN FD, 20 samples per frame, 100 samples at 100 Hz: 5 frames per node, then one status
  * frame per node with counter 100, rate code 5 (100 Hz) and the clip flag on node 2 only,
- * whose sample 50 saturated at +(2^23 - 1). */
+ * whose sample 50 saturated at +(2^23 - 1); the temperatures set just before the sample that
+ * completes the second (status due then, not before), "unknown" for a node never set. */
 static void test_fd_status_clip(void **state)
 {
     (void)state;
@@ -91,8 +92,14 @@ static void test_fd_status_clip(void **state)
     assert_int_equal(sim_framer_new(&p, capture, &c, &fr), 0);
     for (int k = 0; k < 100; k++) {
         double acc[3] = {1e-4, k == 50 ? 1000.0 : 0.0, -1e-4};
+        assert_int_equal(sim_framer_status_due(fr), k == 99);
+        if (k == 99) {
+            assert_int_equal(sim_framer_set_temp(fr, 0, 1234), 0);
+            assert_int_equal(sim_framer_set_temp(fr, 1, -525), 0);
+        }
         assert_true(sim_framer_push(fr, acc, k * 0.01) >= 0);
     }
+    assert_int_equal(sim_framer_set_temp(fr, 3, 0), -EINVAL);
     assert_int_equal(c.n, 18);
     struct drv_proto_ids ids;
     drv_proto_ids_default(&ids);
@@ -112,6 +119,9 @@ static void test_fd_status_clip(void **state)
             assert_int_equal(m.u.status.counter, 100);
             assert_int_equal(m.u.status.rate_code, 5);
             assert_int_equal(m.u.status.flags, i == 16 ? DRV_PROTO_ST_CLIP : 0);
+            assert_int_equal(m.u.status.temp_centi, i == 15   ? 1234
+                                                    : i == 16 ? -525
+                                                              : DRV_PROTO_TEMP_UNKNOWN);
         }
     }
     long ncl;
