@@ -5,7 +5,8 @@
 # (amplitude within 0.05 deg C, peak within 5 min, mean within the sensor offset bound 0.3 + 0.01;
 # the residual scatter is the sensor noise, 0.05 deg C within 25 %); plain temperature lines
 # give S1, S3 the deck's and S2 the pier's temperature within the offset bound; a bad weather
-# line names the file, the line and the key and exits 64; --weather with a bad key exits 64.
+# line names the file, the line and the key and exits 64; --weather with a bad key exits 64; the
+# shipped weather scenario parses and starts.
 source "$(dirname "$0")/../lib/tap.sh"
 
 SIM=$BIN/bridge-sim
@@ -94,4 +95,11 @@ rc=$?
 [ "$rc" -eq 64 ] && grep -q "\-\-weather 'mean=10 sunny=1': weather: unknown key 'sunny'" "$tmp/err" &&
     tap_ok "--weather with an unknown key: exit 64 and the key" ||
     tap_fail "--weather with an unknown key: exit 64 and the key" "rc $rc: $(cat "$tmp/err")"
+
+# the shipped weather scenario parses and starts (stopped by SIGTERM after 2 s: exit 143)
+timeout --preserve-status -s TERM 2 "$SIM" run --scenario "$SCOURWATCH_TOP/sim/scenarios/weather-flood.scn" \
+    --method modal --csv /dev/null --quiet 2>"$tmp/err"
+rc=$?
+[ "$rc" -eq 143 ] && tap_ok "sim/scenarios/weather-flood.scn parses and runs" ||
+    tap_fail "sim/scenarios/weather-flood.scn parses and runs" "rc $rc: $(cat "$tmp/err")"
 tap_done
