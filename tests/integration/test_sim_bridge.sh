@@ -8,7 +8,11 @@
 #    that bridge (independent expectation: the perturbed values we wrote into the truth file)
 #    recovers both within 1e-4 relative; the fitted file then calibrates with a band;
 #  - fit from a history.jsonl: its baseline windows are used; too few windows, an unreachable
-#    value, a bad measurement line: each a message, no file written.
+#    value, a bad measurement line: each a message, no file written;
+#  - end to end: 5 h of commissioning of the truth bridge (bridge-sim run, SNR 20) through
+#    scour-analyze (the daemon's pipeline), fit from its baseline windows, calibrate with the
+#    band into a config, then 2 m of scour on the truth bridge: the scour alert gives the depth
+#    as an interval that contains 2 m (fixed seeds: deterministic).
 source "$(dirname "$0")/../lib/tap.sh"
 
 SIM=$BIN/bridge-sim
@@ -17,7 +21,39 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 if [ ! -x "$SIM" ]; then
     tap_fail "bridge-sim exists" "not found: $SIM"
-    tap_done
+    
+SA=$BIN/scour-analyze
+if [ -x "$SA" ]; then
+    head -8 "$tmp/nominal.ini" >"$tmp/nom2.ini"
+    "$SIM" run --bridge "$tmp/truth.ini" --duration 5h --method modal --modal-load equivalent \
+        --snr 20 --seed 3 --csv "$tmp/comm.csv" --quiet &&
+        "$SA" --csv "$tmp/comm.csv" --set decision.baseline_windows=18 --json \
+            >"$tmp/comm.jsonl" 2>/dev/null &&
+        "$SIM" fit --bridge "$tmp/nom2.ini" --history "$tmp/comm.jsonl" \
+            --output "$tmp/e2e.ini" >"$tmp/e2e.out" 2>&1
+    tap_check "end to end: commissioning through scour-analyze, fit from its windows" \
+        grep -q "18 baseline windows" "$tmp/e2e.out"
+    "$SIM" calibrate --bridge "$tmp/e2e.ini" --scour 0:4:0.5 | sed -n '/^\[calibration\]/,$p' \
+        >"$tmp/band.conf"
+    printf 'seed 9\nhealthy 5 h\nscour 2.0\nrun 3 h\n' >"$tmp/sc.scn"
+    "$SIM" run --bridge "$tmp/truth.ini" --scenario "$tmp/sc.scn" --method modal \
+        --modal-load equivalent --snr 20 --csv "$tmp/sc.csv" --quiet &&
+        "$SA" --csv "$tmp/sc.csv" -c "$tmp/band.conf" --set decision.baseline_windows=18 --json \
+            >"$tmp/sc.jsonl" 2>/dev/null
+    tap_check "end to end: the scour alert's depth interval contains the true 2 m" "$PY" -c "import json,sys
+a = [json.loads(l) for l in open(sys.argv[1]) if '\"type\":\"alert\"' in l]
+r = [x for x in a if x['event'] == 'raised' and x['class'] == 'scour']
+assert r, 'no scour alert'
+x = r[0]
+print('#', x['message'])
+assert x['depth_lo_m'] <= 2.0 <= x['depth_hi_m'], (x['depth_lo_m'], x['depth_hi_m'])
+import math
+assert 'estimated scour depth %.1f-%.1f m' % (math.floor(x['depth_lo_m'] * 10) / 10.0,
+    math.ceil(x['depth_hi_m'] * 10) / 10.0) in x['message'], x['message']" "$tmp/sc.jsonl"
+else
+    tap_skip "end to end" "scour-analyze not built"
+fi
+tap_done
     exit
 fi
 
@@ -86,8 +122,11 @@ assert abs(float(v['[soil]k_n_m3']) / 19560000 - 1) < 1e-4, v['[soil]k_n_m3']
 assert abs(float(v['[deck]ei_nm2']) / 82560000000 - 1) < 1e-4, v['[deck]ei_nm2']
 assert '[fitted]chi2' in v" "$tmp/fitted.ini"
 "$SIM" calibrate --bridge "$tmp/fitted.ini" >"$tmp/cal.txt" 2>"$tmp/err"
-tap_check "calibrate --bridge FITTED: 11 points and 11 band lines" \
-    [ "$(grep -c '^point = ' "$tmp/cal.txt")" = 11 -a "$(grep -c '^; band = [0-9]' "$tmp/cal.txt")" = 11 ]
+tap_check "calibrate --bridge FITTED: 11 points, each with the band's two values" \
+    [ "$(grep -cE '^point = ([^,]+, ){4}[^,]+$' "$tmp/cal.txt")" = 11 ]
+sed -n '/^\[calibration\]/,$p' "$tmp/cal.txt" >"$tmp/cal.conf"
+tap_check "the curve with its band is a valid scourd.conf section" \
+    "$BIN/scourd" --check-config "$tmp/cal.conf"
 "$SIM" calibrate --bridge "$tmp/nominal.ini" >"$tmp/cal0.txt" 2>&1
 tap_check "calibrate of an unfitted file says there is no band" grep -q "no uncertainty band" "$tmp/cal0.txt"
 
@@ -120,4 +159,36 @@ printf 'f1 1.5\n' >"$tmp/short.txt"
     >/dev/null 2>"$tmp/err"
 tap_check "bad measurement line: exit 64, file:line, no file" \
     [ $? = 64 -a ! -e "$tmp/no3.ini" ] && grep -q "short.txt:1: expected 'NAME VALUE SE'" "$tmp/err"
+
+SA=$BIN/scour-analyze
+if [ -x "$SA" ]; then
+    head -8 "$tmp/nominal.ini" >"$tmp/nom2.ini"
+    "$SIM" run --bridge "$tmp/truth.ini" --duration 5h --method modal --modal-load equivalent \
+        --snr 20 --seed 3 --csv "$tmp/comm.csv" --quiet &&
+        "$SA" --csv "$tmp/comm.csv" --set decision.baseline_windows=18 --json \
+            >"$tmp/comm.jsonl" 2>/dev/null &&
+        "$SIM" fit --bridge "$tmp/nom2.ini" --history "$tmp/comm.jsonl" \
+            --output "$tmp/e2e.ini" >"$tmp/e2e.out" 2>&1
+    tap_check "end to end: commissioning through scour-analyze, fit from its windows" \
+        grep -q "18 baseline windows" "$tmp/e2e.out"
+    "$SIM" calibrate --bridge "$tmp/e2e.ini" --scour 0:4:0.5 | sed -n '/^\[calibration\]/,$p' \
+        >"$tmp/band.conf"
+    printf 'seed 9\nhealthy 5 h\nscour 2.0\nrun 3 h\n' >"$tmp/sc.scn"
+    "$SIM" run --bridge "$tmp/truth.ini" --scenario "$tmp/sc.scn" --method modal \
+        --modal-load equivalent --snr 20 --csv "$tmp/sc.csv" --quiet &&
+        "$SA" --csv "$tmp/sc.csv" -c "$tmp/band.conf" --set decision.baseline_windows=18 --json \
+            >"$tmp/sc.jsonl" 2>/dev/null
+    tap_check "end to end: the scour alert's depth interval contains the true 2 m" "$PY" -c "import json,sys
+a = [json.loads(l) for l in open(sys.argv[1]) if '\"type\":\"alert\"' in l]
+r = [x for x in a if x['event'] == 'raised' and x['class'] == 'scour']
+assert r, 'no scour alert'
+x = r[0]
+print('#', x['message'])
+assert x['depth_lo_m'] <= 2.0 <= x['depth_hi_m'], (x['depth_lo_m'], x['depth_hi_m'])
+import math
+assert 'estimated scour depth %.1f-%.1f m' % (math.floor(x['depth_lo_m'] * 10) / 10.0,
+    math.ceil(x['depth_hi_m'] * 10) / 10.0) in x['message'], x['message']" "$tmp/sc.jsonl"
+else
+    tap_skip "end to end" "scour-analyze not built"
+fi
 tap_done
