@@ -29,7 +29,7 @@
 
 static const char fit_usage[] =
     "usage: bridge-sim fit --bridge FILE (--measured FILE | --history FILE) --output FILE\n"
-    "                      [--temperature SPEC] [--min-windows N]\n"
+    "                      [--reference-history FILE] [--temperature SPEC] [--min-windows N]\n"
     "\n"
     "Adjusts the [fit] parameters of the bridge file so that the model's modal quantities\n"
     "match the measured ones; writes the fitted bridge file (with the parameters'\n"
@@ -38,6 +38,9 @@ static const char fit_usage[] =
     "  --bridge FILE        the bridge description, with a [fit] section\n"
     "  --measured FILE      lines 'NAME VALUE SE', NAME f1 (sway mode), f2, f3, msr, msr_s3\n"
     "  --history FILE       scourd's history.jsonl: its baseline windows give f1 and msr\n"
+    "  --reference-history FILE  the same pipeline's windows for a simulation of the\n"
+    "                       file's own model: its measured / eigen ratios (the estimator's\n"
+    "                       bias) correct the measurements\n"
     "  --min-windows N      fewest baseline windows accepted (default 3)\n"
     "  --temperature SPEC   member temperatures during commissioning (default T0)\n"
     "  --output FILE        the fitted bridge file (written only on success)\n";
@@ -154,6 +157,38 @@ static int read_history(const char *path, unsigned min_windows, struct sim_fit_o
     return 0;
 }
 
+/* --reference-history: the pipeline's output for a simulation of the bridge file's own model
+ * (bridge-sim run --bridge FILE, then scour-analyze or scourd --replay). measured / eigen of
+ * that model is the estimator's bias (finite records, spectral resolution, noise); the site's
+ * values are divided by it, and its sampling error is added to their standard errors. */
+static int correct_bias(const char *ref, unsigned min_windows, const struct sim_bridge *b,
+                        const struct sim_state *st, struct sim_fit_obs *obs, size_t nobs)
+{
+    struct sim_fit_obs robs[SIM_FIT_MAX_OBS];
+    size_t rn = 0;
+    if (read_history(ref, min_windows, robs, &rn) < 0)
+        return -EINVAL;
+    double v[SIM_FIT_NKINDS];
+    int r = sim_fit_model_values(&b->p, st, v);
+    if (r < 0) {
+        fprintf(stderr, "bridge-sim fit: the bridge file's model: %s\n", strerror(-r));
+        return r;
+    }
+    for (size_t k = 0; k < rn; k++) {
+        int kind = robs[k].kind;
+        double bias = robs[k].value / v[kind], bias_se = robs[k].se / fabs(v[kind]);
+        printf("estimator bias from %s: %s x %.5f (+- %.5f)\n", ref, sim_fit_kind_name(kind), bias,
+               bias_se);
+        for (size_t i = 0; i < nobs; i++)
+            if (obs[i].kind == kind) {
+                double y = obs[i].value / bias;
+                obs[i].se = hypot(obs[i].se / fabs(bias), fabs(y) * bias_se / fabs(bias));
+                obs[i].value = y;
+            }
+    }
+    return 0;
+}
+
 static void print_report(const struct sim_bridge *b, const struct sim_fit_obs *obs,
                          const struct sim_fit_report *rep)
 {
@@ -189,10 +224,12 @@ int bridge_sim_fit(int argc, char **argv)
         {"output", required_argument, NULL, 'o'},
         {"temperature", required_argument, NULL, 't'},
         {"min-windows", required_argument, NULL, 'w'},
+        {"reference-history", required_argument, NULL, 'R'},
         {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0},
     };
     const char *bridge = NULL, *measured = NULL, *history = NULL, *output = NULL;
+    const char *reference = NULL;
     struct sim_state st;
     sim_state_default(&st);
     unsigned min_windows = MIN_WINDOWS_DEFAULT;
@@ -213,6 +250,9 @@ int bridge_sim_fit(int argc, char **argv)
             break;
         case 'o':
             output = optarg;
+            break;
+        case 'R':
+            reference = optarg;
             break;
         case 't':
             if (sim_temps_parse(optarg, NULL, &st.temp) < 0)
@@ -256,6 +296,8 @@ int bridge_sim_fit(int argc, char **argv)
     int r = measured ? read_measured(measured, obs, &nobs)
                      : read_history(history, min_windows, obs, &nobs);
     if (r < 0)
+        return EX_USAGE;
+    if (reference && correct_bias(reference, min_windows, &b, &st, obs, nobs) < 0)
         return EX_USAGE;
     struct sim_bridge out;
     struct sim_fit_report rep;
