@@ -33,6 +33,23 @@ if [ -x "$SA" ]; then
             --output "$tmp/e2e.ini" >"$tmp/e2e.out" 2>&1
     tap_check "end to end: commissioning through scour-analyze, fit from its windows" \
         grep -q "18 baseline windows" "$tmp/e2e.out"
+    # --reference-history: the bias measured on the file's own model's simulation. With the
+    # truth file and its own commissioning as the reference the corrected values are the
+    # truth's eigen values exactly, so the fit returns the truth's parameters (1e-6).
+    "$SIM" fit --bridge "$tmp/truth.ini" --history "$tmp/comm.jsonl" \
+        --reference-history "$tmp/comm.jsonl" --output "$tmp/self.ini" >"$tmp/self.out" 2>&1
+    tap_check "--reference-history: self-reference gives back the file's parameters" "$PY" -c "
+import sys
+v = {}
+sec = ''
+for l in open(sys.argv[1]):
+    l = l.strip()
+    if l.startswith('['): sec = l
+    elif '=' in l and not l.startswith(';'):
+        k, x = [t.strip() for t in l.split('=', 1)]
+        v[sec + k] = x
+assert abs(float(v['[soil]k_n_m3']) / 19560000 - 1) < 1e-6, v['[soil]k_n_m3']
+assert abs(float(v['[deck]ei_nm2']) / 82560000000 - 1) < 1e-6, v['[deck]ei_nm2']" "$tmp/self.ini"
     "$SIM" calibrate --bridge "$tmp/e2e.ini" --scour 0:4:0.5 | sed -n '/^\[calibration\]/,$p' \
         >"$tmp/band.conf"
     printf 'seed 9\nhealthy 5 h\nscour 2.0\nrun 3 h\n' >"$tmp/sc.scn"
@@ -171,6 +188,23 @@ if [ -x "$SA" ]; then
             --output "$tmp/e2e.ini" >"$tmp/e2e.out" 2>&1
     tap_check "end to end: commissioning through scour-analyze, fit from its windows" \
         grep -q "18 baseline windows" "$tmp/e2e.out"
+    # --reference-history: the bias measured on the file's own model's simulation. With the
+    # truth file and its own commissioning as the reference the corrected values are the
+    # truth's eigen values exactly, so the fit returns the truth's parameters (1e-6).
+    "$SIM" fit --bridge "$tmp/truth.ini" --history "$tmp/comm.jsonl" \
+        --reference-history "$tmp/comm.jsonl" --output "$tmp/self.ini" >"$tmp/self.out" 2>&1
+    tap_check "--reference-history: self-reference gives back the file's parameters" "$PY" -c "
+import sys
+v = {}
+sec = ''
+for l in open(sys.argv[1]):
+    l = l.strip()
+    if l.startswith('['): sec = l
+    elif '=' in l and not l.startswith(';'):
+        k, x = [t.strip() for t in l.split('=', 1)]
+        v[sec + k] = x
+assert abs(float(v['[soil]k_n_m3']) / 19560000 - 1) < 1e-6, v['[soil]k_n_m3']
+assert abs(float(v['[deck]ei_nm2']) / 82560000000 - 1) < 1e-6, v['[deck]ei_nm2']" "$tmp/self.ini"
     "$SIM" calibrate --bridge "$tmp/e2e.ini" --scour 0:4:0.5 | sed -n '/^\[calibration\]/,$p' \
         >"$tmp/band.conf"
     printf 'seed 9\nhealthy 5 h\nscour 2.0\nrun 3 h\n' >"$tmp/sc.scn"
