@@ -425,6 +425,11 @@ static int handle_key(struct parse *st, size_t k, const char *v)
         if (strlen(v) >= SIM_BRIDGE_NAME_MAX)
             return failf(st, ln, ky->sec, ky->name, "longer than %d characters",
                          SIM_BRIDGE_NAME_MAX - 1);
+        /* what the writer prints must read back: no comment characters, no control bytes */
+        for (const char *c = v; *c; c++)
+            if (*c == ';' || *c == '#' || (unsigned char)*c < 0x20 || *c == 0x7f)
+                return failf(st, ln, ky->sec, ky->name,
+                             "'%s': ';', '#' and control characters are not allowed", v);
         strcpy(st->b.name, v);
         return 0;
     case K_SOIL_MODEL:
@@ -808,7 +813,9 @@ static int write_locked(FILE *f, const struct sim_bridge *b)
                    "could not pin is 'unidentified' and\n; carries the variance of a uniform "
                    "distribution over its bounds\n");
         fmt_exact(num, sizeof(num), b->chi2);
-        fprintf(f, "chi2 = %s\nobservations = %d\n", num, b->n_observations);
+        fprintf(f, "chi2 = %s\n", num);
+        if (b->n_observations > 0) /* a hand-made [fitted] may leave it out */
+            fprintf(f, "observations = %d\n", b->n_observations);
         for (size_t i = 0; i < n; i++)
             if (!b->identified[i])
                 fprintf(f, "unidentified = %s\n", sim_bridge_param_name(b->fit[i].param));

@@ -196,6 +196,8 @@ static void test_refusals(void **state)
         {"[bridge]\nformat = 1\n[fit]\nparameter = soil_k, 1e7, 3e7\n[fitted]\n"
          "covariance = soil_k, deck_ei, 1\n",
          "f:6: [fitted] covariance: deck_ei is not a [fit] parameter"},
+        {"[bridge]\nformat = 1\nname = a;b\n",
+         "f:3: [bridge] name: 'a;b': ';', '#' and control characters are not allowed"},
         {"[bridge]\nformat = 1\n[damping]\nmode_a = 2\nmode_b = 2\n",
          "f:5: [damping] mode_b: 2: the two damping modes must differ"},
     };
