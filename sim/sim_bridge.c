@@ -10,6 +10,7 @@
  */
 #include "sim/sim_bridge.h"
 
+#include <assert.h>
 #include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
@@ -71,15 +72,15 @@ int sim_bridge_param_find(const char *name, size_t len)
     return -EINVAL;
 }
 
+/* The field of a parameter (param in 0 .. SIM_BRIDGE_NPARAMS - 1: our callers' contract). */
 static double *param_ptr(struct sim_model_params *p, int param)
 {
-    if (param == SIM_BRIDGE_SOIL_K)
-        return &p->soil_k;
-    if (param == SIM_BRIDGE_Z_PEAK)
-        return &p->z_peak_m;
     if (param >= SIM_BRIDGE_MEMBER_EI && param < SIM_BRIDGE_MEMBER_EI + SIM_MEMBER_COUNT)
         return &p->member[param - SIM_BRIDGE_MEMBER_EI].ei;
-    return &p->member[param - SIM_BRIDGE_MEMBER_MASS].mass;
+    if (param >= SIM_BRIDGE_MEMBER_MASS && param < SIM_BRIDGE_MEMBER_MASS + SIM_MEMBER_COUNT)
+        return &p->member[param - SIM_BRIDGE_MEMBER_MASS].mass;
+    assert(param == SIM_BRIDGE_SOIL_K || param == SIM_BRIDGE_Z_PEAK);
+    return param == SIM_BRIDGE_Z_PEAK ? &p->z_peak_m : &p->soil_k;
 }
 
 double sim_bridge_param_get(const struct sim_model_params *p, int param)
@@ -99,13 +100,13 @@ enum kind { K_REAL, K_INT, K_TIP, K_BOOL, K_DREF, K_FORMAT, K_NAME, K_SOIL_MODEL
 struct key {
     const char *sec, *name;
     enum kind kind;
-    size_t off;      /* into struct sim_model_params (K_REAL, K_INT, K_TIP, K_BOOL, K_DREF) */
+    unsigned off;    /* into struct sim_model_params (K_REAL, K_INT, K_TIP, K_BOOL, K_DREF) */
     double lo, hi;   /* range */
     int lo_open;     /* lo itself refused */
     const char *doc; /* comment written above the key */
 };
 
-#define P(f) offsetof(struct sim_model_params, f)
+#define P(f) ((unsigned)offsetof(struct sim_model_params, f))
 static struct key keys[] = {
     {"bridge", "format", K_FORMAT, 0, 1, 1, 0, "file format version (this is format 1)"},
     {"bridge", "name", K_NAME, 0, 0, 0, 0, "free text, for messages and reports"},
@@ -489,7 +490,7 @@ static int handler(void *user, const char *section, const char *name, const char
     if (!strcmp(section, "fitted"))
         return handle_fitted(st, name, value), 1;
     for (size_t k = 0; k < NKEYS; k++) {
-        if (strcmp(keys[k].sec, section) || strcmp(keys[k].name, name))
+        if (strcmp(keys[k].sec, section) != 0 || strcmp(keys[k].name, name) != 0)
             continue;
         if (st->key_line[k]) {
             failf(st, st->lineno, section, name, "given twice (first on line %u)", st->key_line[k]);
@@ -754,7 +755,7 @@ static int write_locked(FILE *f, const struct sim_bridge *b)
     const char *sec = "";
     for (size_t k = 0; k < NKEYS; k++) {
         const struct key *ky = &keys[k];
-        if (strcmp(sec, ky->sec)) {
+        if (strcmp(sec, ky->sec) != 0) {
             fprintf(f, "%s[%s]\n", k ? "\n" : "", ky->sec);
             sec = ky->sec;
         }

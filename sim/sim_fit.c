@@ -265,7 +265,7 @@ int sim_fit_run(const struct sim_bridge *b, const struct sim_state *s,
         rep->identified[j] = 1;
     }
     int idx[SIM_BRIDGE_MAX_FIT];
-    double J[SIM_FIT_MAX_OBS * SIM_BRIDGE_MAX_FIT], se[SIM_BRIDGE_MAX_FIT];
+    double J[SIM_FIT_MAX_OBS * SIM_BRIDGE_MAX_FIT] = {0}, se[SIM_BRIDGE_MAX_FIT] = {0};
     int all[SIM_BRIDGE_MAX_FIT];
     for (size_t j = 0; j < nfit; j++)
         all[j] = (int)j;
@@ -313,7 +313,7 @@ int sim_fit_run(const struct sim_bridge *b, const struct sim_state *s,
         fitted_set = 1; /* and assess again at the solution */
     }
     /* final residuals, the singular values over all parameters, the joint covariance */
-    double res[SIM_FIT_MAX_OBS], Jall[SIM_FIT_MAX_OBS * SIM_BRIDGE_MAX_FIT];
+    double res[SIM_FIT_MAX_OBS] = {0}, Jall[SIM_FIT_MAX_OBS * SIM_BRIDGE_MAX_FIT] = {0};
     int r = residuals(&pb, x, res);
     if (r == 0)
         r = jacobian(&pb, x, all, nfit, Jall);

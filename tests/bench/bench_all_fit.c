@@ -196,7 +196,7 @@ static int commission(const struct sim_model_params *p, double hours, uint64_t s
         r = new_dyn(m, seed, &d);
     fd.pl = pl;
     fd.noise = noise;
-    fd.buf = calloc(SIM_RUN_CHUNK_DEFAULT * 3, sizeof(double));
+    fd.buf = calloc((size_t)SIM_RUN_CHUNK_DEFAULT * 3, sizeof(double));
     if (r == 0 && !fd.buf)
         r = -ENOMEM;
     rp.duration_s = cfg.decision.baseline_windows * win_s;

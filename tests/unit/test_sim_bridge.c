@@ -208,7 +208,7 @@ static void test_refusals(void **state)
         char err[512] = "";
         assert_int_equal(sim_bridge_parse_string(cases[i].text, "f", &b, err, sizeof(err)),
                          -EINVAL);
-        if (strcmp(err, cases[i].msg))
+        if (strcmp(err, cases[i].msg) != 0)
             fail_msg("case %zu: got '%s', expected '%s'", i, err, cases[i].msg);
         assert_memory_equal(&b, &before, sizeof(b)); /* untouched on failure */
     }
