@@ -33,7 +33,7 @@
 
 #define MESH_TOL 1e-9
 #define FILE_MAX (1 << 20)
-#define MAX_COV  (SIM_BRIDGE_MAX_FIT * SIM_BRIDGE_MAX_FIT)
+#define MAX_COV  ((size_t)SIM_BRIDGE_MAX_FIT * SIM_BRIDGE_MAX_FIT)
 
 static const char *const member_sec[SIM_MEMBER_COUNT] = {
     "deck", "lhs_columns", "pier", "rhs_columns", "lhs_piles", "pier_piles", "rhs_piles",
