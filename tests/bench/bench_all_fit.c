@@ -24,7 +24,7 @@
  *     parameters) with the measurement interval only (that curve claims no model error).
  *
  * Usage: bench_all_fit [--cases N] [--hours H] [--seed S] [--quiet]
- * Defaults: 6 cases of 6 h (a few minutes on one core); the issue's size is
+ * Defaults: 6 cases of 6 h (25 s here); the issue's size (893 s here; figures in sim/README.md) is
  * --cases 50 --hours 24.
  */
 #include <errno.h>
