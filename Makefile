@@ -28,7 +28,8 @@ DEB_PACKAGES := build-essential pkg-config clang libclang-rt-14-dev libfuzzer-14
 	libinih-dev libjansson-dev libcmocka-dev libplplot-dev plplot-driver-cairo \
 	mosquitto mosquitto-clients can-utils systemd python3-numpy python3-scipy \
 	qemu-system-x86 busybox-static xz-utils iproute2 openssl kmod time man-db procps bc \
-	debhelper dpkg-dev devscripts fakeroot lintian mmdebstrap python3-paho-mqtt
+	debhelper dpkg-dev devscripts fakeroot lintian mmdebstrap python3-paho-mqtt \
+	python3-jinja2
 
 PKG_LIBS := fftw3 lapacke libmosquitto libsystemd inih jansson cmocka plplot
 
@@ -226,7 +227,7 @@ demo: deps
 	@BUILD=$(BUILD) tests/demo/demo.sh
 
 clean:
-	rm -rf build build-asan build-ubsan build-san build-fuzz
+	rm -rf build build-asan build-ubsan build-san build-fuzz build-arm64
 
 # ---- install -------------------------------------------------------------------------------
 # make install [PREFIX=/usr/local] [DESTDIR=]: the three programs, the shipped config, the systemd
@@ -286,6 +287,12 @@ install: all
 		echo "$(INSTALL) -m 644 $$f $(DESTDIR)$(DOCDIR)/mosquitto/"; \
 		$(INSTALL) -m 644 "$$f" $(DESTDIR)$(DOCDIR)/mosquitto/; \
 	done
+	@set -e; for f in etc/dashboards/*; do \
+		[ -f "$$f" ] || continue; \
+		$(INSTALL) -d -m 755 $(DESTDIR)$(DOCDIR)/dashboards; \
+		echo "$(INSTALL) -m 644 $$f $(DESTDIR)$(DOCDIR)/dashboards/"; \
+		$(INSTALL) -m 644 "$$f" $(DESTDIR)$(DOCDIR)/dashboards/; \
+	done
 
 # Removes what install installed; keeps /etc/scourd/scourd.conf (the operator's) and the state.
 uninstall:
@@ -330,3 +337,28 @@ deb:
 		$(DEB_DIR)/scourwatch_$(SCOURWATCH_VERSION)_*.changes
 deb-test: deb
 	BUILD=$(BUILD) tests/deb/deb-test.sh
+
+# ---- arm64: cross build, run under qemu-user -----------------------------------------------
+# make deps-arm64 adds Debian's arm64 architecture (multiarch), the cross toolchain and the
+# arm64 -dev packages; make check-arm64 cross-builds scourd, bridge-sim and the unit tests into
+# build-arm64/ and runs them under qemu-aarch64-static against the x86-64 build
+# (tests/deb/cross-test.sh). Not scour-analyze: libplplot-dev is not co-installable for two
+# architectures (installing its arm64 package removes the amd64 one). Separate from make check
+# and CI (several minutes under emulation; the README's "arm64" says how long).
+ARM64_PACKAGES := crossbuild-essential-arm64 qemu-user-static libfftw3-dev:arm64 \
+	liblapacke-dev:arm64 liblapack-dev:arm64 libblas-dev:arm64 libmosquitto-dev:arm64 \
+	libsystemd-dev:arm64 libinih-dev:arm64 libjansson-dev:arm64 libcmocka-dev:arm64
+ARM64_BUILD := build-arm64
+.PHONY: deps-arm64 check-arm64 arm64-build
+deps-arm64:
+	dpkg --print-foreign-architectures | grep -qx arm64 || dpkg --add-architecture arm64
+	apt-get update -q
+	DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(ARM64_PACKAGES)
+
+arm64-build: $(PROGS:%/scour-analyze=) $(UNIT_BINS)
+
+check-arm64: all
+	$(MAKE) BUILD=$(ARM64_BUILD) CC=aarch64-linux-gnu-gcc \
+		PKG_CONFIG=aarch64-linux-gnu-pkg-config PKG_LIBS="$(filter-out plplot,$(PKG_LIBS))" \
+		arm64-build
+	BUILD=$(ARM64_BUILD) NATIVE_BUILD=$(BUILD) tests/deb/cross-test.sh

@@ -22,7 +22,7 @@
 #include "drivers/drv_version.h"
 
 struct opts {
-    const char *candump, *windows;
+    const char *candump, *windows, *export;
     char set[SA_MAX_OVERRIDES][2][48]; /* --set: section and key of each */
     size_t nset;
     struct sa_csv_opts csv;
@@ -38,6 +38,7 @@ static void usage(FILE *f)
           "         [--plot-fmax HZ] [--ref-shape A,B,C]\n"
           "       scour-analyze --candump FILE [ANALYSIS OPTIONS] [-c scourd.conf] [--json]\n"
           "       scour-analyze --windows FILE --plot FILE [-c scourd.conf]\n"
+          "       scour-analyze --windows FILE --export OUT.csv\n"
           "       scour-analyze --version\n"
           "analysis options (each sets the [analysis] key of scourd.conf in brackets):\n"
           "  --segment S (segment_s)  --segments-per-window N (segments_per_window)\n"
@@ -49,7 +50,8 @@ static void usage(FILE *f)
           "(the built-in defaults, or -c) and print its windows and alerts; --csv also each\n"
           "segment. A CSV time column (t_s, time, ...) gives the rate (--fs must agree) and the\n"
           "Welch lengths follow it unless given. Columns: S1, S2, S3[, ...] (1-based; default:\n"
-          "all but the time). --windows: window JSON lines drawn as f and MSR per window.\n"
+          "all but the time). --windows: window JSON lines drawn as f and MSR per window,\n"
+          "or (--export) written as CSV, one row per window, for spreadsheets and pandas.\n"
           "Plots: .png, .svg or .pdf.\n",
           f);
 }
@@ -168,8 +170,10 @@ static int check_modes(const struct opts *o)
     int modes = !!o->csv.path + !!o->candump + !!o->windows;
     if (modes != 1)
         why = "give one of --csv, --candump and --windows";
-    else if (o->windows && !o->csv.plot)
-        why = "--windows needs --plot FILE";
+    else if (o->windows && !o->csv.plot == !o->export)
+        why = "--windows needs one of --plot FILE and --export FILE";
+    else if (o->export && !o->windows)
+        why = "--export is for --windows";
     else if (o->windows && (o->csv.json || o->csv_only))
         why = "--windows takes only --plot, -c and config keys";
     else if (o->candump && (o->csv_only || o->csv.plot))
@@ -204,6 +208,7 @@ static int parse_opts(int argc, char **argv, struct opts *o)
                                        {"ref-shape", required_argument, NULL, 'r'},
                                        {"candump", required_argument, NULL, 'D'},
                                        {"windows", required_argument, NULL, 'W'},
+                                       {"export", required_argument, NULL, 'X'},
                                        {"config", required_argument, NULL, 'K'},
                                        {"set", required_argument, NULL, 'S'},
                                        {"help", no_argument, NULL, 'h'},
@@ -225,6 +230,9 @@ static int parse_opts(int argc, char **argv, struct opts *o)
             break;
         case 'W':
             o->windows = optarg;
+            break;
+        case 'X':
+            o->export = optarg;
             break;
         case 'c': /* -c FILE: the daemon's config, as for scourd */
         case 'K':
@@ -270,6 +278,8 @@ int main(int argc, char **argv)
         return rc;
     if (o.csv.path)
         return sa_csv_run(&o.csv, stdout, stderr);
+    if (o.export)
+        return sa_windows_export(o.windows, o.export, stderr) < 0 ? 1 : 0;
     struct scd_config base, cfg;
     if (sa_config_base(o.csv.config, &base, stderr) < 0)
         return 1;

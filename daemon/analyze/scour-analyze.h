@@ -181,6 +181,9 @@ int sa_plot(const char *path, const double *sv, size_t nf, size_t nch, double df
 /* --windows FILE --plot OUT: f and MSR per window with classes, baseline band and alerts, from
  * window JSON lines or a mosquitto_sub -v capture. 0 or -errno (a message went to diag). */
 int sa_windows_plot(const char *in, const char *out, const struct scd_config *cfg, FILE *diag);
+/* --windows FILE --export OUT: the windows as CSV, one row each (scour-analyze-export.c); FILE
+ * or OUT "-" = stdin or stdout. 0 or -errno (after a message on diag). */
+int sa_windows_export(const char *in, const char *out, FILE *diag);
 
 /* ---- the two inputs ---------------------------------------------------------------------- */
 

@@ -188,6 +188,8 @@ struct scd_config {
                                                     default 60 */
         enum scd_cfg_commands commands;          /* authenticated|always|never; default
                                                     authenticated */
+        char ha_discovery_prefix[SCD_CONFIG_PATH_MAX]; /* Home Assistant discovery topic
+                                                          prefix; empty = off (default) */
     } mqtt;
     struct {
         char directory[SCD_CONFIG_PATH_MAX]; /* default "/var/lib/scourd" */

@@ -308,6 +308,16 @@ const struct scd_config_key scd_config_keys[] = {
             "never: no command. A command acted on counts as accepted in the health message; a "
             "refused, unknown or rate-limited one as rejected. Rate limit: at most 10 commands "
             "at once and 10 a minute, and one rebaseline every 10 minutes."},
+    {K_STR("mqtt", "ha_discovery_prefix", mqtt.ha_discovery_prefix),
+     .flags = SCD_KF_EMPTY_OK | SCD_KF_TOPIC, .def = "",
+     .sets = "scd_mqtt_params.ha_discovery_prefix",
+     .doc = "Home Assistant MQTT discovery: empty (the default) publishes none; a prefix "
+            "(Home Assistant's is homeassistant) publishes, retained after each connection, "
+            "the configuration of a device for this bridge with three entities read from the "
+            "topics above: Status (status, online/offline), Latest class (window, its class) "
+            "and Active alerts (alerts, max_severity, the document as attributes). The "
+            "broker's ACL must let scourd write <prefix>/+/<bridge_id>/# "
+            "(etc/dashboards/README.md)."},
 
     /* [state] */
     {K_STR("state", "directory", state.directory), .def = "/var/lib/scourd",

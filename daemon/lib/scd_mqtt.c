@@ -13,6 +13,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "daemon/lib/scd_mqtt_ha.h"
 #include "daemon/lib/scd_mqtt_util.h"
 #include "daemon/lib/scd_outbox.h"
 #include "daemon/lib/scd_resolve.h"
@@ -34,7 +35,8 @@ struct scd_mqtt {
     struct scd_outbox *ob;
     char *host, *base, *client_id;
     char *t_status, *t_window, *t_alert, *t_alerts, *t_health, *t_cmd_sub;
-    size_t cmd_prefix_len; /* strlen("<base>/cmd/") */
+    char *ha_topic[SCD_MQTT_HA_N], *ha_json[SCD_MQTT_HA_N]; /* NULL: no HA discovery */
+    size_t cmd_prefix_len;                                  /* strlen("<base>/cmd/") */
     unsigned port, keepalive_s, reconnect_min_s, reconnect_max_s, connect_timeout_s;
     int qos;
     scd_mqtt_cmd_fn on_cmd;
@@ -194,6 +196,9 @@ static void post_connect(struct scd_mqtt *m)
     m->post_connect = false;
     (void)mosquitto_subscribe(m->mosq, NULL, m->t_cmd_sub, 1);
     (void)mosquitto_publish(m->mosq, NULL, m->t_status, 6, "online", 1, true);
+    for (size_t i = 0; i < SCD_MQTT_HA_N && m->ha_topic[i]; i++) /* Home Assistant discovery */
+        (void)mosquitto_publish(m->mosq, NULL, m->ha_topic[i], (int)strlen(m->ha_json[i]),
+                                m->ha_json[i], 1, true);
     handover(m);
     publish_health(m);
 }
@@ -383,6 +388,18 @@ int scd_mqtt_new(const struct scd_mqtt_params *p, struct scd_mqtt **ret)
         goto fail;
     }
     m->cmd_prefix_len = strlen(m->t_cmd_sub) - 1; /* "<base>/cmd/" */
+    if (p->ha_discovery_prefix && *p->ha_discovery_prefix) {
+        if (!scd_mqtt_base_ok(p->ha_discovery_prefix)) {
+            r = -EINVAL;
+            goto fail;
+        }
+        for (unsigned i = 0; i < SCD_MQTT_HA_N; i++) {
+            r = scd_mqtt_ha_message(p->ha_discovery_prefix, p->bridge_id, m->base, i,
+                                    &m->ha_topic[i], &m->ha_json[i]);
+            if (r < 0)
+                goto fail;
+        }
+    }
     r = setup_client(m, p);
     if (r < 0)
         goto fail;
@@ -412,6 +429,10 @@ struct scd_mqtt *scd_mqtt_free(struct scd_mqtt *m)
     free(m->t_alerts);
     free(m->t_health);
     free(m->t_cmd_sub);
+    for (size_t i = 0; i < SCD_MQTT_HA_N; i++) {
+        free(m->ha_topic[i]);
+        free(m->ha_json[i]);
+    }
     free(m->health);
     free(m);
     return NULL;

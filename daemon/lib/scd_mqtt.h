@@ -114,9 +114,11 @@ struct scd_mqtt_params {
     unsigned reconnect_min_s;   /* 1..3600; default 1 */
     unsigned reconnect_max_s;   /* reconnect_min_s..3600; default 60 */
     unsigned connect_timeout_s; /* deadline of the name lookup, then of the CONNACK, 1..600; 30 */
-    struct scd_outbox *outbox;  /* required; borrowed (outlives the scd_mqtt) */
-    scd_mqtt_cmd_fn on_cmd;     /* NULL = commands are counted and dropped */
-    void *userdata;             /* for on_cmd */
+    const char *ha_discovery_prefix; /* NULL or "" = none; else Home Assistant discovery under
+                                        it, retained after each "online" (scd_mqtt_ha.h) */
+    struct scd_outbox *outbox;       /* required; borrowed (outlives the scd_mqtt) */
+    scd_mqtt_cmd_fn on_cmd;          /* NULL = commands are counted and dropped */
+    void *userdata;                  /* for on_cmd */
 };
 
 enum scd_mqtt_conn_state {

@@ -1275,6 +1275,7 @@ static int open_mqtt(struct loop *l)
     mp.tls_key_file = c->mqtt.tls_key_file[0] ? c->mqtt.tls_key_file : NULL;
     mp.reconnect_min_s = c->mqtt.reconnect_min_s;
     mp.reconnect_max_s = c->mqtt.reconnect_max_s;
+    mp.ha_discovery_prefix = c->mqtt.ha_discovery_prefix;
     mp.outbox = l->ob;
     mp.on_cmd = on_cmd;
     mp.userdata = l;

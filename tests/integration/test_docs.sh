@@ -409,6 +409,11 @@ expected() {
                     [ -f "$f" ] && echo "$mode ${path%FILE}${f##*/}"
                 done
                 ;;
+            */dashboards/FILE)
+                for f in etc/dashboards/*; do
+                    [ -f "$f" ] && echo "$mode ${path%FILE}${f##*/}"
+                done
+                ;;
             */scenarios/FILE)
                 for f in sim/scenarios/*.scn; do
                     [ -f "$f" ] && echo "$mode ${path%FILE}${f##*/}"
