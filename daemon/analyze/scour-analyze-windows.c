@@ -34,10 +34,18 @@ static const int class_rgb[SCD_DECISION_N_CLASSES + 1][3] = {
     [SCD_DECISION_BASELINE] = {120, 120, 120},
     [INCOMPLETE] = {60, 60, 60}};
 
+/* The compensation's state of a window (scd_envcomp's status names); NONE: no compensation
+ * object (compensation off, or a record from before it). */
+enum comp { COMP_NONE, COMP_TRAINING, COMP_ON, COMP_OUTSIDE, COMP_NO_INPUT };
+
 struct win {
     double seq, f, fs, m, ms;
-    double t; /* end of the window: s since 1970 (UTC), NaN without end_utc */
-    int cls;  /* enum scd_decision_class, or INCOMPLETE */
+    double t;      /* end of the window: s since 1970 (UTC), NaN without end_utc */
+    int cls;       /* enum scd_decision_class, or INCOMPLETE */
+    int comp;      /* enum comp */
+    double fc, mc; /* compensated f (Hz) and MSR: the window's baseline mean x (1 + f_comp_rel),
+                      (1 + msr_comp_rel); NaN unless compensated */
+    double temp[SA_NCH]; /* degC, the nodes' temperatures (temp_c; NaN: none) */
 };
 
 struct alert {
@@ -51,6 +59,7 @@ struct msgs {
     struct alert *al;
     size_t nw, na, capw, capa, skipped, lines;
     double base_f, base_m;
+    int comp; /* some window carries a compensation object: the compensated figure */
 };
 
 static double jnum(json_t *o, const char *k)
@@ -89,6 +98,35 @@ static int room(void **arr, size_t n, size_t *cap, size_t size)
     return 0;
 }
 
+/* The compensation object of window o into w (fc, mc from the window's own baseline). */
+static void take_comp(struct win *w, json_t *o)
+{
+    static const char *const names[] = {[COMP_TRAINING] = "training",
+                                        [COMP_ON] = "compensated",
+                                        [COMP_OUTSIDE] = "outside_training_range",
+                                        [COMP_NO_INPUT] = "no_input"};
+    json_t *c = json_object_get(o, "compensation");
+    const char *st = json_string_value(json_object_get(c, "status"));
+    w->comp = COMP_NONE;
+    w->fc = w->mc = NAN;
+    for (int i = COMP_TRAINING; st && i <= COMP_NO_INPUT; i++)
+        if (strcmp(st, names[i]) == 0)
+            w->comp = i;
+    if (json_is_object(c) && w->comp == COMP_NONE)
+        w->comp = COMP_NO_INPUT; /* an object with a status of no meaning here: no values */
+    json_t *stats = json_object_get(json_object_get(o, "baseline"), "stats");
+    if (w->comp == COMP_ON) {
+        w->fc = jnum(stats, "f_mean") * (1.0 + jnum(c, "f_comp_rel"));
+        w->mc = jnum(stats, "msr_mean") * (1.0 + jnum(c, "msr_comp_rel"));
+    }
+    json_t *t = json_object_get(o, "temp_c");
+    for (int i = 0; i < SA_NCH; i++) {
+        char k[8];
+        snprintf(k, sizeof(k), "s%d", i + 1);
+        w->temp[i] = jnum(t, k);
+    }
+}
+
 /* A decided window (its class is one of the decision's) or an alert raise/clear; else skipped. */
 static int take(struct msgs *m, json_t *o)
 {
@@ -109,7 +147,13 @@ static int take(struct msgs *m, json_t *o)
                                      jnum(o, "msr_mean"),
                                      jnum(o, "msr_std"),
                                      utc(json_string_value(json_object_get(o, "end_utc"))),
-                                     incomplete ? INCOMPLETE : (int)cls};
+                                     incomplete ? INCOMPLETE : (int)cls,
+                                     COMP_NONE,
+                                     NAN,
+                                     NAN,
+                                     {NAN, NAN, NAN}};
+        take_comp(&m->w[m->nw - 1], o);
+        m->comp |= m->w[m->nw - 1].comp != COMP_NONE;
         json_t *b = json_object_get(o, "baseline");
         if (json_is_true(json_object_get(b, "ready"))) {
             m->base_f = jnum(json_object_get(b, "stats"), "f_mean");
@@ -156,6 +200,22 @@ static int read_msgs(FILE *f, struct msgs *m)
 #define TRACK_Y0 0.795
 #define TRACK_Y1 0.925
 #define NROWS    3
+
+/* The panels' bottom and top: f, MSR; with compensation f, MSR and the node temperatures,
+ * the time axis's label higher to leave four rows of legend under it. */
+static const double panel_y[2][3][2] = {{{0.50, TRACK_Y0 - 0.005}, {0.19, 0.475}},
+                                        {{0.585, TRACK_Y0 - 0.005}, {0.395, 0.57}, {0.215, 0.38}}};
+static const double xlabel_y[2] = {0.11, 0.14};
+
+/* Colours beyond the classes' (3 .. 3 + INCOMPLETE): the compensated values, the shades of the
+ * windows in training and outside the training range, the nodes' temperatures. */
+#define COL_COMP     (4 + INCOMPLETE)
+#define COL_TRAINING (COL_COMP + 1)
+#define COL_OUTSIDE  (COL_COMP + 2)
+#define COL_NODE     (COL_COMP + 3) /* .. + SA_NCH - 1 */
+#define N_COLOURS    (COL_NODE + SA_NCH)
+static const int extra_rgb[][4] = {{0, 150, 160, 100}, {120, 170, 240, 25}, {240, 160, 60, 35},
+                                   {60, 60, 60, 100},  {30, 90, 200, 100},  {200, 120, 0, 100}};
 
 /* The x axis: the windows' ends in UTC (s since 1970) when every window has end_utc, else
  * hours from the start of the record (seq x the window length). */
@@ -221,6 +281,87 @@ static void set_xaxis(const struct msgs *m, const struct scd_config *cfg, struct
     snprintf(ax->label, sizeof(ax->label), "end of window (UTC), %s to %s", a, b);
 }
 
+/* The windows in compensation training and those outside the training range, shaded over the
+ * current panel's height (ymin .. ymax). */
+static void shade(const struct msgs *m, const struct xaxis *ax, double ymin, double ymax)
+{
+    for (size_t i = 0, j; i < m->nw; i = j) {
+        int st = m->w[i].comp;
+        for (j = i + 1; j < m->nw && m->w[j].comp == st; j++) /* a run: one fill (alpha) */
+            ;
+        if (st != COMP_TRAINING && st != COMP_OUTSIDE)
+            continue;
+        double x0 = xof(m, ax, m->w[i].seq) - 0.5 * ax->win,
+               x1 = xof(m, ax, m->w[j - 1].seq) + 0.5 * ax->win;
+        PLFLT bx[4] = {x0, x1, x1, x0}, by[4] = {ymin, ymin, ymax, ymax};
+        plcol0(st == COMP_TRAINING ? COL_TRAINING : COL_OUTSIDE);
+        plfill(4, bx, by);
+    }
+    plcol0(1);
+}
+
+/* The compensated values (which: 0 f, 1 MSR) as a line through the compensated windows, broken
+ * where a window is not compensated, with an open square at each. */
+static void comp_line(const struct msgs *m, const struct xaxis *ax, int which)
+{
+    plcol0(COL_COMP);
+    plwidth(1.5);
+    for (size_t i = 1; i < m->nw; i++) {
+        double a = which ? m->w[i - 1].mc : m->w[i - 1].fc, b = which ? m->w[i].mc : m->w[i].fc;
+        if (isfinite(a) && isfinite(b))
+            pljoin(xof(m, ax, m->w[i - 1].seq), a, xof(m, ax, m->w[i].seq), b);
+    }
+    plwidth(1.0);
+    plssym(0, 0.6);
+    for (size_t i = 0; i < m->nw; i++) {
+        PLFLT x = xof(m, ax, m->w[i].seq), y = which ? m->w[i].mc : m->w[i].fc;
+        if (isfinite(y))
+            plpoin(1, &x, &y, 13);
+    }
+    plssym(0, 1.0);
+    plcol0(1);
+}
+
+/* The nodes' temperatures (degC) against the same time axis, the compensation's shades behind;
+ * a node that never reported one is left out (and out of the legend). */
+static void temp_panel(const struct msgs *m, const struct xaxis *ax, int *ret_seen)
+{
+    double ymin = INFINITY, ymax = -INFINITY;
+    for (size_t i = 0; i < m->nw; i++)
+        for (int k = 0; k < SA_NCH; k++)
+            if (isfinite(m->w[i].temp[k])) {
+                ymin = fmin(ymin, m->w[i].temp[k]);
+                ymax = fmax(ymax, m->w[i].temp[k]);
+                ret_seen[k] = 1;
+            }
+    if (!isfinite(ymin)) {
+        ymin = 0;
+        ymax = 20;
+    }
+    double pad = 0.08 * (ymax - ymin) + 0.5;
+    ymin -= pad;
+    ymax += pad;
+    plcol0(1);
+    plvpor(VP_X0, VP_X1, panel_y[1][2][0], panel_y[1][2][1]);
+    plwind(ax->min, ax->max, ymin, ymax);
+    sa_frame("temperature");
+    shade(m, ax, ymin, ymax);
+    if (ax->fmt)
+        pltimefmt(ax->fmt);
+    plbox(ax->utc ? "bcdnst" : "bcnst", ax->tick, 0, "bcnstv", 0, 0);
+    for (int k = 0; k < SA_NCH; k++) {
+        plcol0(COL_NODE + k);
+        pllsty(k == 2 ? 2 : 1); /* S3 dashed: on the deck with S1, its line lies near S1's */
+        for (size_t i = 1; i < m->nw; i++) {
+            double a = m->w[i - 1].temp[k], b = m->w[i].temp[k];
+            if (isfinite(a) && isfinite(b))
+                pljoin(xof(m, ax, m->w[i - 1].seq), a, xof(m, ax, m->w[i].seq), b);
+        }
+        pllsty(1);
+    }
+    plcol0(1);
+}
+
 static void panel(const struct msgs *m, int which, const struct scd_config *cfg,
                   const struct xaxis *ax)
 {
@@ -229,7 +370,12 @@ static void panel(const struct msgs *m, int which, const struct scd_config *cfg,
     double xmin = ax->min, xmax = ax->max;
     double ymin = INFINITY, ymax = -INFINITY;
     for (size_t i = 0; i < nw; i++) {
-        double v = which ? w[i].m : w[i].f, s = which ? w[i].ms : w[i].fs;
+        double v = which ? w[i].m : w[i].f, s = which ? w[i].ms : w[i].fs,
+               c = which ? w[i].mc : w[i].fc;
+        if (isfinite(c)) {
+            ymin = fmin(ymin, c);
+            ymax = fmax(ymax, c);
+        }
         if (!isfinite(v))
             continue;
         s = isfinite(s) ? s : 0;
@@ -244,13 +390,11 @@ static void panel(const struct msgs *m, int which, const struct scd_config *cfg,
     ymin -= pad;
     ymax += pad;
     plcol0(1);
-    if (which == 0)
-        plvpor(VP_X0, VP_X1, 0.50, TRACK_Y0 - 0.005);
-    else
-        plvpor(VP_X0, VP_X1, 0.19, 0.475);
+    plvpor(VP_X0, VP_X1, panel_y[m->comp][which][0], panel_y[m->comp][which][1]);
     plsyax(6, 0); /* plain numbers on the axis, not a x10^-1 factor */
     plwind(xmin, xmax, ymin, ymax);
     sa_frame(which ? "msr" : "f");
+    shade(m, ax, ymin, ymax);
     double base = which ? m->base_m : m->base_f;
     double rel = which ? cfg->decision.min_rel_change_msr : cfg->decision.min_rel_change_f;
     if (isfinite(base)) {
@@ -266,7 +410,7 @@ static void panel(const struct msgs *m, int which, const struct scd_config *cfg,
     }
     if (ax->fmt)
         pltimefmt(ax->fmt);
-    const char *xopt = which ? (ax->utc ? "bcdnst" : "bcnst") : "bcst";
+    const char *xopt = which == 1 && !m->comp ? (ax->utc ? "bcdnst" : "bcnst") : "bcst";
     plbox(xopt, ax->tick, 0, "bcnstv", 0, 0);
     for (size_t k = 0; k < m->na; k++) {
         const struct alert *a = &m->al[k];
@@ -286,6 +430,7 @@ static void panel(const struct msgs *m, int which, const struct scd_config *cfg,
         plerry(1, &x, &lo, &hi);
         plpoin(1, &x, &y, w[i].cls == INCOMPLETE ? 4 : 17);
     }
+    comp_line(m, ax, which);
 }
 
 /* The alerts' labels in the track above the f panel: each in the first of NROWS rows where it
@@ -343,7 +488,8 @@ static void events(const struct msgs *m, const struct xaxis *ax, struct sa_box t
 }
 
 /* One legend entry at (x, y): its sample (kind 0 marker of class c, 1 dashed line, 2 dotted
- * line, 3 grey band, 4 hollow marker), then its text; returns the entry's right edge. */
+ * line, 3 grey band, 4 hollow marker, 5 shade, 6 line with open squares, 7 solid line), then
+ * its text; returns the entry's right edge. */
 static double entry(double x, double y, int kind, int col, const char *text, int draw)
 {
     double sw = 0.03, w = sw + 0.006 + sa_text_w(text);
@@ -361,12 +507,23 @@ static double entry(double x, double y, int kind, int col, const char *text, int
         plcol0(1);
         pllsty(2);
         pljoin(x, y, x + sw, y);
+    } else if (kind == 5) {
+        PLFLT bx[4] = {x, x + sw, x + sw, x}, by[4] = {y - 0.008, y - 0.008, y + 0.008, y + 0.008};
+        plfill(4, bx, by);
+    } else if (kind == 6 || kind == 7) {
+        plwidth(kind == 6 ? 1.5 : 1.0);
+        pljoin(x, y, x + sw, y);
+        plwidth(1.0);
+        plssym(0, 0.6);
+        if (kind == 6)
+            plpoin(1, &px, &py, 13);
+        plssym(0, 1.0);
     } else {
         pllsty(kind == 1 ? 2 : 3);
         pljoin(x, y, x + sw, y);
     }
     pllsty(1);
-    plcol0(kind == 3 ? 1 : col);
+    plcol0(kind == 3 || kind == 5 ? 1 : col);
     sa_text(x + sw + 0.006, y, 0.0, text, "legend");
     return x + w;
 }
@@ -376,14 +533,18 @@ struct lentry {
     const char *text;
 };
 
-/* The legend: the classes that occur, the baseline and its band, the alert lines; entries in
- * rows from the left, a new row where one would pass the frame's right edge. */
-static void legend(const struct msgs *m)
+/* The legend: the classes that occur, the baseline and its band, the alert lines; with
+ * compensation the compensated values, the shades that occur and the nodes with a temperature
+ * (node_seen [SA_NCH]); entries in rows from the left, a new row where one would pass the
+ * frame's right edge. */
+static void legend(const struct msgs *m, const int *node_seen)
 {
-    int seen[SCD_DECISION_N_CLASSES + 1] = {0};
-    for (size_t i = 0; i < m->nw; i++)
+    int seen[SCD_DECISION_N_CLASSES + 1] = {0}, comp_seen[COMP_NO_INPUT + 1] = {0};
+    for (size_t i = 0; i < m->nw; i++) {
         seen[m->w[i].cls] = 1;
-    struct lentry e[SCD_DECISION_N_CLASSES + 5];
+        comp_seen[m->w[i].comp] = 1;
+    }
+    struct lentry e[SCD_DECISION_N_CLASSES + 8 + SA_NCH];
     int n = 0;
     for (int c = 0; c <= SCD_DECISION_N_CLASSES; c++)
         if (seen[c])
@@ -395,6 +556,17 @@ static void legend(const struct msgs *m)
     e[n++] = (struct lentry){3, 2, "minimum change"};
     e[n++] = (struct lentry){1, 1, "alert raised"};
     e[n++] = (struct lentry){2, 1, "alert cleared"};
+    if (m->comp) {
+        e[n++] = (struct lentry){6, COL_COMP, "compensated"};
+        if (comp_seen[COMP_TRAINING])
+            e[n++] = (struct lentry){5, COL_TRAINING, "compensation training"};
+        if (comp_seen[COMP_OUTSIDE])
+            e[n++] = (struct lentry){5, COL_OUTSIDE, "outside training range"};
+        static const char *const node[SA_NCH] = {"T at S1", "T at S2", "T at S3"};
+        for (int k = 0; k < SA_NCH; k++)
+            if (node_seen[k])
+                e[n++] = (struct lentry){k == 2 ? 1 : 7, COL_NODE + k, node[k]};
+    }
     plschr(0, 0.75);
     double gap = 0.025, row = 1.1 * sa_text_h();
     int rows = 1;
@@ -426,17 +598,27 @@ static void figure(const struct msgs *m, const struct scd_config *cfg)
     sa_layout_begin();
     plcol0(1);
     plschr(0, 0.9);
-    struct sa_box title = sa_text(
-        0.5, 0.965, 0.5, "f and MSR per window: mean and segment standard deviation", "title");
+    struct sa_box title = sa_text(0.5, 0.965, 0.5,
+                                  m->comp ? "f and MSR, measured and compensated; "
+                                            "node temperatures"
+                                          : "f and MSR per window: mean and segment standard "
+                                            "deviation",
+                                  "title");
+    int node_seen[SA_NCH] = {0};
     panel(m, 0, cfg, &ax);
     panel(m, 1, cfg, &ax);
+    if (m->comp)
+        temp_panel(m, &ax, node_seen);
     plcol0(1);
     plschr(0, 0.9);
-    sa_text_vert(0.025, 0.5 * (0.50 + TRACK_Y0), "f (Hz)", "axis");
-    sa_text_vert(0.025, 0.5 * (0.19 + 0.475), "MSR = S1/S2", "axis");
-    sa_text(0.5 * (VP_X0 + VP_X1), 0.11, 0.5, ax.label, "axis");
+    const double(*py)[2] = panel_y[m->comp];
+    sa_text_vert(0.025, 0.5 * (py[0][0] + py[0][1]), "f (Hz)", "axis");
+    sa_text_vert(0.025, 0.5 * (py[1][0] + py[1][1]), "MSR = S1/S2", "axis");
+    if (m->comp)
+        sa_text_vert(0.025, 0.5 * (py[2][0] + py[2][1]), "T (degC)", "axis");
+    sa_text(0.5 * (VP_X0 + VP_X1), xlabel_y[m->comp], 0.5, ax.label, "axis");
     events(m, &ax, title);
-    legend(m);
+    legend(m, node_seen);
     sa_layout_end();
 }
 
@@ -467,7 +649,13 @@ int sa_windows_plot(const char *in, const char *out, const struct scd_config *cf
     }
     if (rc == 0) {
         sa_plot_open(out, "1200x800");
+        plscmap0n(N_COLOURS); /* before the colours: it may reset the map */
+        plscolbg(255, 255, 255);
+        plscol0(1, 0, 0, 0);
         plscol0a(2, 170, 170, 170, 0.35);
+        for (int i = 0; i < N_COLOURS - COL_COMP; i++)
+            plscol0a(COL_COMP + i, extra_rgb[i][0], extra_rgb[i][1], extra_rgb[i][2],
+                     extra_rgb[i][3] / 100.0);
         for (int i = 0; i <= SCD_DECISION_N_CLASSES; i++)
             plscol0(3 + i, class_rgb[i][0], class_rgb[i][1], class_rgb[i][2]);
         plinit();

@@ -363,11 +363,13 @@ static void finish_window(struct scd_pipeline *p, bool complete)
     w.msr_s3_mean = mean_of(q[4], nq[4]);
     double ts = 0;
     unsigned nt = 0;
-    for (unsigned i = 0; i < NCH; i++)
+    for (unsigned i = 0; i < NCH; i++) {
+        w.temp_c[i] = p->node[i].temp_c;
         if (isfinite(p->node[i].temp_c)) {
             ts += p->node[i].temp_c;
             nt++;
         }
+    }
     w.temp_c_mean = nt ? ts / nt : NAN;
     double t23[2][SCD_PIPELINE_MAX_SEG];
     size_t n23[2] = {0, 0};

@@ -91,6 +91,9 @@ struct scd_pipeline_window {
     /* Means over the valid segments of quality figures (NaN when none). */
     double sv_ratio_mean, prominence_db_mean, msr_phase_abs_mean, zeta_mean, msr_s3_mean;
     double temp_c_mean;                    /* mean of the nodes' last temperatures (NaN: none) */
+    double temp_c[SCD_CONFIG_NSENSORS];    /* degC, each node's (S1..S3) last status frame at
+                                              the window's end, what compensation reads (NaN:
+                                              none) */
     double f2_hz_mean, f3_hz_mean;         /* Hz, means over the valid segments (NaN: none) */
     struct scd_pipeline_counters counters; /* cumulative at the end of the window */
 };

@@ -95,6 +95,24 @@ static void add_interval(json_t *o, bool have, double lo, double hi, bool hi_bey
     json_object_set_new(o, "depth_hi_beyond", json_boolean(have && hi_beyond));
 }
 
+/* {"s1":..,"s2":..,"s3":..} (degC, null for a node without one), or null when no node has
+ * reported a temperature. */
+static json_t *node_temps(const struct scd_pipeline_window *w)
+{
+    json_t *o = NULL;
+    for (unsigned i = 0; i < SCD_CONFIG_NSENSORS; i++)
+        if (isfinite(w->temp_c[i]))
+            o = json_object();
+    if (!o)
+        return json_null();
+    for (unsigned i = 0; i < SCD_CONFIG_NSENSORS; i++) {
+        char k[8];
+        snprintf(k, sizeof(k), "s%u", i + 1);
+        json_object_set_new(o, k, num(w->temp_c[i]));
+    }
+    return o;
+}
+
 json_t *scd_report_window(const struct scd_pipeline_window *w, int with_segments)
 {
     const struct scd_decision_result *d = &w->dec;
@@ -146,6 +164,7 @@ json_t *scd_report_window(const struct scd_pipeline_window *w, int with_segments
                                   num(w->msr_phase_abs_mean), "zeta", num(w->zeta_mean), "msr_s3",
                                   num(w->msr_s3_mean)));
     json_object_set_new(o, "temperature_c", num(w->temp_c_mean));
+    json_object_set_new(o, "temp_c", node_temps(w));
     if (w->complete && w->dec.comp.status != SCD_ENVCOMP_ST_OFF) {
         const struct scd_decision_comp *c = &w->dec.comp;
         bool on = c->status == SCD_ENVCOMP_ST_COMPENSATED;

@@ -11,7 +11,10 @@
 #    the singular values in (m/s^2)^2/Hz, the band's edges, the legend entries.
 # Inputs: window messages made here (a 6 h record with alerts crowded near the end, as the
 # standard scenario makes them; a 24 h record with every class and an incomplete last window; a
-# record without times), a bridge-sim CSV for --csv --plot, and the detection study on a tiny
+# record without times), a bridge-sim CSV for --csv --plot, a real run with temperature
+# compensation (bridge-sim's weather, 8 h, through scour-analyze --candump: windows in training,
+# compensated and outside the training range, with node temperatures; training shortened to 4 h
+# and one window per coefficient so that 8 h show all three), and the detection study on a tiny
 # pool (--pool-cap 6 --runs 1: figures without meaning, the layout is the same).
 source "$(dirname "$0")/../lib/itest.sh"
 itest_need "$SA" "$SIM"
@@ -60,6 +63,11 @@ with open(f"{out}/notime.jsonl", "w") as fo:
 PY
 "$BIN/bridge-sim" run --duration 1000 --snr 20 --csv "$tmp/sim.csv" 2>/dev/null ||
     tap_fail "bridge-sim run --csv" "failed"
+"$BIN/bridge-sim" run --duration 8h --weather "mean=10 amplitude=8 peak=14:00 seed=3 step=0.2" \
+    --method modal --modal-load equivalent --fd 20 --snr 20 --candump "$tmp/comp.log" 2>/dev/null &&
+    "$SA" --candump "$tmp/comp.log" --json --set compensation.training_h=4 \
+        --set compensation.min_windows_per_param=1 >"$tmp/comp.jsonl" 2>"$tmp/comp.err" ||
+    tap_fail "bridge-sim run --weather | scour-analyze --candump --json" "$(tail -3 "$tmp/comp.err")"
 
 # ---- the checks of one figure -----------------------------------------------------------------
 cat >"$tmp/check.py" <<'EOF'
@@ -154,6 +162,28 @@ check_fig day "$tmp/day.png" 1200 800 none 'axis:UTC.*2026-01-01 00:16 to 2026-0
     'legend:^indeterminate$' 'legend:^incomplete$' 'legend:^invalid$' 'legend:^cooling$' 'event:'
 plot_windows notime "$tmp/notime.jsonl"
 check_fig notime "$tmp/notime.png" 1200 800 none 'axis:hours from the start \(h\)'
+# without compensation objects (the three records above) there is no temperature panel
+tap_check "without compensation: f and MSR panels only (as before)" \
+    bash -c "! grep -q -e '^frame .* temperature$' -e 'compensated' $tmp/short.boxes $tmp/day.boxes"
+# with them: the compensated values, the shades of training and outside the training range, the
+# nodes' temperatures on a third panel; the run must hold all three states to mean something
+comp_states() {
+    $PY -c 'import json, sys
+w = [d for d in map(json.loads, open(sys.argv[1])) if d.get("type") == "window" and d["complete"]]
+st = {d["compensation"]["status"] for d in w if isinstance(d.get("temp_c"), dict)}
+sys.exit(not {"training", "compensated", "outside_training_range"} <= st)' "$tmp/comp.jsonl"
+}
+tap_check "the weather run has windows in training, compensated and outside the range, with temp_c" \
+    comp_states
+plot_windows comp "$tmp/comp.jsonl"
+check_fig comp "$tmp/comp.png" 1200 800 none 'title:measured and compensated' 'axis:^f \(Hz\)$' \
+    'axis:^MSR' 'axis:^T \(degC\)$' 'axis:UTC' 'legend:^compensated$' \
+    'legend:^compensation training$' 'legend:^outside training range$' 'legend:^T at S1$' \
+    'legend:^T at S2$' 'legend:^T at S3$'
+tap_check "comp: three panels (f, msr, temperature)" \
+    test "$(grep -c '^frame ' "$tmp/comp.boxes" 2>/dev/null)" = 3
+"$SA" --windows "$tmp/comp.jsonl" --plot "$tmp/comp.svg" 2>/dev/null
+tap_check "--windows --plot x.svg with compensation writes SVG" grep -q '<svg' "$tmp/comp.svg"
 # every alert of the short record has its label (five events, all in the track)
 tap_check "short: all 5 alert events labelled, none left out" \
     test "$(grep -c '^event ' "$tmp/short.boxes" 2>/dev/null)" = 5
