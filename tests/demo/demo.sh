@@ -1,12 +1,18 @@
 #!/usr/bin/env bash
-# make demo: the whole pipeline on its embedded defaults, end to end:
+# make demo: the whole pipeline on its embedded defaults, end to end, for two scenarios:
 #   bridge-sim (standard scenario: healthy, 2 m scour, warm spell, refilling; SNR 20)
 #     -> CAN frames (vcan0 where the kernel has CAN, else a candump pipe into the replay driver)
 #     -> scourd (the shipped etc/scourd.conf; only the broker port and the state directory set)
 #     -> a private mosquitto on 127.0.0.1
 #     -> a real MQTT subscriber printing one line per window and the alerts
-# then a PNG plot of f and MSR per window. Everything runs in a temporary directory that is
-# removed at the end; the plot and the captured messages stay in $BUILD/demo/.
+# then a PNG plot of f and MSR per window; and the weather scenario (three days of weather, a
+# flood on day 3: sim/scenarios/weather-flood.scn) through the same pipeline by a candump pipe,
+# with a second scourd (bridge_id demo-weather) on the same broker, started first and run while
+# the standard scenario is shown (the two share the machine's cores); its 259 windows are shown
+# as one line per 6 hours with every alert (format.py --hours), the alerts against the
+# scenario's scour at the end, and a second plot with the compensated values and the node
+# temperatures. Everything runs in a temporary directory that is removed at the end; the plots
+# and the captured messages stay in $BUILD/demo/.
 set -u
 BUILD=${BUILD:-build}
 top=$(cd "$(dirname "$0")/../.." && pwd)
@@ -26,7 +32,9 @@ cleanup() {
 }
 trap cleanup EXIT
 mkdir -p "$out"
-rm -f "$out/messages.txt" "$out/scourwatch-demo.png"
+rm -f "$out/messages.txt" "$out/scourwatch-demo.png" "$out/messages-weather.txt" \
+    "$out/scourwatch-demo-weather.png"
+weather_scn=$top/sim/scenarios/weather-flood.scn
 start=$(date +%s)
 
 # a private broker on a free loopback port; started only once it holds the port itself (another
@@ -42,17 +50,42 @@ for _ in 1 2 3; do
 done
 [ -n "$port" ] || { echo "demo: mosquitto could not listen: $(tail -n 3 "$tmp/mosquitto.log")" >&2; exit 1; }
 
-# the daemon's configuration: the shipped one, with the broker and the state directory
-{
+# the daemons' configuration: the shipped one, with the broker, the bridge and the state
+# directory; commissioning: the calibration curve MSR(depth), f(depth) of this bridge's model,
+# so that the scour alert carries an estimated depth
+"$bin/bridge-sim" calibrate >"$tmp/calibration.conf" || exit 1
+make_conf() { # BRIDGE_ID STATE_DIR > conf
     sed -n '1,/^\[mqtt\]/p' "$top/etc/scourd.conf" | sed '$d'
-    printf '[mqtt]\nhost = 127.0.0.1\nport = %s\nbridge_id = demo\n' "$port"
-    printf '[state]\ndirectory = %s/state\n' "$tmp"
-} >"$tmp/scourd.conf"
-mkdir -p "$tmp/state" # scourd does not create a [state] directory
-# commissioning: the calibration curve MSR(depth), f(depth) of this bridge's model, so that the
-# scour alert carries an estimated depth
-"$bin/bridge-sim" calibrate >>"$tmp/scourd.conf" || exit 1
-"$bin/scourd" --check-config "$tmp/scourd.conf" >/dev/null || exit 1
+    printf '[mqtt]\nhost = 127.0.0.1\nport = %s\nbridge_id = %s\n' "$port" "$1"
+    printf '[state]\ndirectory = %s\n' "$2"
+    cat "$tmp/calibration.conf"
+}
+make_conf demo "$tmp/state" >"$tmp/scourd.conf"
+make_conf demo-weather "$tmp/state-weather" >"$tmp/scourd-weather.conf"
+mkdir -p "$tmp/state" "$tmp/state-weather" # scourd does not create a [state] directory
+for c in scourd scourd-weather; do
+    "$bin/scourd" --check-config "$tmp/$c.conf" >/dev/null || exit 1
+done
+
+# the weather scenario, in the background from now on: its own subscriber, then bridge-sim into
+# scourd through a pipe (on vcan0 at 500x real time its three days would take 9 minutes). The
+# simulation is cut to what the analysis needs, a third of the CPU of the full model's (72 s to
+# 23 s for the three days): CAN FD frames of 20 samples (a tenth of the candump lines to write
+# and parse), the modal method with equivalent modal loads (statistically the same response,
+# bridge-sim(1)) and 16 of its 32 modes (the analysis band, f2 and f3 lie in the first few; the
+# recovery study, sim/README.md, runs on 8). scourd has the shipped defaults.
+mosquitto_sub -h 127.0.0.1 -p "$port" -t 'scourwatch/demo-weather/#' -v -q 1 \
+    >"$out/messages-weather.txt" &
+pids+=($!)
+sleep 0.3
+(
+    "$bin/bridge-sim" run --scenario "$weather_scn" --method modal --modal-load equivalent \
+        --modes 16 --fd 20 --snr 20 --candump - 2>"$tmp/sim-weather.log" |
+        "$bin/scourd" -c "$tmp/scourd-weather.conf" --replay - --exit-on-eof \
+            2>"$tmp/scourd-weather.log"
+) &
+weather=$!
+pids+=($weather)
 
 echo "scourwatch demo: a two-span integral bridge, 22 windows of 1000 s (about 6 hours)"
 echo "  broker  mosquitto on 127.0.0.1:$port, topics scourwatch/demo/{status,window,alert,alerts,health}"
@@ -101,6 +134,32 @@ echo
 echo "scourd's log (notice and above):"
 grep -E '^scourd: (emerg|alert|crit|err|warning|notice): ' "$tmp/scourd.log" | sed 's/^/  /'
 echo
-echo "done in $(($(date +%s) - start)) s"
+echo "standard scenario done in $(($(date +%s) - start)) s"
 echo "  plot      $out/scourwatch-demo.png"
 echo "  messages  $out/messages.txt (as received by the subscriber)"
+
+echo
+echo "scourwatch demo, second scenario: $(basename "$weather_scn"), three days of weather and a"
+echo "flood on day 3 (running since the start; topics scourwatch/demo-weather/...), one line per"
+echo "6 hours and every alert raised or cleared:"
+echo
+wait "$weather"
+rc=$?
+sleep 1
+if [ "$rc" -ne 0 ]; then
+    echo "demo: the weather scenario's scourd failed (exit $rc); its log:" >&2
+    cat "$tmp/scourd-weather.log" >&2
+    exit 1
+fi
+$PY "$top/tests/demo/format.py" --hours 6 --scenario "$weather_scn" <"$out/messages-weather.txt"
+"$bin/scour-analyze" --windows "$out/messages-weather.txt" --plot \
+    "$out/scourwatch-demo-weather.png" 2>"$tmp/plot-weather.log" ||
+    { cat "$tmp/plot-weather.log" >&2; exit 1; }
+echo
+echo "scourd's log (notice and above), weather scenario:"
+grep -E '^scourd: (emerg|alert|crit|err|warning|notice): ' "$tmp/scourd-weather.log" |
+    grep -v -E ': alert [0-9]+ (raised|cleared)' | sed 's/^/  /'
+echo
+echo "both done in $(($(date +%s) - start)) s"
+echo "  plot      $out/scourwatch-demo-weather.png"
+echo "  messages  $out/messages-weather.txt (as received by the subscriber)"
