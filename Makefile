@@ -38,6 +38,15 @@ PKG_LIBS := fftw3 lapacke libmosquitto libsystemd inih jansson cmocka plplot
 PKG_CONFIG ?= pkg-config
 PKG_CFLAGS := $(shell $(PKG_CONFIG) --cflags $(PKG_LIBS) 2>/dev/null)
 PKG_LDLIBS := $(shell $(PKG_CONFIG) --libs $(PKG_LIBS) 2>/dev/null) -llapack -lblas -lm
+# One missing library empties every flag above (pkg-config answers for all or none): name it,
+# unless the goal installs or needs no library (deps; demo runs deps first, then make again).
+PKG_MISSING := $(strip $(foreach p,$(PKG_LIBS),$(if $(shell $(PKG_CONFIG) --exists $(p) 2>/dev/null && echo y),,$(p))))
+NO_PKG_GOALS := deps deps-arm64 demo clean format format-check spdx spdx-check
+ifneq ($(PKG_MISSING),)
+ifneq ($(if $(MAKECMDGOALS),$(filter-out $(NO_PKG_GOALS),$(MAKECMDGOALS)),all),)
+$(error $(PKG_CONFIG) finds no $(PKG_MISSING): `make deps` (as root) installs the Debian packages)
+endif
+endif
 
 # CPPFLAGS, CFLAGS and LDFLAGS come from the environment or the command line (a package build
 # passes dpkg-buildflags': -D_FORTIFY_SOURCE=2, -fstack-protector-strong, relro, now). Warnings
