@@ -84,6 +84,7 @@ PLOT_MODULE := lib/scourwatch/scour-analyze-plot.so
 PLOT_SRCS   := $(addprefix daemon/analyze/scour-analyze-,plot.c windows.c layout.c)
 PLOT_OBJS   := $(patsubst %.c,$(BUILD)/obj/%.o,$(PLOT_SRCS))
 PROG_LDFLAGS_scour-analyze := -Wl,--export-dynamic
+PLOT_DEFS   := -DSA_PLOT_MODULE='"$(PLOT_MODULE)"'
 
 lib_srcs = $(filter-out $(PROG_SRCS),$(wildcard $(1)/*.c))
 lib_file = $(if $(call lib_srcs,$(1)),$(BUILD)/lib/lib$(LIBNAME_$(1)).a)
@@ -134,7 +135,7 @@ endef
 $(foreach p,$(PROG_NAMES),$(eval $(call prog_rule,$(p))))
 
 $(PLOT_OBJS): ALL_CFLAGS += -fPIC -fvisibility=hidden
-$(BUILD)/obj/daemon/analyze/scour-analyze-module.o: ALL_CFLAGS += -DSA_PLOT_MODULE='"$(PLOT_MODULE)"'
+$(BUILD)/obj/daemon/analyze/scour-analyze-module.o: ALL_CFLAGS += $(PLOT_DEFS)
 $(BUILD)/$(PLOT_MODULE): $(PLOT_OBJS)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) $(ALL_LDFLAGS) -shared $^ $(PKG_LDLIBS) -o $@
@@ -219,8 +220,9 @@ format-check:
 
 lint:
 	cppcheck --quiet --error-exitcode=1 --enable=warning,performance,portability \
-		--inline-suppr --suppress=missingIncludeSystem -I. $(ALL_SRCS)
-	clang-tidy --quiet $(filter-out tests/fuzz/%,$(ALL_SRCS)) -- -std=c11 -D_GNU_SOURCE -I. $(PKG_CFLAGS)
+		--inline-suppr --suppress=missingIncludeSystem -I. $(PLOT_DEFS) $(ALL_SRCS)
+	clang-tidy --quiet $(filter-out tests/fuzz/%,$(ALL_SRCS)) -- -std=c11 -D_GNU_SOURCE -I. \
+		$(PLOT_DEFS) $(PKG_CFLAGS)
 
 # ---- demo ----------------------------------------------------------------------------------
 demo: deps
