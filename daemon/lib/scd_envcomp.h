@@ -156,7 +156,8 @@ void scd_envcomp_feature_name(const struct scd_envcomp *e, int feat, char *buf, 
 
 /* State (jansson; scd_envcomp_json.c). to_json: malloc'ed compact JSON (caller frees), NULL on
  * allocation failure. from_json: -EINVAL (object untouched) unless a consistent state of this
- * version for these params. health_json: the published summary (mode, status, fits, training
+ * version for these params (a model of another mode than the one asked for, unless auto, is
+ * dropped: training starts again). health_json: the published summary (mode, status, fits, training
  * range, node flags), malloc'ed. */
 char *scd_envcomp_to_json(const struct scd_envcomp *e);
 int scd_envcomp_from_json(struct scd_envcomp *e, const char *json);

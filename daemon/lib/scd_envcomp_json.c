@@ -234,6 +234,15 @@ int scd_envcomp_from_json(struct scd_envcomp *e, const char *json)
     }
     t.n_rows = (unsigned)nr;
     t.alt_used = 0;
+    if (t.trained && e->p.mode != SCD_ENVCOMP_AUTO && e->p.mode != t.model_mode) {
+        /* a model of another mode than the one now asked for (the config changed between
+         * runs): dropped, training starts again; the filters and node checks are kept */
+        t.trained = false;
+        t.model_mode = SCD_ENVCOMP_OFF;
+        t.used = 0;
+        t.n_rows = 0;
+        memset(t.fit, 0, sizeof(t.fit));
+    }
     if (t.trained) {
         int feat[SCD_ENVCOMP_MAX_X];
         unsigned nf = 0;

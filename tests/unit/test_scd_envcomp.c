@@ -12,6 +12,7 @@
 #include <cmocka.h>
 
 #include "daemon/lib/scd_envcomp.h"
+#include "tests/unit/test_alloc_count.h"
 #include "tests/unit/test_scd_decision_rng.h"
 
 #include <errno.h>
@@ -396,6 +397,49 @@ static void test_state_round_trip(void **state)
     scd_envcomp_free(b);
 }
 
+/* scd_envcomp_execute never allocates: training, the fit, predictions, the refit after a node
+ * went bad (the LAPACK workspace is sized in _new). */
+static void test_no_allocation(void **state)
+{
+    (void)state;
+    if (!COUNT_ALLOC)
+        skip();
+    struct scd_envcomp_params p;
+    params_default(&p, 3);
+    p.n_tau = 3;
+    p.tau_s[1] = 3 * 3600.0;
+    p.tau_s[2] = 12 * 3600.0;
+    p.ridge = 0.01;
+    struct scd_envcomp *e;
+    assert_int_equal(scd_envcomp_new(&p, &e), 0);
+    struct trng g;
+    trng_seed(&g, 13);
+    struct scd_envcomp_input in;
+    struct scd_envcomp_output o;
+    double t[3];
+    /* one fit before counting: a BLAS may set up its buffers once per process */
+    struct scd_envcomp *warm;
+    assert_int_equal(scd_envcomp_new(&p, &warm), 0);
+    for (uint64_t k = 0; k < 87; k++) {
+        window_in(&g, k, t, 0, 0, true, &in);
+        assert_int_equal(scd_envcomp_execute(warm, &in, &o), 0);
+    }
+    scd_envcomp_free(warm);
+    unsigned long n0 = n_alloc;
+    for (uint64_t k = 0; k < 120; k++) {
+        window_in(&g, k, t, 0, 0, k < 87, &in);
+        if (k >= 100)
+            t[0] = 500.0; /* absurd: the refit without S1 */
+        assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+    }
+    unsigned long n1 = n_alloc;
+    assert_true(scd_envcomp_trained(e));
+    assert_false(scd_envcomp_node_used(e, 0));
+    assert_int_equal(o.status, SCD_ENVCOMP_ST_COMPENSATED);
+    assert_int_equal(n1 - n0, 0);
+    scd_envcomp_free(e);
+}
+
 static void test_params_check(void **state)
 {
     (void)state;
@@ -430,6 +474,7 @@ int main(void)
         cmocka_unit_test(test_output_only),
         cmocka_unit_test(test_state_round_trip),
         cmocka_unit_test(test_params_check),
+        cmocka_unit_test(test_no_allocation),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
