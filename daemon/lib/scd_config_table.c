@@ -296,7 +296,7 @@ const struct scd_config_key scd_config_keys[] = {
      .doc = "Band of the second mode (the deck's first vertical mode, 5.60 Hz on the standard "
             "bridge by bridge-sim modes), searched in each segment's spectrum for f2."},
     {K_NUM("compensation", "f2_band_high_hz", SCD_KT_DOUBLE, compensation.f2_band_high_hz, 0, 1000),
-     .flags = SCD_KF_MIN_EXCL, .def = "6.6", .unit = "Hz", .range = "f2_band_low_hz < x",
+     .flags = SCD_KF_MIN_EXCL, .def = "6.6", .unit = "Hz", .range = "f2_band_low_hz < x <= 1000",
      .sets = "the pipeline's f2 peak search",
      .doc = "Upper end of the f2 band. A band above sample_rate_hz/decimation/2 is not searched "
             "(no f2: auto then uses the temperatures only); with mode output-only that is an "
@@ -306,7 +306,7 @@ const struct scd_config_key scd_config_keys[] = {
      .sets = "the pipeline's f3 peak search",
      .doc = "Band of the third mode (7.70 Hz on the standard bridge)."},
     {K_NUM("compensation", "f3_band_high_hz", SCD_KT_DOUBLE, compensation.f3_band_high_hz, 0, 1000),
-     .flags = SCD_KF_MIN_EXCL, .def = "9", .unit = "Hz", .range = "f3_band_low_hz < x",
+     .flags = SCD_KF_MIN_EXCL, .def = "9", .unit = "Hz", .range = "f3_band_low_hz < x <= 1000",
      .sets = "the pipeline's f3 peak search", .doc = "Upper end of the f3 band (as f2's)."},
 
     /* [calibration] */
