@@ -254,6 +254,7 @@ struct scd_decision_event {
     struct scd_decision_change f_vs_baseline;
     struct scd_decision_change msr_vs_baseline;
     bool against_episode;
+    bool compensated; /* the changes are temperature-compensated (comp.status compensated) */
     struct scd_decision_change f_change, msr_change;
     enum scd_decision_depth_source depth_source;
     double depth_m;

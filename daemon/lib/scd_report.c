@@ -193,8 +193,10 @@ int scd_report_alert_text(const struct scd_decision_event *ev, char *buf, size_t
                     ev->type == SCD_DECISION_EV_RAISED ? "" : "Continuing: ", what,
                     ev->f_change.valid ? 100.0 * ev->f_change.rel : NAN,
                     ev->msr_change.valid ? 100.0 * ev->msr_change.rel : NAN,
-                    ev->against_episode ? "the scoured state" : "the baseline", ev->windows,
-                    ev->windows == 1 ? "" : "s", depth);
+                    ev->against_episode ? "the scoured state"
+                    : ev->compensated   ? "the baseline, compensated for temperature"
+                                        : "the baseline",
+                    ev->windows, ev->windows == 1 ? "" : "s", depth);
 }
 
 json_t *scd_report_alert(const struct scd_decision_event *ev, const struct scd_pipeline_window *w)

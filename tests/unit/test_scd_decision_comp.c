@@ -14,6 +14,7 @@
 
 #include "daemon/lib/scd_decision.h"
 #include "daemon/lib/scd_pipeline.h"
+#include "daemon/lib/scd_report.h"
 #include "tests/unit/test_scd_decision_rng.h"
 
 #include <math.h>
@@ -178,8 +179,13 @@ static void test_scour_under_cycles(void **state)
         }
         for (size_t e = 0; e < r.n_events; e++)
             if (r.events[e].cls == SCD_DECISION_SCOUR) {
-                if (r.events[e].type == SCD_DECISION_EV_RAISED && raised_at < 0)
+                if (r.events[e].type == SCD_DECISION_EV_RAISED && raised_at < 0) {
                     raised_at = k - 100;
+                    char text[400];
+                    scd_report_alert_text(&r.events[e], text, sizeof(text));
+                    assert_non_null(strstr(text, "against the baseline, compensated for "
+                                                 "temperature"));
+                }
                 cleared += r.events[e].type == SCD_DECISION_EV_CLEARED;
             }
     }
