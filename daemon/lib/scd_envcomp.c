@@ -10,6 +10,7 @@
 #include <string.h>
 
 #define LDA (SCD_ENVCOMP_MAX_TRAIN + SCD_ENVCOMP_MAX_X)
+_Static_assert(SCD_ENVCOMP_MAX_X == SCD_ENVCOMP_MAX_NODES * SCD_ENVCOMP_MAX_TAU, "features");
 
 int scd_envcomp_params_check(const struct scd_envcomp_params *p)
 {
@@ -96,8 +97,9 @@ int scd_envcomp_set_params(struct scd_envcomp *e, const struct scd_envcomp_param
     if (r < 0)
         return r;
     bool restart = p->mode != e->p.mode || p->n_nodes != e->p.n_nodes || p->n_tau != e->p.n_tau ||
-                   p->dt_s != e->p.dt_s || p->train_windows != e->p.train_windows ||
-                   memcmp(p->tau_s, e->p.tau_s, sizeof(p->tau_s)) != 0;
+                   p->dt_s != e->p.dt_s || p->train_windows != e->p.train_windows;
+    for (unsigned k = 0; k < p->n_tau; k++)
+        restart = restart || p->tau_s[k] != e->p.tau_s[k];
     e->p = *p;
     if (restart) {
         scd_envcomp_reset(e);
@@ -372,7 +374,7 @@ static void predict(const struct scd_envcomp *e, const struct scd_envcomp_fit *f
     bool oo = e->model_mode == SCD_ENVCOMP_OUTPUT_ONLY;
     double margin = oo ? e->p.range_margin_rel : e->p.range_margin_c;
     const struct scd_envcomp_fit *f0 = &fit[0];
-    double z[SCD_ENVCOMP_MAX_X];
+    double z[SCD_ENVCOMP_MAX_X] = {0};
     for (unsigned j = 0; j < f0->p; j++) {
         double v = oo ? lf[f0->feat[j]] : x[f0->feat[j]];
         if (!isfinite(v)) {

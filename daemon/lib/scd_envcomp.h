@@ -44,7 +44,7 @@
 
 #define SCD_ENVCOMP_MAX_NODES 3
 #define SCD_ENVCOMP_MAX_TAU   4
-#define SCD_ENVCOMP_MAX_X     (SCD_ENVCOMP_MAX_NODES * SCD_ENVCOMP_MAX_TAU) /* features */
+#define SCD_ENVCOMP_MAX_X     12   /* features: MAX_NODES * MAX_TAU */
 #define SCD_ENVCOMP_MAX_TRAIN 2000 /* training windows kept */
 #define SCD_ENVCOMP_NY        2    /* y: 0 = ln f1, 1 = ln |MSR| */
 

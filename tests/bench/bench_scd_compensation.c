@@ -49,6 +49,7 @@ static void weather_init(struct weather *w, uint64_t seed)
 {
     trng_seed(&w->g, seed);
     w->day = -1;
+    w->amp = 0.0;
     w->mean = 10.0;
     w->air = w->deck = w->pier = w->abut = 10.0;
 }
@@ -195,24 +196,24 @@ int main(int argc, char **argv)
            "ridge", "scour/k", "alert/k", "novrd/k", "P<=2", "A<=3", "cleared", "untrained");
     static const struct {
         enum scd_cfg_comp_mode mode;
-        double train_h, margin, ridge;
         bool no_temps;
+        double train_h, margin, ridge;
     } rows[] = {
-        {SCD_CFG_COMP_OFF, 0, 0, 0, false},
-        {SCD_CFG_COMP_COVARIATES, 24, 1, 0.01, false},
-        {SCD_CFG_COMP_COVARIATES, 24, 2, 0.01, false},
-        {SCD_CFG_COMP_COVARIATES, 48, 1, 0.01, false},
-        {SCD_CFG_COMP_COVARIATES, 48, 2, 0.01, false},
-        {SCD_CFG_COMP_COVARIATES, 48, 3, 0.01, false},
-        {SCD_CFG_COMP_COVARIATES, 72, 2, 0.01, false},
-        {SCD_CFG_COMP_COVARIATES, 48, 2, 0.0, false},
-        {SCD_CFG_COMP_COVARIATES, 48, 2, 0.1, false},
-        {SCD_CFG_COMP_OUTPUT_ONLY, 24, 0.005, 0.01, false},
-        {SCD_CFG_COMP_OUTPUT_ONLY, 48, 0.005, 0.01, false},
-        {SCD_CFG_COMP_OUTPUT_ONLY, 48, 0.01, 0.01, false},
-        {SCD_CFG_COMP_OUTPUT_ONLY, 72, 0.01, 0.01, false},
-        {SCD_CFG_COMP_AUTO, 48, 2, 0.01, false},
-        {SCD_CFG_COMP_AUTO, 48, 0.01, 0.01, true},
+        {SCD_CFG_COMP_OFF, false, 0, 0, 0},
+        {SCD_CFG_COMP_COVARIATES, false, 24, 1, 0.01},
+        {SCD_CFG_COMP_COVARIATES, false, 24, 2, 0.01},
+        {SCD_CFG_COMP_COVARIATES, false, 48, 1, 0.01},
+        {SCD_CFG_COMP_COVARIATES, false, 48, 2, 0.01},
+        {SCD_CFG_COMP_COVARIATES, false, 48, 3, 0.01},
+        {SCD_CFG_COMP_COVARIATES, false, 72, 2, 0.01},
+        {SCD_CFG_COMP_COVARIATES, false, 48, 2, 0.0},
+        {SCD_CFG_COMP_COVARIATES, false, 48, 2, 0.1},
+        {SCD_CFG_COMP_OUTPUT_ONLY, false, 24, 0.005, 0.01},
+        {SCD_CFG_COMP_OUTPUT_ONLY, false, 48, 0.005, 0.01},
+        {SCD_CFG_COMP_OUTPUT_ONLY, false, 48, 0.01, 0.01},
+        {SCD_CFG_COMP_OUTPUT_ONLY, false, 72, 0.01, 0.01},
+        {SCD_CFG_COMP_AUTO, false, 48, 2, 0.01},
+        {SCD_CFG_COMP_AUTO, true, 48, 0.01, 0.01},
     };
     for (size_t i = 0; i < sizeof(rows) / sizeof(rows[0]); i++) {
         struct scd_config cfg;

@@ -359,7 +359,7 @@ static void test_state_round_trip(void **state)
     struct scd_envcomp_output oa, ob;
     double t[3];
     for (int phase = 0; phase < 2; phase++) { /* half-way through training, then trained */
-        for (uint64_t k = phase * 50; k < (uint64_t)(phase ? 120 : 50); k++) {
+        for (uint64_t k = (uint64_t)phase * 50; k < (uint64_t)(phase ? 120 : 50); k++) {
             window_in(&g, k, t, 0, 0, true, &in);
             assert_int_equal(scd_envcomp_execute(a, &in, &oa), 0);
         }
