@@ -549,6 +549,7 @@ int scd_decision_step(struct scd_decision *d, const struct scd_decision_window *
     if (comp_on && !s->comp_pool) { /* the model takes over: a pool of compensated windows */
         s->n_pool = 0;
         s->comp_pool = true;
+        s->have_episode = false; /* an uncompensated reference: taken again at the next scour */
     }
     if (s->n_pool == p->pool_windows) {
         memmove(s->pool, s->pool + 1, (s->n_pool - 1) * sizeof(s->pool[0]));

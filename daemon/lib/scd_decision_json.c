@@ -250,8 +250,10 @@ static int comp_from(json_t *c, struct scd_decision_st *s, struct scd_envcomp *e
         return -ENOMEM;
     int r = scd_envcomp_from_json(ec, m);
     free(m);
-    if (r == 0 && s->comp_pool && !scd_envcomp_trained(ec))
-        return -EINVAL;
+    if (r == 0 && s->comp_pool && !scd_envcomp_trained(ec)) {
+        s->comp_pool = false; /* the model was dropped (another mode now): retraining */
+        s->n_pool = 0;
+    }
     return r;
 }
 

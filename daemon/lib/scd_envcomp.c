@@ -109,6 +109,16 @@ int scd_envcomp_set_params(struct scd_envcomp *e, const struct scd_envcomp_param
     return 0;
 }
 
+/* Training rows kept while no fit is possible yet (the newest): enough for the training and
+ * for the overfitting guard with every feature, at most SCD_ENVCOMP_MAX_TRAIN. */
+static unsigned row_cap(const struct scd_envcomp_params *p)
+{
+    unsigned nx = p->n_nodes * p->n_tau > 2 ? p->n_nodes * p->n_tau : 2;
+    unsigned need = p->min_per_param * (nx + 1);
+    unsigned cap = p->train_windows > need ? p->train_windows : need;
+    return cap < SCD_ENVCOMP_MAX_TRAIN ? cap : SCD_ENVCOMP_MAX_TRAIN;
+}
+
 /* ---- node checks and filters ---- */
 
 static void step_nodes(struct scd_envcomp *e, const struct scd_envcomp_input *in, uint64_t steps)
@@ -423,7 +433,7 @@ int scd_envcomp_execute(struct scd_envcomp *e, const struct scd_envcomp_input *i
     if (!e->trained) {
         ret->status = SCD_ENVCOMP_ST_TRAINING;
         if (in->train && isfinite(in->y[0]) && isfinite(in->y[1])) {
-            if (e->n_rows == SCD_ENVCOMP_MAX_TRAIN) { /* still no fit: keep the newest */
+            if (e->n_rows == row_cap(&e->p)) { /* still no fit: keep the newest */
                 memmove(e->rows, e->rows + 1, (e->n_rows - 1) * sizeof(e->rows[0]));
                 e->n_rows--;
             }

@@ -21,9 +21,11 @@
  * LAPACK dgels on the augmented system [Z; sqrt(lambda) I]; coefficient covariance
  * sigma^2 (R^T R)^-1 (R from that QR, inverted by dtrtri); sigma^2 = RSS / (N - p - 1); R^2 =
  * 1 - RSS / TSS. The model is fitted when train_windows valid windows are in and N >=
- * min_per_param * (p + 1) (overfitting guard); the training range of every feature is kept and a
- * later window with a feature outside [min - margin, max + margin] is SCD_ENVCOMP_OUTSIDE_RANGE:
- * no prediction, the caller says so instead of guessing.
+ * min_per_param * (p + 1) (overfitting guard); until then the newest max(train_windows,
+ * min_per_param * (features + 1)) windows are kept (the state stays bounded). The training
+ * range of every feature is kept and a later window with a feature outside [min - margin,
+ * max + margin] is SCD_ENVCOMP_OUTSIDE_RANGE: no prediction, the caller says so instead of
+ * guessing.
  *
  * Bad temperatures: a node whose temperature is NaN (unknown), outside [temp_min_c, temp_max_c]
  * (absurd) or has moved less than stuck_tol_c over stuck_windows consecutive windows (stuck) is

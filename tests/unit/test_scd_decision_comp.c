@@ -159,6 +159,18 @@ static void test_scour_under_cycles(void **state)
             assert_int_equal(scd_decision_state_from_json(d2, js), 0);
             char *js2 = scd_decision_state_to_json(d2);
             assert_string_equal(js, js2);
+            /* restarted with another mode: the state is kept, the model retrained */
+            struct scd_decision_params po = p;
+            po.comp.mode = SCD_ENVCOMP_OUTPUT_ONLY;
+            struct scd_decision *d3;
+            assert_int_equal(scd_decision_new(&po, &d3), 0);
+            assert_int_equal(scd_decision_state_from_json(d3, js), 0);
+            assert_false(scd_envcomp_trained(scd_decision_envcomp(d3)));
+            assert_int_equal(scd_decision_next_alert_id(d3), scd_decision_next_alert_id(d));
+            struct scd_decision_alert a3;
+            assert_int_equal(scd_decision_alert_get(d3, SCD_DECISION_SCOUR, &a3), 0);
+            assert_true(a3.active);
+            scd_decision_free(d3);
             free(js);
             free(js2);
             struct trng g2 = g;

@@ -290,6 +290,8 @@ static void test_no_span_no_model(void **state)
     }
     assert_false(scd_envcomp_trained(e));
     assert_int_equal(scd_envcomp_node_flags(e, 1), SCD_ENVCOMP_NODE_STUCK);
+    /* bounded: the newest max(train_windows, min_per_param * (3 features + 1)) windows */
+    assert_int_equal(scd_envcomp_n_train(e), 87);
     scd_envcomp_free(e);
 }
 
