@@ -102,7 +102,10 @@
  * reference and vs-previous work on the same (compensated / raw) values as the pool. A window
  * whose covariates lie outside the training range (or are missing) gets no verdict: class
  * invalid with comp.status saying why; like an invalid window it neither raises nor clears an
- * alert, so a scour alert does not clear while the scour is there. A rebaseline retrains.
+ * alert, so a scour alert does not clear while the scour is there. For the same reason a
+ * compensated window with the masking flag (f down, the MSR short of significance against the
+ * model's scatter) neither agrees with nor counts against an active scour alert. The episode
+ * reference restarts with the compensated pool. A rebaseline retrains.
  *
  * Defaults (those of the config table: scd_pipeline_decision_defaults) are the operating point
  * chosen by the detection study (figures, method and the command that reproduces them in
