@@ -63,6 +63,17 @@ struct scd_decision {
 int scd_decision_slot_of(enum scd_decision_class cls);
 enum scd_decision_class scd_decision_slot_class(int slot);
 
+/* Compensation (scd_decision_comp.c). Steps d->ec with the window (summaries cur) and fills
+ * r->comp; true when the model was trained before this window (the window is judged against
+ * it). */
+bool scd_decision_comp_step(struct scd_decision *d, const struct scd_decision_window *win,
+                            const struct scd_decision_wsum *cur, struct scd_envcomp_output *eo,
+                            struct scd_decision_result *r);
+/* The pooled current sample compensated into pf, pm (zeroed by the caller) and its changes
+ * against the model into r (f_vs_baseline, msr_vs_baseline, comp.*_rel). */
+void scd_decision_comp_changes(struct scd_decision *d, struct scd_decision_summary *pf,
+                               struct scd_decision_summary *pm, struct scd_decision_result *r);
+
 /* Adapt a state to params (trim the pool to P, complete a long-enough baseline). */
 void scd_decision_state_adapt(struct scd_decision_st *s, const struct scd_decision_params *p);
 
