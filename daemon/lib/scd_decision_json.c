@@ -245,6 +245,11 @@ static int comp_from(json_t *c, struct scd_decision_st *s, struct scd_envcomp *e
     s->comp_pool = comp_pool;
     if (!ec)
         return 0; /* compensation off now: the saved model is dropped */
+    /* the model has seen the windows the engine has, no later one */
+    json_t *ls = json_object_get(model, "last_seq");
+    if (!json_is_integer(ls) || json_integer_value(ls) < 0 ||
+        (uint64_t)json_integer_value(ls) > s->last_seq)
+        return -EINVAL;
     char *m = json_dumps(model, JSON_COMPACT | JSON_REAL_PRECISION(17));
     if (!m)
         return -ENOMEM;
