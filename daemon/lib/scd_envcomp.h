@@ -21,9 +21,11 @@
  * LAPACK dgels on the augmented system [Z; sqrt(lambda) I]; coefficient covariance
  * sigma^2 (R^T R)^-1 (R from that QR, inverted by dtrtri); sigma^2 = RSS / (N - p - 1); R^2 =
  * 1 - RSS / TSS. The model is fitted when train_windows valid windows are in and N >=
- * min_per_param * (p + 1) (overfitting guard); the training range of every feature is kept and a
- * later window with a feature outside [min - margin, max + margin] is SCD_ENVCOMP_OUTSIDE_RANGE:
- * no prediction, the caller says so instead of guessing.
+ * min_per_param * (p + 1) (overfitting guard); until then the newest max(train_windows,
+ * min_per_param * (features + 1)) windows are kept (the state stays bounded). The training
+ * range of every feature is kept and a later window with a feature outside [min - margin,
+ * max + margin] is SCD_ENVCOMP_OUTSIDE_RANGE: no prediction, the caller says so instead of
+ * guessing.
  *
  * Bad temperatures: a node whose temperature is NaN (unknown), outside [temp_min_c, temp_max_c]
  * (absurd) or has moved less than stuck_tol_c over stuck_windows consecutive windows (stuck) is
@@ -44,7 +46,7 @@
 
 #define SCD_ENVCOMP_MAX_NODES 3
 #define SCD_ENVCOMP_MAX_TAU   4
-#define SCD_ENVCOMP_MAX_X     (SCD_ENVCOMP_MAX_NODES * SCD_ENVCOMP_MAX_TAU) /* features */
+#define SCD_ENVCOMP_MAX_X     12   /* features: MAX_NODES * MAX_TAU */
 #define SCD_ENVCOMP_MAX_TRAIN 2000 /* training windows kept */
 #define SCD_ENVCOMP_NY        2    /* y: 0 = ln f1, 1 = ln |MSR| */
 
@@ -156,7 +158,8 @@ void scd_envcomp_feature_name(const struct scd_envcomp *e, int feat, char *buf, 
 
 /* State (jansson; scd_envcomp_json.c). to_json: malloc'ed compact JSON (caller frees), NULL on
  * allocation failure. from_json: -EINVAL (object untouched) unless a consistent state of this
- * version for these params. health_json: the published summary (mode, status, fits, training
+ * version for these params (a model of another mode than the one asked for, unless auto, is
+ * dropped: training starts again). health_json: the published summary (mode, status, fits, training
  * range, node flags), malloc'ed. */
 char *scd_envcomp_to_json(const struct scd_envcomp *e);
 int scd_envcomp_from_json(struct scd_envcomp *e, const char *json);
