@@ -19,11 +19,6 @@ sources() {
     git ls-files -z -- '*.c' '*.h' '*.sh' '*.py' Makefile .ci/run .debian/rules \
         'systemd/*.service' | tr '\0' '\n' | grep -v '^tests/fuzz/corpus/' || true
 }
-# FILE: both lines within its first 5 lines
-has_header() {
-    head -n 5 "$1" | grep -q "SPDX-License-Identifier: $LICENSE_ID\b" &&
-        head -n 5 "$1" | grep -q 'SPDX-FileCopyrightText: '
-}
 add_header() { # FILE
     local f=$1 tmp
     tmp=$(mktemp "$f.spdx.XXXXXX")
@@ -52,10 +47,17 @@ add_header() { # FILE
 
 mode=${1:---check}
 missing=()
+# one awk over every file (a pair of greps per file took minutes on a loaded machine): the
+# files that lack either line within their first 5 lines
 while IFS= read -r f; do
-    [ -f "$f" ] || continue
-    has_header "$f" || missing+=("$f")
-done < <(sources)
+    [ -n "$f" ] && missing+=("$f")
+done < <(sources | while IFS= read -r f; do [ -f "$f" ] && printf '%s\0' "$f"; done |
+    xargs -0 -r awk -v id="SPDX-License-Identifier: $LICENSE_ID" '
+        function done_file() { if (name != "" && !(l && c)) print name }
+        FNR == 1 { done_file(); name = FILENAME; l = 0; c = 0 }
+        FNR <= 5 && index($0, id) && substr($0, index($0, id) + length(id), 1) !~ /[A-Za-z0-9.+-]/ { l = 1 }
+        FNR <= 5 && index($0, "SPDX-FileCopyrightText: ") { c = 1 }
+        END { done_file() }')
 case "$mode" in
 --check)
     if [ ${#missing[@]} -gt 0 ]; then
