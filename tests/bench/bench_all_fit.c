@@ -36,6 +36,7 @@
 #include <time.h>
 
 #include "daemon/lib/scd_config.h"
+#include "daemon/lib/scd_depth.h"
 #include "daemon/lib/scd_pipeline.h"
 #include "drivers/drv_proto.h"
 #include "drivers/drv_text.h"
@@ -47,13 +48,14 @@
 #include "sim/sim_noise.h"
 #include "sim/sim_run.h"
 
-#define SPAN_M   22.0
-#define WARMUP_S 100.0
-#define REF_S    300.0
-#define NMODES   8
-#define Z95      1.959963984540054
-#define NDEPTH   11 /* curve 0 .. 5 m */
-#define MAXWIN   2000
+#define SPAN_M        22.0
+#define WARMUP_S      100.0
+#define REF_S         300.0
+#define NMODES        8
+#define Z95           1.959963984540054
+#define NDEPTH        11 /* curve 0 .. 5 m */
+#define SCOUR_WINDOWS 3  /* windows simulated per scour depth (2 pooled: the last two pure) */
+#define MAXWIN        2000
 
 static const double test_depths[3] = {1.0, 2.0, 3.0};
 
@@ -88,16 +90,24 @@ static double sm_normal(uint64_t *s)
 
 /* ---- commissioning: simulate, add noise, quantise, the daemon's pipeline ------------------ */
 
+/* What the pipeline reported: the baseline windows' means (commissioning), and the latest
+ * complete window's decision (the scour phase). */
 struct windows {
     size_t n;
     double f[MAXWIN], msr[MAXWIN];
+    int have_last;
+    struct scd_decision_result last;
 };
 
 static void on_window(void *ctx, const struct scd_pipeline_window *w)
 {
     struct windows *ws = ctx;
-    if (w->complete && w->dec.cls == SCD_DECISION_BASELINE && ws->n < MAXWIN &&
-        isfinite(w->dec.f.mean) && isfinite(w->dec.msr.mean)) {
+    if (!w->complete)
+        return;
+    ws->last = w->dec;
+    ws->have_last = 1;
+    if (w->dec.cls == SCD_DECISION_BASELINE && ws->n < MAXWIN && isfinite(w->dec.f.mean) &&
+        isfinite(w->dec.msr.mean)) {
         ws->f[ws->n] = w->dec.f.mean;
         ws->msr[ws->n++] = w->dec.msr.mean;
     }
@@ -152,20 +162,64 @@ static int new_dyn(struct sim_model *m, uint64_t seed, struct sim_dyn **ret)
     return sim_dyn_new(m, &dp, ret);
 }
 
-/* Commissioning of the bridge p: hours of ambient response at SNR 20 through the pipeline. */
-static int commission(const struct sim_model_params *p, double hours, uint64_t seed,
-                      struct windows *ret)
+/* A monitored bridge: its model, its sensors' noise and the daemon's pipeline, fed in order. */
+struct site {
+    struct sim_model *m;
+    struct scd_config cfg;
+    struct feed fd;
+    struct windows ws;
+    uint64_t seed;
+};
+
+static struct site *site_free(struct site *st)
 {
-    struct sim_model *m = NULL;
+    if (!st)
+        return NULL;
+    scd_pipeline_free(st->fd.pl);
+    sim_noise_free(st->fd.noise);
+    free(st->fd.buf);
+    sim_model_free(st->m);
+    free(st);
+    return NULL;
+}
+
+/* Simulates duration_s of ambient response at scour d into the pipeline (the sample index
+ * continues; a new seed per call, a warm-up that is not fed). */
+static int site_run(struct site *st, double scour_m, double duration_s)
+{
+    struct sim_state s;
+    sim_state_default(&s);
+    s.scour_m = scour_m;
+    int r = sim_model_set_state(st->m, &s);
     struct sim_dyn *d = NULL;
-    struct sim_noise *noise = NULL;
-    struct scd_pipeline *pl = NULL;
+    if (r == 0)
+        r = new_dyn(st->m, st->seed++, &d);
+    struct sim_run_params rp;
+    sim_run_params_default(&rp);
+    rp.start = s;
+    rp.warmup_s = WARMUP_S;
+    rp.duration_s = duration_s;
+    if (r == 0)
+        r = sim_run_exec(d, &rp, feed_sink, &st->fd, NULL);
+    sim_dyn_free(d);
+    return r;
+}
+
+/* Commissioning of the bridge p: hours of ambient response at SNR 20 through the pipeline,
+ * every window a baseline window. */
+static int site_new(const struct sim_model_params *p, double hours, uint64_t seed,
+                    struct site **ret)
+{
+    struct site *st = calloc(1, sizeof(*st));
+    if (!st)
+        return -ENOMEM;
+    st->seed = seed;
+    struct sim_dyn *d = NULL;
     struct keep k = {0};
-    struct feed fd = {0};
-    int r = sim_model_new(p, &m);
+    int r = sim_model_new(p, &st->m);
     /* the noise's clean RMS: a reference record of the same bridge (own seed) */
     if (r == 0)
-        r = new_dyn(m, seed ^ 0x5eedULL, &d);
+        r = new_dyn(st->m, seed ^ 0x5eedULL, &d);
     struct sim_run_params rp;
     sim_run_params_default(&rp);
     rp.warmup_s = WARMUP_S;
@@ -180,35 +234,28 @@ static int commission(const struct sim_model_params *p, double hours, uint64_t s
     if (r == 0)
         r = sim_noise_measure(k.x, k.n, 3, rms);
     if (r == 0)
-        r = sim_noise_new(3, 20.0, seed ^ 0x401eULL, &noise);
+        r = sim_noise_new(3, 20.0, seed ^ 0x401eULL, &st->fd.noise);
     if (r == 0)
-        r = sim_noise_set_rms(noise, rms);
-    d = sim_dyn_free(d);
-    struct scd_config cfg;
-    scd_config_defaults(&cfg);
-    double win_s = cfg.analysis.segment_s * cfg.analysis.segments_per_window;
-    cfg.decision.baseline_windows = (unsigned)floor(hours * 3600 / win_s);
-    char err[256];
-    ret->n = 0;
-    if (r == 0)
-        r = scd_pipeline_new(&cfg, on_window, ret, &pl, err, sizeof(err));
-    if (r == 0)
-        r = new_dyn(m, seed, &d);
-    fd.pl = pl;
-    fd.noise = noise;
-    fd.buf = calloc((size_t)SIM_RUN_CHUNK_DEFAULT * 3, sizeof(double));
-    if (r == 0 && !fd.buf)
-        r = -ENOMEM;
-    rp.duration_s = cfg.decision.baseline_windows * win_s;
-    if (r == 0)
-        r = sim_run_exec(d, &rp, feed_sink, &fd, NULL);
-    scd_pipeline_free(pl);
-    free(fd.buf);
-    free(k.x);
-    sim_noise_free(noise);
+        r = sim_noise_set_rms(st->fd.noise, rms);
     sim_dyn_free(d);
-    sim_model_free(m);
-    return r;
+    free(k.x);
+    scd_config_defaults(&st->cfg);
+    double win_s = st->cfg.analysis.segment_s * st->cfg.analysis.segments_per_window;
+    st->cfg.decision.baseline_windows = (unsigned)floor(hours * 3600 / win_s);
+    char err[256];
+    if (r == 0)
+        r = scd_pipeline_new(&st->cfg, on_window, &st->ws, &st->fd.pl, err, sizeof(err));
+    st->fd.buf = calloc((size_t)SIM_RUN_CHUNK_DEFAULT * 3, sizeof(double));
+    if (r == 0 && !st->fd.buf)
+        r = -ENOMEM;
+    if (r == 0)
+        r = site_run(st, 0.0, st->cfg.decision.baseline_windows * win_s);
+    if (r < 0) {
+        site_free(st);
+        return r;
+    }
+    *ret = st;
+    return 0;
 }
 
 static void mean_sd(const double *x, size_t n, double *ret_mean, double *ret_sd)
@@ -300,30 +347,35 @@ int main(int argc, char **argv)
     struct sim_state s0;
     sim_state_default(&s0);
     double vnom[SIM_FIT_NKINDS];
-    static struct windows ws;
+    struct site *site = NULL;
     if (sim_fit_model_values(&nom.p, &s0, vnom) < 0 ||
-        commission(&nom.p, 2 * hours, seed0 * 1000003, &ws) < 0 || ws.n < 3) {
+        site_new(&nom.p, 2 * hours, seed0 * 1000003, &site) < 0 || site->ws.n < 3) {
         fprintf(stderr, "bench_all_fit: the nominal bridge's bias run failed\n");
         return 1;
     }
+    struct windows *wsp = &site->ws;
     double bf, bf_sd, bm, bm_sd;
-    mean_sd(ws.f, ws.n, &bf, &bf_sd);
-    mean_sd(ws.msr, ws.n, &bm, &bm_sd);
+    mean_sd(wsp->f, wsp->n, &bf, &bf_sd);
+    mean_sd(wsp->msr, wsp->n, &bm, &bm_sd);
     double bias_f = bf / vnom[SIM_FIT_F1], bias_m = bm / vnom[SIM_FIT_MSR];
-    double bias_f_se = bf_sd / sqrt(ws.n) / vnom[SIM_FIT_F1],
-           bias_m_se = bm_sd / sqrt(ws.n) / vnom[SIM_FIT_MSR];
+    double bias_f_se = bf_sd / sqrt(wsp->n) / vnom[SIM_FIT_F1],
+           bias_m_se = bm_sd / sqrt(wsp->n) / vnom[SIM_FIT_MSR];
     printf("bench_all_fit: %d cases, %.3g h of commissioning each (%u windows of %g s), SNR 20, "
            "span %g m, soil_k and deck EI x U(0.7, 1.3)\n",
            ncases, hours, (unsigned)floor(hours * 3600 / 1000), 1000.0, SPAN_M);
     printf("estimator bias on the nominal bridge (%zu windows): f x %.5f (+- %.5f), MSR x %.5f "
            "(+- %.5f)\n",
-           ws.n, bias_f, bias_f_se, bias_m, bias_m_se);
+           wsp->n, bias_f, bias_f_se, bias_m, bias_m_se);
 
     struct sim_model_params paper;
     sim_model_params_default(&paper);
-    double r_paper[NDEPTH];
-    if (curve_r(&paper, depths, r_paper) < 0)
+    double r_paper[NDEPTH], paper_msr[NDEPTH], paper_f[NDEPTH];
+    if (curve_r(&paper, depths, r_paper) < 0 ||
+        sim_calib_curve(&paper, &tt, depths, NDEPTH, paper_msr, paper_f) < 0)
         return 1;
+    /* simulated scour records through the daemon's decision engine with the fitted curve */
+    int sim_n = 0, sim_cov[3] = {0}, sim_nodepth[3] = {0}, sim_cov_paper[3] = {0};
+    double sim_hw2_sum = 0, sim_hw2_max = 0, sim_err_paper_max[3] = {0};
 
     int ok_k = 0, ok_ei = 0, ok_both = 0, ok1_k = 0, ok1_ei = 0, nfit_ok = 0, nident = 0;
     int cov_fit[3] = {0}, cov_paper[3] = {0}, ntests = 0;
@@ -335,19 +387,21 @@ int main(int argc, char **argv)
         struct sim_model_params truth = nom.p;
         truth.soil_k *= fk;
         truth.member[SIM_MEMBER_DECK].ei *= fe;
-        if (commission(&truth, hours, rs, &ws) < 0 || ws.n < 3) {
+        site = site_free(site);
+        if (site_new(&truth, hours, rs, &site) < 0 || site->ws.n < 3) {
             printf("case %d: commissioning failed\n", c);
             continue;
         }
+        wsp = &site->ws;
         double mf, sf, mm, smsr;
-        mean_sd(ws.f, ws.n, &mf, &sf);
-        mean_sd(ws.msr, ws.n, &mm, &smsr);
+        mean_sd(wsp->f, wsp->n, &mf, &sf);
+        mean_sd(wsp->msr, wsp->n, &mm, &smsr);
         struct sim_fit_obs obs[2];
         double f_c = mf / bias_f, m_c = mm / bias_m;
         obs[0] = (struct sim_fit_obs){SIM_FIT_F1, f_c,
-                                      hypot(sf / sqrt(ws.n) / bias_f, f_c * bias_f_se / bias_f)};
-        obs[1] = (struct sim_fit_obs){SIM_FIT_MSR, m_c,
-                                      hypot(smsr / sqrt(ws.n) / bias_m, m_c * bias_m_se / bias_m)};
+                                      hypot(sf / sqrt(wsp->n) / bias_f, f_c * bias_f_se / bias_f)};
+        obs[1] = (struct sim_fit_obs){
+            SIM_FIT_MSR, m_c, hypot(smsr / sqrt(wsp->n) / bias_m, m_c * bias_m_se / bias_m)};
         struct sim_bridge fitted;
         struct sim_fit_report rep;
         int r = sim_fit_run(&nom, &s0, obs, 2, &fitted, &rep);
@@ -374,7 +428,7 @@ int main(int argc, char **argv)
             curve_r(&truth, depths, r_true) < 0)
             continue;
         /* the measurement: window scatter of the MSR, relative, pooled P against B windows */
-        double sd_meas = smsr / mm * sqrt(1.0 / pool + 1.0 / ws.n);
+        double sd_meas = smsr / mm * sqrt(1.0 / pool + 1.0 / wsp->n);
         double hw2 = 0;
         for (int t = 0; t < 3; t++) {
             int it = (int)lround(test_depths[t] / 0.5);
@@ -409,10 +463,51 @@ int main(int argc, char **argv)
             }
         }
         ntests++;
+        /* the fitted curve with its band into the daemon's config, then scour on the truth */
+        struct scd_config cc = site->cfg;
+        double fmsr[NDEPTH], ff[NDEPTH];
+        if (sim_calib_curve(&fitted.p, &tt, depths, NDEPTH, fmsr, ff) == 0) {
+            cc.calibration.n = NDEPTH;
+            cc.calibration.band = true;
+            for (int i = 0; i < NDEPTH; i++)
+                cc.calibration.point[i] = (struct scd_config_cal_point){
+                    depths[i], fmsr[i], ff[i], band[i].sd_r_msr, band[i].sd_r_f};
+            char err[256];
+            if (scd_pipeline_reconfigure(site->fd.pl, &cc, err, sizeof(err)) < 0) {
+                printf("case %d: reconfigure: %s\n", c, err);
+                continue;
+            }
+            sim_n++;
+            for (int t = 0; t < 3; t++) {
+                site->ws.have_last = 0;
+                if (site_run(site, test_depths[t], SCOUR_WINDOWS * 1000.0) < 0 ||
+                    !site->ws.have_last)
+                    break;
+                const struct scd_decision_result *d = &site->ws.last;
+                if (d->depth_source == SCD_DECISION_DEPTH_NONE || !d->depth_interval) {
+                    sim_nodepth[t]++;
+                    continue;
+                }
+                sim_cov[t] += d->depth_lo_m <= test_depths[t] && test_depths[t] <= d->depth_hi_m;
+                if (t == 1) {
+                    double h = 0.5 * (d->depth_hi_m - d->depth_lo_m);
+                    sim_hw2_sum += h;
+                    sim_hw2_max = fmax(sim_hw2_max, h);
+                }
+                /* the same measured change on the paper curve (no band: measurement only) */
+                const struct scd_decision_change *ch = &d->msr_vs_baseline;
+                struct scd_depth_interval piv;
+                if (scd_depth_interval(depths, paper_msr, NULL, NDEPTH, ch->rel,
+                                       scd_depth_rel_sd(ch->rel, ch->stat), &piv) == 0)
+                    sim_cov_paper[t] += piv.lo_m <= test_depths[t] && test_depths[t] <= piv.hi_m;
+                double pd = depth_of(depths, r_paper, NDEPTH, ch->rel);
+                sim_err_paper_max[t] = fmax(sim_err_paper_max[t], fabs(pd - test_depths[t]));
+            }
+        }
         if (!quiet)
             printf("case %2d: soil x%.3f deck EI x%.3f | %zu windows | fitted x%.4f (se %.2f %%) "
                    "x%.4f (se %.2f %%) | err %+.2f / %+.2f sd | depth hw at 2 m %.3f m\n",
-                   c, fk, fe, ws.n, fitted.p.soil_k / nom.p.soil_k, 100 * rep.rel_se[0],
+                   c, fk, fe, wsp->n, fitted.p.soil_k / nom.p.soil_k, 100 * rep.rel_se[0],
                    fitted.p.member[SIM_MEMBER_DECK].ei / nom.p.member[SIM_MEMBER_DECK].ei,
                    100 * rep.rel_se[1], ek / rep.rel_se[0], ee / rep.rel_se[1], hw2);
         fflush(stdout);
@@ -439,6 +534,21 @@ int main(int argc, char **argv)
                100.0 * cov_paper[2] / ntests, hw2_paper_sum / ntests, err_paper_max[0],
                err_paper_max[1], err_paper_max[2]);
     }
+    if (sim_n > 0) {
+        printf("simulated scour records (%d windows per depth, SNR 20) through the daemon's "
+               "decision engine with the fitted curve and band, %d cases:\n"
+               "  interval contains the truth: 1 m %.0f %%, 2 m %.0f %%, 3 m %.0f %% (no depth "
+               "reported: %d, %d, %d); half-width at 2 m mean %.3f m, max %.3f m\n"
+               "  the same changes on the unfitted paper curve (measurement interval): 1 m %.0f "
+               "%%, 2 m %.0f %%, 3 m %.0f %%; largest point-depth error %.2f / %.2f / %.2f m\n",
+               SCOUR_WINDOWS, sim_n, 100.0 * sim_cov[0] / sim_n, 100.0 * sim_cov[1] / sim_n,
+               100.0 * sim_cov[2] / sim_n, sim_nodepth[0], sim_nodepth[1], sim_nodepth[2],
+               sim_hw2_sum / fmax(1, sim_n - sim_nodepth[1]), sim_hw2_max,
+               100.0 * sim_cov_paper[0] / sim_n, 100.0 * sim_cov_paper[1] / sim_n,
+               100.0 * sim_cov_paper[2] / sim_n, sim_err_paper_max[0], sim_err_paper_max[1],
+               sim_err_paper_max[2]);
+    }
+    site_free(site);
     printf("wall %.1f s\n", now_s() - t0);
     return 0;
 }
