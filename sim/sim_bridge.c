@@ -49,6 +49,7 @@ static void names_init(void)
         return;
     snprintf(param_names[SIM_BRIDGE_SOIL_K], 32, "soil_k");
     snprintf(param_names[SIM_BRIDGE_Z_PEAK], 32, "z_peak");
+    snprintf(param_names[SIM_BRIDGE_SPRINGS], 32, "spring_multiplier");
     for (int i = 0; i < SIM_MEMBER_COUNT; i++) {
         snprintf(param_names[SIM_BRIDGE_MEMBER_EI + i], 32, "%s_ei", member_sec[i]);
         snprintf(param_names[SIM_BRIDGE_MEMBER_MASS + i], 32, "%s_mass", member_sec[i]);
@@ -79,8 +80,10 @@ static double *param_ptr(struct sim_model_params *p, int param)
         return &p->member[param - SIM_BRIDGE_MEMBER_EI].ei;
     if (param >= SIM_BRIDGE_MEMBER_MASS && param < SIM_BRIDGE_MEMBER_MASS + SIM_MEMBER_COUNT)
         return &p->member[param - SIM_BRIDGE_MEMBER_MASS].mass;
-    assert(param == SIM_BRIDGE_SOIL_K || param == SIM_BRIDGE_Z_PEAK);
-    return param == SIM_BRIDGE_Z_PEAK ? &p->z_peak_m : &p->soil_k;
+    assert(param == SIM_BRIDGE_SOIL_K || param == SIM_BRIDGE_Z_PEAK || param == SIM_BRIDGE_SPRINGS);
+    return param == SIM_BRIDGE_Z_PEAK    ? &p->z_peak_m
+           : param == SIM_BRIDGE_SPRINGS ? &p->spring_multiplier
+                                         : &p->soil_k;
 }
 
 double sim_bridge_param_get(const struct sim_model_params *p, int param)
@@ -126,24 +129,33 @@ static struct key keys[] = {
     {"deck", "ei_nm2", K_REAL, P(member[0].ei), 0, 1e15, 1,
      "lumped members (Table 1): bending stiffness EI at t0_c, N m^2; mass per length, kg/m"},
     {"deck", "mass_kg_m", K_REAL, P(member[0].mass), 0, 1e7, 1, NULL},
+    {"deck", "ea_n", K_REAL, P(member[0].ea), 0, 1e14, 0,
+     "axial stiffness EA, N; 0: e0_pa * mass_kg_m / density_kg_m3"},
     {"lhs_columns", "ei_nm2", K_REAL, P(member[1].ei), 0, 1e15, 1, NULL},
     {"lhs_columns", "mass_kg_m", K_REAL, P(member[1].mass), 0, 1e7, 1, NULL},
+    {"lhs_columns", "ea_n", K_REAL, P(member[1].ea), 0, 1e14, 0, NULL},
     {"pier", "ei_nm2", K_REAL, P(member[2].ei), 0, 1e15, 1, NULL},
     {"pier", "mass_kg_m", K_REAL, P(member[2].mass), 0, 1e7, 1, NULL},
+    {"pier", "ea_n", K_REAL, P(member[2].ea), 0, 1e14, 0, NULL},
     {"rhs_columns", "ei_nm2", K_REAL, P(member[3].ei), 0, 1e15, 1, NULL},
     {"rhs_columns", "mass_kg_m", K_REAL, P(member[3].mass), 0, 1e7, 1, NULL},
+    {"rhs_columns", "ea_n", K_REAL, P(member[3].ea), 0, 1e14, 0, NULL},
     {"lhs_piles", "ei_nm2", K_REAL, P(member[4].ei), 0, 1e15, 1,
      "pile groups, lumped: EI and mass of the group, pile diameter D for the t-z springs, m"},
     {"lhs_piles", "mass_kg_m", K_REAL, P(member[4].mass), 0, 1e7, 1, NULL},
+    {"lhs_piles", "ea_n", K_REAL, P(member[4].ea), 0, 1e14, 0, NULL},
     {"lhs_piles", "diameter_m", K_REAL, P(member[4].diameter_m), 0, 10, 1, NULL},
     {"pier_piles", "ei_nm2", K_REAL, P(member[5].ei), 0, 1e15, 1, NULL},
     {"pier_piles", "mass_kg_m", K_REAL, P(member[5].mass), 0, 1e7, 1, NULL},
+    {"pier_piles", "ea_n", K_REAL, P(member[5].ea), 0, 1e14, 0, NULL},
     {"pier_piles", "diameter_m", K_REAL, P(member[5].diameter_m), 0, 10, 1, NULL},
     {"rhs_piles", "ei_nm2", K_REAL, P(member[6].ei), 0, 1e15, 1, NULL},
     {"rhs_piles", "mass_kg_m", K_REAL, P(member[6].mass), 0, 1e7, 1, NULL},
+    {"rhs_piles", "ea_n", K_REAL, P(member[6].ea), 0, 1e14, 0, NULL},
     {"rhs_piles", "diameter_m", K_REAL, P(member[6].diameter_m), 0, 10, 1, NULL},
     {"soil", "model", K_SOIL_MODEL, 0, 0, 0, 0,
-     "api_sand: linear Winkler springs, initial stiffness of the API RP2A curves"},
+     "api_sand: linear Winkler springs, initial stiffness of the API RP2A curves (the keys\n"
+     "; below); layered: a profile of layer lines with direct stiffness"},
     {"soil", "k_n_m3", K_REAL, P(soil_k), 0, 1e10, 0, "p-y: lateral spring k z h, N/m^3"},
     {"soil", "spring_h_m", K_REAL, P(spring_h_m), 0, 5, 1, "tributary length h, m"},
     {"soil", "tz_k", K_REAL, P(tz_K), 0, 10, 0,
@@ -200,6 +212,7 @@ struct parse {
     int unid[SIM_BRIDGE_MAX_FIT];
     unsigned unid_line[SIM_BRIDGE_MAX_FIT];
     unsigned chi2_line, nobs_line;
+    unsigned layer_line; /* last [soil] layer line */
 };
 
 static int failf(struct parse *st, unsigned line, const char *sec, const char *key, const char *fmt,
@@ -338,7 +351,9 @@ static int handle_fit(struct parse *st, const char *name, const char *v)
     const char *rest;
     if (split_param(v, &p, &rest) < 0)
         return failf(st, ln, "fit", name,
-                     "'%s': unknown parameter (soil_k, z_peak, <member>_ei, <member>_mass)", v);
+                     "'%s': unknown parameter (soil_k, z_peak, spring_multiplier, <member>_ei, "
+                     "<member>_mass)",
+                     v);
     for (size_t i = 0; i < b->nfit; i++)
         if (b->fit[i].param == p)
             return failf(st, ln, "fit", name, "%s already declared on line %u",
@@ -352,6 +367,33 @@ static int handle_fit(struct parse *st, const char *name, const char *v)
         return failf(st, ln, "fit", name, "bounds %g, %g: need 0 < LOW < HIGH", lh[0], lh[1]);
     b->fit[b->nfit] = (struct sim_bridge_fitparam){p, lh[0], lh[1]};
     st->fit_line[b->nfit++] = ln;
+    return 0;
+}
+
+static int handle_layer(struct parse *st, const char *v)
+{
+    unsigned ln = st->lineno;
+    struct sim_model_params *p = &st->b.p;
+    if (p->n_layers >= SIM_SOIL_MAX_LAYERS)
+        return failf(st, ln, "soil", "layer", "more than %d layers", SIM_SOIL_MAX_LAYERS);
+    double x[4];
+    if (drv_text_double_list(v, x, 4) != 4)
+        return failf(st, ln, "soil", "layer",
+                     "'%s': expected Z_TOP_M, Z_BOTTOM_M, K_LATERAL, K_VERTICAL", v);
+    double top = p->n_layers ? p->layer[p->n_layers - 1].z_bottom_m : 0.0;
+    if (fabs(x[0] - top) > 1e-9)
+        return failf(st, ln, "soil", "layer",
+                     "top %g m: the layers are contiguous from 0 (this "
+                     "one starts at %g m)",
+                     x[0], top);
+    if (!(x[1] > x[0]) || x[1] > 1000)
+        return failf(st, ln, "soil", "layer", "bottom %g m: below the top %g m, at most 1000", x[1],
+                     x[0]);
+    if (!(x[2] >= 0 && x[2] <= 1e12 && x[3] >= 0 && x[3] <= 1e12))
+        return failf(st, ln, "soil", "layer", "stiffness %g, %g out of range (0 <= x <= 1e+12)",
+                     x[2], x[3]);
+    p->layer[p->n_layers++] = (struct sim_soil_layer){x[0], x[1], x[2], x[3]};
+    st->layer_line = ln;
     return 0;
 }
 
@@ -434,8 +476,12 @@ static int handle_key(struct parse *st, size_t k, const char *v)
         strcpy(st->b.name, v);
         return 0;
     case K_SOIL_MODEL:
-        if (strcmp(v, "api_sand") != 0)
-            return failf(st, ln, ky->sec, ky->name, "'%s': the only soil model is api_sand", v);
+        if (!strcmp(v, "api_sand"))
+            st->b.p.soil_model = SIM_SOIL_API_SAND;
+        else if (!strcmp(v, "layered"))
+            st->b.p.soil_model = SIM_SOIL_LAYERED;
+        else
+            return failf(st, ln, ky->sec, ky->name, "'%s': expected api_sand or layered", v);
         return 0;
     case K_REAL: {
         double d;
@@ -487,6 +533,8 @@ static int handler(void *user, const char *section, const char *name, const char
         return 1;
     if (!strcmp(section, "fit"))
         return handle_fit(st, name, value), 1;
+    if (!strcmp(section, "soil") && !strcmp(name, "layer"))
+        return handle_layer(st, value), 1;
     if (!strcmp(section, "fitted"))
         return handle_fitted(st, name, value), 1;
     for (size_t k = 0; k < NKEYS; k++) {
@@ -549,6 +597,16 @@ static int check_model(struct parse *st)
                      "%g m: S3 must be on a deck node (a multiple of %g m) inside the right span "
                      "(%g .. %g m)",
                      x3, h, sl, sl + sr);
+    if (p->soil_model == SIM_SOIL_LAYERED && p->n_layers == 0)
+        return failf(st, kline(st, "soil", "model"), "soil", "model",
+                     "layered: give the profile as layer = Z_TOP_M, Z_BOTTOM_M, K_LATERAL, "
+                     "K_VERTICAL lines");
+    if (p->soil_model != SIM_SOIL_LAYERED && p->n_layers > 0)
+        return failf(st, st->layer_line, "soil", "layer", "layers need model = layered");
+    if (p->soil_model == SIM_SOIL_LAYERED && sim_model_layers_check(p) != 0)
+        return failf(st, st->layer_line, "soil", "layer",
+                     "the profile ends at %g m, above the deepest spring at %g m",
+                     p->layer[p->n_layers - 1].z_bottom_m, p->pile_length_m + p->spring_z_shift_m);
     if (p->damping_mode_a == p->damping_mode_b)
         return failf(st, kline(st, "damping", "mode_b"), "damping", "mode_b",
                      "%d: the two damping modes must differ", p->damping_mode_b);
@@ -770,7 +828,8 @@ static int write_locked(FILE *f, const struct sim_bridge *b)
             fprintf(f, "%s = %s\n", ky->name, b->name);
             break;
         case K_SOIL_MODEL:
-            fprintf(f, "%s = api_sand\n", ky->name);
+            fprintf(f, "%s = %s\n", ky->name,
+                    b->p.soil_model == SIM_SOIL_LAYERED ? "layered" : "api_sand");
             break;
         case K_REAL: {
             double d;
@@ -795,6 +854,19 @@ static int write_locked(FILE *f, const struct sim_bridge *b)
             memcpy(&i, base + ky->off, sizeof(i));
             fprintf(f, "%s = %s\n", ky->name, i ? "yes" : "no");
             break;
+        }
+        if (!strcmp(ky->name, "abutment_piles_soil") && b->p.soil_model == SIM_SOIL_LAYERED) {
+            fprintf(f, "; layered: layer = Z_TOP_M, Z_BOTTOM_M, K_LATERAL, K_VERTICAL (springs "
+                       "per metre of pile, N/m^2)\n");
+            for (int l = 0; l < b->p.n_layers; l++) {
+                const struct sim_soil_layer *ly = &b->p.layer[l];
+                char a[64], c[64], d[64], e[64];
+                fmt_exact(a, sizeof(a), ly->z_top_m);
+                fmt_exact(c, sizeof(c), ly->z_bottom_m);
+                fmt_exact(d, sizeof(d), ly->k_lateral);
+                fmt_exact(e, sizeof(e), ly->k_vertical);
+                fprintf(f, "layer = %s, %s, %s, %s\n", a, c, d, e);
+            }
         }
     }
     if (b->nfit) {

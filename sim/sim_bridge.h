@@ -15,7 +15,8 @@
  * (round trip exact).
  *
  * Fit parameters are named fields of the model: soil_k (p-y modulus gradient, N/m^3), z_peak
- * (t-z displacement at t_max, m: the vertical springs scale with 1 / z_peak), and <member>_ei
+ * (t-z displacement at t_max, m: the vertical springs scale with 1 / z_peak), spring_multiplier
+ * (scales every spring: the soil of a layered profile), and <member>_ei
  * (N m^2) and <member>_mass (kg/m) for the members deck, lhs_columns, pier, rhs_columns,
  * lhs_piles, pier_piles, rhs_piles. A fit works on ln(value), so bounds are > 0 and the
  * covariance is of the logarithms (its diagonal is the squared relative standard error).
@@ -38,7 +39,8 @@
 enum sim_bridge_param {
     SIM_BRIDGE_SOIL_K = 0,
     SIM_BRIDGE_Z_PEAK,
-    SIM_BRIDGE_MEMBER_EI,                                             /* + member index */
+    SIM_BRIDGE_SPRINGS,   /* spring_multiplier: scales every soil spring (layered profiles too) */
+    SIM_BRIDGE_MEMBER_EI, /* + member index */
     SIM_BRIDGE_MEMBER_MASS = SIM_BRIDGE_MEMBER_EI + SIM_MEMBER_COUNT, /* + member index */
     SIM_BRIDGE_NPARAMS = SIM_BRIDGE_MEMBER_MASS + SIM_MEMBER_COUNT,
 };

@@ -63,13 +63,18 @@ void sim_model_params_default(struct sim_model_params *ret)
     ret->column_height_m = 6.0;
     ret->pile_length_m = 15.0;
     /* Table 1 (EI in kN m^2 there, N m^2 here) */
-    ret->member[SIM_MEMBER_DECK] = (struct sim_member_props){0.1032e9 * 1e3, 22.84e3, 0.0};
-    ret->member[SIM_MEMBER_LHS_COLUMNS] = (struct sim_member_props){0.8694e6 * 1e3, 4.241e3, 0.0};
-    ret->member[SIM_MEMBER_PIER] = (struct sim_member_props){39806550.0 * 1e3, 17325.0, 0.0};
-    ret->member[SIM_MEMBER_RHS_COLUMNS] = (struct sim_member_props){1.0626e6 * 1e3, 4.241e3, 0.0};
-    ret->member[SIM_MEMBER_LHS_PILES] = (struct sim_member_props){2.2266e6 * 1e3, 6.7858e3, 0.6};
-    ret->member[SIM_MEMBER_PIER_PILES] = (struct sim_member_props){4.3488e6 * 1e3, 8.4823e3, 0.75};
-    ret->member[SIM_MEMBER_RHS_PILES] = (struct sim_member_props){2.2266e6 * 1e3, 6.7858e3, 0.6};
+    ret->member[SIM_MEMBER_DECK] = (struct sim_member_props){0.1032e9 * 1e3, 22.84e3, 0.0, 0.0};
+    ret->member[SIM_MEMBER_LHS_COLUMNS] =
+        (struct sim_member_props){0.8694e6 * 1e3, 4.241e3, 0.0, 0.0};
+    ret->member[SIM_MEMBER_PIER] = (struct sim_member_props){39806550.0 * 1e3, 17325.0, 0.0, 0.0};
+    ret->member[SIM_MEMBER_RHS_COLUMNS] =
+        (struct sim_member_props){1.0626e6 * 1e3, 4.241e3, 0.0, 0.0};
+    ret->member[SIM_MEMBER_LHS_PILES] =
+        (struct sim_member_props){2.2266e6 * 1e3, 6.7858e3, 0.6, 0.0};
+    ret->member[SIM_MEMBER_PIER_PILES] =
+        (struct sim_member_props){4.3488e6 * 1e3, 8.4823e3, 0.75, 0.0};
+    ret->member[SIM_MEMBER_RHS_PILES] =
+        (struct sim_member_props){2.2266e6 * 1e3, 6.7858e3, 0.6, 0.0};
     ret->e0_pa = 35e9;
     ret->density = 2400.0;
     ret->soil_k = 16.3e6;
@@ -214,6 +219,24 @@ static int pile_member(int s)
     return s == 0 ? SIM_MEMBER_LHS_PILES : s == 1 ? SIM_MEMBER_PIER_PILES : SIM_MEMBER_RHS_PILES;
 }
 
+int sim_model_layers_check(const struct sim_model_params *p)
+{
+    if (p->n_layers < 1 || p->n_layers > SIM_SOIL_MAX_LAYERS)
+        return -1;
+    for (int i = 0; i < p->n_layers; i++) {
+        const struct sim_soil_layer *ly = &p->layer[i];
+        double top = i == 0 ? 0.0 : p->layer[i - 1].z_bottom_m;
+        if (fabs(ly->z_top_m - top) > MESH_TOL || !(ly->z_bottom_m > ly->z_top_m) ||
+            !isfinite(ly->z_bottom_m) || !(ly->k_lateral >= 0.0) || !(ly->k_vertical >= 0.0) ||
+            !isfinite(ly->k_lateral) || !isfinite(ly->k_vertical))
+            return i + 1;
+    }
+    /* the profile covers every spring: down to the pile tip (and any z shift) */
+    if (p->layer[p->n_layers - 1].z_bottom_m < p->pile_length_m + p->spring_z_shift_m - MESH_TOL)
+        return p->n_layers;
+    return 0;
+}
+
 static int params_valid(const struct sim_model_params *p)
 {
     if (!(p->elem_len_m > 0.0) || !isfinite(p->elem_len_m))
@@ -232,6 +255,13 @@ static int params_valid(const struct sim_model_params *p)
         !(p->spring_multiplier >= 0.0) || !isfinite(p->spring_z_shift_m) ||
         !isfinite(p->tz_delta_deg))
         return 0;
+    if (p->soil_model != SIM_SOIL_API_SAND && p->soil_model != SIM_SOIL_LAYERED)
+        return 0;
+    if (p->soil_model == SIM_SOIL_LAYERED && sim_model_layers_check(p) != 0)
+        return 0;
+    for (int i = 0; i < SIM_MEMBER_COUNT; i++)
+        if (!(p->member[i].ea >= 0.0) || !isfinite(p->member[i].ea))
+            return 0;
     if (p->pile_tip != SIM_TIP_PINNED && p->pile_tip != SIM_TIP_FIXED &&
         p->pile_tip != SIM_TIP_FREE)
         return 0;
@@ -250,6 +280,18 @@ static int params_valid(const struct sim_model_params *p)
         !(x3 > sl) || !(x3 < sl + sr))
         return 0;
     return 1;
+}
+
+/* The layer with z_top <= z < z_bottom (the last one also holds its bottom), or NULL. */
+static const struct sim_soil_layer *layer_at(const struct sim_model_params *p, double z)
+{
+    for (int i = 0; i < p->n_layers; i++) {
+        const struct sim_soil_layer *ly = &p->layer[i];
+        if (z >= ly->z_top_m &&
+            (z < ly->z_bottom_m || (i == p->n_layers - 1 && z <= ly->z_bottom_m)))
+            return ly;
+    }
+    return NULL;
 }
 
 static int build_geometry(struct sim_model *m)
@@ -305,9 +347,17 @@ static int build_geometry(struct sim_model *m)
                 double d = p->member[pile_member(s)].diameter_m;
                 /* lateral p-y: k z h; vertical t-z: t_max / z_peak pi D h,
                    t_max = K sigma_v' tan(delta), sigma_v' = gamma' z (API RP2A) */
-                double klat = p->soil_k * z * p->spring_h_m;
-                double tmax = p->tz_K * p->gamma_sub * z * tan(p->tz_delta_deg * M_PI / 180.0);
-                double kver = tmax / p->z_peak_m * M_PI * d * p->spring_h_m;
+                double klat, kver;
+                if (p->soil_model == SIM_SOIL_LAYERED) {
+                    /* direct stiffness per metre of pile of the layer holding z */
+                    const struct sim_soil_layer *ly = layer_at(p, z);
+                    klat = ly ? ly->k_lateral * p->spring_h_m : 0.0;
+                    kver = ly ? ly->k_vertical * p->spring_h_m : 0.0;
+                } else {
+                    klat = p->soil_k * z * p->spring_h_m;
+                    double tmax = p->tz_K * p->gamma_sub * z * tan(p->tz_delta_deg * M_PI / 180.0);
+                    kver = tmax / p->z_peak_m * M_PI * d * p->spring_h_m;
+                }
                 m->sp[ns++] = (struct spring){id, SIM_DOF_U, klat * p->spring_multiplier,
                                               s == SUPPORT_PIER, zn};
                 m->sp[ns++] = (struct spring){id, SIM_DOF_V, kver * p->spring_multiplier,
@@ -465,7 +515,7 @@ static void assemble_k(struct sim_model *m)
         const struct sim_member_props *mp = &p->member[el->member];
         /* Eq. 6: E_k = E_0 (1 + beta dT), scaling EI and EA alike */
         double f = 1.0 + p->beta_per_c * (temp_of(&m->state.temp, el->member) - p->t0_c);
-        double ea = f * p->e0_pa * mp->mass / p->density;
+        double ea = f * (mp->ea > 0.0 ? mp->ea : p->e0_pa * mp->mass / p->density);
         double k[36];
         sim_elem_frame_k_global(ea, f * mp->ei, h, el->c, el->s, k);
         add_elem(m, m->kb, el, k);

@@ -41,7 +41,22 @@ struct sim_member_props {
     double ei;         /* bending stiffness at T0, N m^2 (Table 1 gives kN m^2) */
     double mass;       /* mass per length, kg/m */
     double diameter_m; /* pile diameter for the t-z spring, m (piles only; 0 elsewhere) */
+    double ea;         /* axial stiffness at T0, N; 0 (default): e0 * mass / density */
 };
+
+enum sim_soil_model {
+    SIM_SOIL_API_SAND = 0, /* API RP2A sand, initial stiffness (soil_k, tz_* below) */
+    SIM_SOIL_LAYERED,      /* a layered profile with direct stiffness (layer[] below) */
+};
+
+/* One soil layer of a layered profile: from z_top_m to z_bottom_m below the pile head, springs
+ * of k_lateral and k_vertical per metre of pile (N/m per m = N/m^2): a node's spring is that
+ * times spring_h_m. Layers are contiguous from z = 0 and reach the pile tip. */
+struct sim_soil_layer {
+    double z_top_m, z_bottom_m;
+    double k_lateral, k_vertical;
+};
+#define SIM_SOIL_MAX_LAYERS 64
 
 enum sim_pile_tip {
     SIM_TIP_PINNED = 0, /* u = v = 0 (reference) */
@@ -96,6 +111,10 @@ struct sim_model_params {
        horizontal DOF of the pier-top joint. */
     double s1_x_m;
     double s3_x_m;
+    /* Soil model: SIM_SOIL_API_SAND (default) or SIM_SOIL_LAYERED with n_layers layers */
+    enum sim_soil_model soil_model;
+    int n_layers;
+    struct sim_soil_layer layer[SIM_SOIL_MAX_LAYERS];
 };
 
 void sim_model_params_default(struct sim_model_params *ret);
@@ -106,6 +125,11 @@ enum sim_sensor {
     SIM_S3 = 2, /* vertical (+ up), default at the middle of the right span (37.5 m) */
     SIM_SENSOR_COUNT
 };
+
+/* A layered profile's consistency: 0, or the 1-based index of the first bad layer (not
+ * contiguous from 0, empty, negative or non-finite stiffness; the last one when the profile
+ * stops above the deepest spring), -1 for a bad layer count. */
+int sim_model_layers_check(const struct sim_model_params *p);
 
 /* The right span (span_right_m, or span_m when that is 0), m. */
 double sim_model_span_right(const struct sim_model_params *p);

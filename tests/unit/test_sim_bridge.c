@@ -101,6 +101,11 @@ static void test_round_trip(void **state)
     b.p.pile_tip = SIM_TIP_FIXED;
     b.p.damping_ref = SIM_DAMPING_CURRENT;
     b.p.abutment_piles_soil = 0;
+    b.p.member[SIM_MEMBER_PIER].ea = 1.234e10;
+    b.p.soil_model = SIM_SOIL_LAYERED;
+    b.p.n_layers = 2;
+    b.p.layer[0] = (struct sim_soil_layer){0, 4.5, 1e7 / 3, 2e7};
+    b.p.layer[1] = (struct sim_soil_layer){4.5, 15, 5e7, 0};
     b.nfit = 2;
     b.fit[0] = (struct sim_bridge_fitparam){SIM_BRIDGE_SOIL_K, 1e6, 1e8};
     b.fit[1] = (struct sim_bridge_fitparam){SIM_BRIDGE_MEMBER_EI + SIM_MEMBER_DECK, 0.1, 1.0};
@@ -156,6 +161,53 @@ static void test_unequal_spans_geometry(void **state)
     sim_model_free(m);
 }
 
+/* A layered profile of one layer per pile node with the API springs' own stiffness (all piles
+ * of one diameter, since a profile is shared by the pile groups) builds the same model as the
+ * API sand: identical frequencies and MSR (==), the same arithmetic per spring. */
+static void test_layered_equals_api(void **state)
+{
+    (void)state;
+    struct sim_model_params api, lay;
+    sim_model_params_default(&api);
+    for (int i = SIM_MEMBER_LHS_PILES; i <= SIM_MEMBER_RHS_PILES; i++)
+        api.member[i].diameter_m = 0.6;
+    lay = api;
+    lay.soil_model = SIM_SOIL_LAYERED;
+    lay.n_layers = 30;
+    double h = api.elem_len_m;
+    for (int i = 1; i <= 30; i++) {
+        double z = i * h;
+        double tmax = api.tz_K * api.gamma_sub * z * tan(api.tz_delta_deg * M_PI / 180.0);
+        lay.layer[i - 1] =
+            (struct sim_soil_layer){i == 1 ? 0.0 : z - 0.25, i == 30 ? z : z + 0.25, api.soil_k * z,
+                                    tmax / api.z_peak_m * M_PI * 0.6};
+    }
+    assert_int_equal(sim_model_layers_check(&lay), 0);
+    struct sim_model *m1, *m2;
+    struct sim_eigen *e1, *e2;
+    struct sim_modes r1, r2;
+    assert_int_equal(sim_model_new(&api, &m1), 0);
+    assert_int_equal(sim_model_new(&lay, &m2), 0);
+    assert_int_equal(sim_eigen_new(sim_model_n(m1), sim_model_kd(m1), 6, SIM_EIGEN_DEFAULT, &e1),
+                     0);
+    assert_int_equal(sim_eigen_new(sim_model_n(m2), sim_model_kd(m2), 6, SIM_EIGEN_DEFAULT, &e2),
+                     0);
+    assert_int_equal(sim_eigen_solve(e1, m1, &r1), 0);
+    assert_int_equal(sim_eigen_solve(e2, m2, &r2), 0);
+    for (int k = 0; k < 6; k++)
+        assert_true(r1.f_hz[k] == r2.f_hz[k]);
+    assert_true(r1.msr == r2.msr);
+    /* and a profile that stops above the pile tip is refused */
+    lay.layer[29].z_bottom_m = 14.9;
+    assert_int_equal(sim_model_layers_check(&lay), 30);
+    struct sim_model *bad = NULL;
+    assert_int_equal(sim_model_new(&lay, &bad), -EINVAL);
+    sim_eigen_free(e1);
+    sim_eigen_free(e2);
+    sim_model_free(m1);
+    sim_model_free(m2);
+}
+
 struct bad {
     const char *text;
     const char *msg; /* expected message, exactly */
@@ -187,8 +239,8 @@ static void test_refusals(void **state)
          "f:4: [fit] parameter: soil_k: the bridge's value 1.63e+07 is outside the bounds 2e+07 .. "
          "3e+07"},
         {"[bridge]\nformat = 1\n[fit]\nparameter = rock_k, 1, 2\n",
-         "f:4: [fit] parameter: 'rock_k, 1, 2': unknown parameter (soil_k, z_peak, <member>_ei, "
-         "<member>_mass)"},
+         "f:4: [fit] parameter: 'rock_k, 1, 2': unknown parameter (soil_k, z_peak, "
+         "spring_multiplier, <member>_ei, <member>_mass)"},
         {"[bridge]\nformat = 1\n[fit]\nparameter = soil_k, 3e7, 2e7\n",
          "f:4: [fit] parameter: bounds 3e+07, 2e+07: need 0 < LOW < HIGH"},
         {"[bridge]\nformat = 1\nthis is not ini\n",
@@ -196,6 +248,15 @@ static void test_refusals(void **state)
         {"[bridge]\nformat = 1\n[fit]\nparameter = soil_k, 1e7, 3e7\n[fitted]\n"
          "covariance = soil_k, deck_ei, 1\n",
          "f:6: [fitted] covariance: deck_ei is not a [fit] parameter"},
+        {"[bridge]\nformat = 1\n[soil]\nmodel = layered\nlayer = 0, 5, 1e7, 1e7\nlayer = 6, 15, "
+         "1e7, "
+         "1e7\n",
+         "f:6: [soil] layer: top 6 m: the layers are contiguous from 0 (this one starts at 5 m)"},
+        {"[bridge]\nformat = 1\n[soil]\nmodel = layered\nlayer = 0, 10, 1e7, 1e7\n",
+         "f:5: [soil] layer: the profile ends at 10 m, above the deepest spring at 15 m"},
+        {"[bridge]\nformat = 1\n[soil]\nmodel = layered\n",
+         "f:4: [soil] model: layered: give the profile as layer = Z_TOP_M, Z_BOTTOM_M, K_LATERAL, "
+         "K_VERTICAL lines"},
         {"[bridge]\nformat = 1\nname = a;b\n",
          "f:3: [bridge] name: 'a;b': ';', '#' and control characters are not allowed"},
         {"[bridge]\nformat = 1\n[damping]\nmode_a = 2\nmode_b = 2\n",
@@ -224,6 +285,7 @@ int main(void)
         cmocka_unit_test(test_paper_files_are_defaults),
         cmocka_unit_test(test_round_trip),
         cmocka_unit_test(test_unequal_spans_geometry),
+        cmocka_unit_test(test_layered_equals_api),
         cmocka_unit_test(test_refusals),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
