@@ -925,9 +925,11 @@ static void report_failure(int rc, const struct sim_run_stats *rs)
 {
     if (rs->line > 0)
         fprintf(stderr,
-                "bridge-sim run: scenario line %d: state (scour %g m) rejected by the "
-                "model: %s\n",
-                rs->line, rs->failed.scour_m, strerror(-rc));
+                "bridge-sim run: scenario line %d: state (scour %g m; deck %.2f, pier %.2f, "
+                "abutment %.2f, piles %.2f deg C) rejected by the model (temperatures -60 .. "
+                "100 deg C): %s\n",
+                rs->line, rs->failed.scour_m, rs->failed.temp.deck_c, rs->failed.temp.pier_c,
+                rs->failed.temp.abutment_c, rs->failed.temp.pile_c, strerror(-rc));
     else
         fprintf(stderr, "bridge-sim run: %s\n", strerror(-rc));
 }

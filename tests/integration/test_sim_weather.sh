@@ -96,6 +96,14 @@ rc=$?
     tap_ok "--weather with an unknown key: exit 64 and the key" ||
     tap_fail "--weather with an unknown key: exit 64 and the key" "rc $rc: $(cat "$tmp/err")"
 
+# a weather that leaves the model's range: the line, the temperatures, exit 1
+printf 'weather mean=95 amplitude=8 peak=00:00 every=10s\nrun 1 h\n' >"$tmp/hot.scn"
+"$SIM" run --scenario "$tmp/hot.scn" --method modal --csv /dev/null --quiet 2>"$tmp/err"
+rc=$?
+[ "$rc" -eq 1 ] && grep -q "scenario line 2: state (scour 0 m; deck 102.86, .*rejected by the model (temperatures -60 .. 100 deg C)" "$tmp/err" &&
+    tap_ok "a weather beyond 100 deg C: exit 1, the line and the temperatures" ||
+    tap_fail "a weather beyond 100 deg C: exit 1, the line and the temperatures" "rc $rc: $(cat "$tmp/err")"
+
 # the shipped weather scenario parses and starts (stopped by SIGTERM after 2 s: exit 143)
 timeout --preserve-status -s TERM 2 "$SIM" run --scenario "$SCOURWATCH_TOP/sim/scenarios/weather-flood.scn" \
     --method modal --csv /dev/null --quiet 2>"$tmp/err"
