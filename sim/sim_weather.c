@@ -291,7 +291,7 @@ int sim_weather_at(struct sim_weather *w, double t_s, struct sim_weather_out *re
     if (!w || !ret || !isfinite(t_s) || t_s < w->t)
         return -EINVAL;
     double air = 0;
-    int rc = sim_weather_air(w, t_s, &air);
+    int rc = sim_weather_air(w, t_s, &air); /* moves to t_s's piece of the mean */
     if (rc < 0)
         return rc;
     step_to(w, t_s);
@@ -305,7 +305,7 @@ int sim_weather_at(struct sim_weather *w, double t_s, struct sim_weather_out *re
 
 int sim_weather_air(struct sim_weather *w, double t_s, double *ret_c)
 {
-    if (!w || !ret_c || !isfinite(t_s) || t_s < w->t)
+    if (!w || !ret_c || !isfinite(t_s))
         return -EINVAL;
     while (t_s >= w->knot_next) {
         step_to(w, w->knot_next);

@@ -94,8 +94,10 @@ struct sim_weather *sim_weather_free(struct sim_weather *w); /* accepts NULL; re
  * going back, not finite). Does not allocate. */
 int sim_weather_at(struct sim_weather *w, double t_s, struct sim_weather_out *ret);
 
-/* The air alone at t_s (>= the last time of sim_weather_at; calls of both kinds in
- * non-decreasing time): cheaper, for every sample. 0 or -EINVAL. */
+/* The air alone at t_s: cheaper, for every sample. Times at or after the last call of either
+ * kind move on as sim_weather_at does; an earlier time (a sample rounded to just before the
+ * last update) is evaluated on the current day's piece of the mean. 0 or -EINVAL (not
+ * finite). */
 int sim_weather_air(struct sim_weather *w, double t_s, double *ret_c);
 
 const struct sim_weather_params *sim_weather_params(const struct sim_weather *w);

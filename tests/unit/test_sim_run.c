@@ -251,6 +251,17 @@ static void test_weather(void **state)
     assert_true(fabs(s.temp.pile_c - 10.0) < 1e-12);
     sim_weather_free(w);
     sim_scenario_free(scn);
+    /* a weather that starts between two samples: its updates fall between samples too, and
+     * the sample just before each (rounded to it) still has its air */
+    static const char text2[] = "run 0.333 s\nweather every=1s step=0\nrun 3 s\n";
+    assert_int_equal(sim_scenario_parse(text2, strlen(text2), NULL, NULL, &scn, err, sizeof(err)),
+                     0);
+    p.scn = scn;
+    struct wrec r2 = {.fs = 100, .d = d};
+    assert_int_equal(sim_run_exec(d, &p, wsink, &r2, &st), 0);
+    assert_int_equal(r2.n, 333);
+    assert_int_equal(st.state_changes, 3); /* at 0.333, 1.333, 2.333 s */
+    sim_scenario_free(scn);
     sim_dyn_free(d);
     sim_model_free(m);
 }
