@@ -10,9 +10,11 @@
  *
  * Weather (sim_weather.h; `weather` scenario lines, or `weather` below from t = 0): while it is
  * on, the member temperatures are the weather's, applied to the model at the start of the
- * weather and then every `every_s` after it (t0 + k every_s), combined with the steps of a
- * scour ramp where both fall due; the warm-up runs in the weather's state at t = 0. A timeline
- * without weather runs exactly as before (the same samples to the bit).
+ * weather and then looked at every `every_s` after it (t0 + k every_s) and applied when a
+ * member has moved by `step_c` since the last application, combined with the steps of a scour
+ * ramp where both fall due (one state change); what falls due at a segment's end is the next
+ * segment's; the warm-up runs in the weather's state at t = 0. A timeline without weather runs
+ * exactly as before (the same samples to the bit).
  *
  * Mounting temperatures (for the nodes' temperature sensors): with a `mount` callback, before
  * each sink call of output samples, mount_c[n x 2] per sample: [0] at the deck (S1, S3),

@@ -22,10 +22,12 @@
  *                                   temperatures move linearly to SPEC, updated every 60 s (or
  *                                   the given interval), the last interval at SPEC
  *   weather [key=value ...]         from now on the member temperatures follow the weather of
- *                                   sim_weather.h (keys: sim_weather_parse), updated every
- *                                   `every` (60 s) during the following run, healthy and scour
- *                                   lines; healthy then means scour 0 only. temperature lines
- *                                   are refused while it is on.
+ *                                   sim_weather.h (keys: sim_weather_parse; those not given
+ *                                   keep the previous weather's values) during the following
+ *                                   run, healthy and scour lines (sim_run.h: looked at every
+ *                                   `every`, applied once a member has moved by `step`);
+ *                                   healthy then means scour 0 only. temperature lines are
+ *                                   refused while it is on.
  *   weather off                     the members keep the temperatures the weather left them
  *                                   at; a following temperature line names every member (T0,
  *                                   Tk, all=, or deck, pier, abutment and piles)
@@ -82,8 +84,9 @@ struct sim_scenario_limits {
     double mesh_m;      /* scour mesh (0.5) */
     double max_scour_m; /* deepest scour (15: the pile length) */
     double max_total_s; /* longest timeline accepted (1e8 s) */
-    /* The weather at the start of the timeline (bridge-sim run --weather), or NULL: none. A
-     * weather line without keys starts from it (else from the defaults of sim_weather.h). */
+    /* The weather at the start of the timeline (bridge-sim run --weather), or NULL: none.
+     * Keys a weather line does not give keep the previous weather line's values, or this
+     * one's, or the defaults of sim_weather.h. */
     const struct sim_weather_params *weather;
 };
 
