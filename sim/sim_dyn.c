@@ -266,6 +266,18 @@ struct sim_dyn *sim_dyn_free(struct sim_dyn *d)
     return NULL;
 }
 
+int sim_dyn_set_state_small(struct sim_dyn *d, const struct sim_state *s)
+{
+    if (!d || !s)
+        return -EINVAL;
+    if (d->eig)
+        sim_eigen_set_tol(d->eig, SIM_DYN_SMALL_TOL);
+    int rc = sim_dyn_set_state(d, s);
+    if (d->eig)
+        sim_eigen_set_tol(d->eig, SIM_EIGEN_TOL_DEFAULT);
+    return rc;
+}
+
 int sim_dyn_set_state(struct sim_dyn *d, const struct sim_state *s)
 {
     if (!d || !s)

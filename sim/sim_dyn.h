@@ -70,6 +70,11 @@ struct sim_dyn *sim_dyn_free(struct sim_dyn *d); /* accepts NULL; returns NULL *
  * sim_model_set_state (-EINVAL for a bad state: nothing changed) or of the refactorisation. */
 int sim_dyn_set_state(struct sim_dyn *d, const struct sim_state *s);
 
+/* The same for a small change (the steps of a weather, a fraction of a degree): the modal
+ * method's modes re-solved to SIM_DYN_SMALL_TOL (sim_eigen_set_tol) instead of 1e-13. */
+#define SIM_DYN_SMALL_TOL 1e-9
+int sim_dyn_set_state_small(struct sim_dyn *d, const struct sim_state *s);
+
 /* Sets the loads (SIM_LOAD_* flags). Turning SIM_LOAD_TRUCK on (or passing it again) starts a
  * new crossing now: truck at rest, front axle `approach` m before the bridge. */
 int sim_dyn_set_load(struct sim_dyn *d, unsigned loads);

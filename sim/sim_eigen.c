@@ -7,6 +7,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#define SUBSPACE_TOL     SIM_EIGEN_TOL_DEFAULT
+#define SUBSPACE_MAXITER 500
+
 struct sim_eigen {
     int n, kd, nmodes;
     enum sim_eigen_method method;
@@ -27,7 +30,16 @@ struct sim_eigen {
     double *kr, *mr;       /* [p p] reduced matrices */
     double *lam, *lam_old; /* [p] */
     double *rx, *mrx;      /* [n] horizontal rigid translation r and M r (sway selection) */
+    double tol;            /* convergence of the eigenvalues (SUBSPACE_TOL) */
 };
+
+int sim_eigen_set_tol(struct sim_eigen *e, double tol)
+{
+    if (!e || !(tol >= SUBSPACE_TOL) || !(tol <= 1e-6))
+        return -EINVAL;
+    e->tol = tol;
+    return 0;
+}
 
 void sim_rayleigh_fit(double zeta, double w1, double w2, double *ret_a0, double *ret_a1)
 {
@@ -48,6 +60,7 @@ int sim_eigen_new(int n, int kd, int nmodes, enum sim_eigen_method method, struc
     e->kd = kd;
     e->nmodes = nmodes;
     e->method = method;
+    e->tol = SUBSPACE_TOL;
     size_t nn = (size_t)n * (size_t)n;
     e->w = calloc((size_t)n, sizeof(double));
     e->phi = calloc((size_t)n * (size_t)nmodes, sizeof(double));
@@ -241,9 +254,6 @@ static void start_block(struct sim_eigen *e, const double *mb)
         }
 }
 
-#define SUBSPACE_TOL     1e-13
-#define SUBSPACE_MAXITER 500
-
 static int solve_subspace(struct sim_eigen *e, const double *kb, const double *mb, int *ret_iter)
 {
     int n = e->n, kd = e->kd, p = e->p;
@@ -289,7 +299,7 @@ static int solve_subspace(struct sim_eigen *e, const double *kb, const double *m
         }
         int done = 1;
         for (int k = 0; k < e->nmodes; k++)
-            if (!(fabs(e->lam[k] - e->lam_old[k]) <= SUBSPACE_TOL * fabs(e->lam[k])))
+            if (!(fabs(e->lam[k] - e->lam_old[k]) <= e->tol * fabs(e->lam[k])))
                 done = 0;
         memcpy(e->lam_old, e->lam, (size_t)p * sizeof(double));
         if (done) {

@@ -31,7 +31,8 @@ enum sim_eigen_method {
 };
 #define SIM_EIGEN_DEFAULT SIM_EIGEN_SUBSPACE
 
-#define SIM_EIGEN_MAX_MODES 32
+#define SIM_EIGEN_MAX_MODES   32
+#define SIM_EIGEN_TOL_DEFAULT 1e-13 /* subspace convergence, relative (sim_eigen_set_tol) */
 
 struct sim_modes {
     int n;                             /* rows of phi: free DOFs of the model */
@@ -59,6 +60,12 @@ struct sim_eigen *sim_eigen_free(struct sim_eigen *e); /* accepts NULL; returns 
  * info > 0, or no subspace convergence in 500 iterations); -ERANGE if no computed mode moves the
  * pier top. On failure ret is untouched. */
 int sim_eigen_solve(struct sim_eigen *e, const struct sim_model *m, struct sim_modes *ret);
+
+/* The subspace iteration's convergence test: every kept eigenvalue changes by less than tol
+ * relative between two iterations (1e-13 .. 1e-6; default 1e-13, set by sim_eigen_new). A
+ * looser tol for the small steps of a weather (sim_dyn_set_state_small) halves their cost.
+ * 0 or -EINVAL. */
+int sim_eigen_set_tol(struct sim_eigen *e, double tol);
 
 /* Rayleigh coefficients C = a0 M + a1 K giving damping ratio zeta at circular frequencies w1 and
  * w2 (rad/s, w1 != w2): a0 = 2 zeta w1 w2 / (w1 + w2), a1 = 2 zeta / (w1 + w2). */

@@ -113,9 +113,9 @@ static void interp_state(const struct sim_state *a, const struct sim_state *b, d
     ret->temp.pile_c = a->temp.pile_c + f * (b->temp.pile_c - a->temp.pile_c);
 }
 
-static int set_state(struct exec *x, const struct sim_state *s, int line)
+static int set_state_how(struct exec *x, const struct sim_state *s, int line, int small)
 {
-    int rc = sim_dyn_set_state(x->d, s);
+    int rc = small ? sim_dyn_set_state_small(x->d, s) : sim_dyn_set_state(x->d, s);
     if (rc < 0) {
         x->st->line = line;
         x->st->failed = *s;
@@ -124,6 +124,11 @@ static int set_state(struct exec *x, const struct sim_state *s, int line)
     x->cur = *s;
     x->st->state_changes++;
     return 0;
+}
+
+static int set_state(struct exec *x, const struct sim_state *s, int line)
+{
+    return set_state_how(x, s, line, 0);
 }
 
 /* The event's target: its temperatures only if it sets them, else the current ones. */
@@ -194,14 +199,14 @@ static int segment_weather(struct exec *x, const struct sim_scn_event *e, double
     double t_start = x->t_target, t_end = t_start + dur, step = n ? dur / n : 0;
     double t = t_start;
     for (;;) {
-        int changed = 0, rc;
+        int changed = 0, stepped = 0, fresh = x->wx_fresh, rc;
         if (t >= t_end - T_EPS) /* what falls due at the end is the next segment's */
             return 0;
         if (k <= n && t >= t_start + (k - 1) * step - T_EPS) {
             double f = (double)k / n, sc = from->scour_m + f * (e->state.scour_m - from->scour_m);
             x->cur.scour_m = round(sc / x->mesh_m) * x->mesh_m;
             k++;
-            changed = 1;
+            changed = stepped = 1;
         }
         if (t >= x->wx_next - T_EPS) {
             if ((rc = weather_temps(x, t, x->wx_fresh)) < 0)
@@ -209,7 +214,8 @@ static int segment_weather(struct exec *x, const struct sim_scn_event *e, double
             changed |= rc;
             x->wx_fresh = 0;
         }
-        if (changed && (rc = set_state(x, &x->cur, line)) < 0)
+        /* the weather's own small steps: modes to SIM_DYN_SMALL_TOL (sim_dyn.h) */
+        if (changed && (rc = set_state_how(x, &x->cur, line, !stepped && !fresh)) < 0)
             return rc;
         double tn = t_end;
         if (k <= n && t_start + (k - 1) * step < tn)

@@ -390,6 +390,53 @@ static void test_modal_equivalent_load(void **state)
     sim_model_free(m);
 }
 
+/* A weather's small steps (sim_dyn_set_state_small: modes to 1e-9 instead of 1e-13): 30 steps
+ * of 0.1 deg C on deck and pier, one every 2 s, on twin modal engines, one with the full
+ * tolerance: the records agree to 1e-6 of their RMS (the modes' error is ~1e-9 in the
+ * eigenvalues, ~1e-5 at most in the shapes: far below the per-segment scatter of f and MSR),
+ * and f1 after the last step to 1e-9. */
+static void test_small_state_steps(void **state)
+{
+    (void)state;
+    struct sim_model *ma = new_model(), *mb = new_model();
+    struct sim_dyn_params p;
+    sim_dyn_params_default(&p);
+    p.method = SIM_METHOD_MODAL;
+    p.seed = 3;
+    struct sim_dyn *a = NULL, *b = NULL;
+    assert_int_equal(sim_dyn_new(ma, &p, &a), 0);
+    assert_int_equal(sim_dyn_new(mb, &p, &b), 0);
+    assert_int_equal(sim_dyn_set_load(a, SIM_LOAD_AMBIENT), 0);
+    assert_int_equal(sim_dyn_set_load(b, SIM_LOAD_AMBIENT), 0);
+    long n = 200, steps = 30;
+    double *xa = malloc(sizeof(double) * 3 * n * steps),
+           *xb = malloc(sizeof(double) * 3 * n * steps);
+    struct sim_state st;
+    sim_state_default(&st);
+    for (long k = 0; k < steps; k++) {
+        st.temp.deck_c += 0.1;
+        st.temp.pier_c += 0.1;
+        assert_int_equal(sim_dyn_set_state(a, &st), 0);
+        assert_int_equal(sim_dyn_set_state_small(b, &st), 0);
+        assert_int_equal(sim_dyn_advance(a, n, xa + 3 * n * k), 0);
+        assert_int_equal(sim_dyn_advance(b, n, xb + 3 * n * k), 0);
+    }
+    double d2 = 0, r2 = 0;
+    for (long i = 0; i < 3 * n * steps; i++) {
+        d2 += (xa[i] - xb[i]) * (xa[i] - xb[i]);
+        r2 += xa[i] * xa[i];
+    }
+    double fa = sim_dyn_f1_hz(a), fb = sim_dyn_f1_hz(b);
+    print_message("# small steps: relative RMS difference %.3g, f1 %.9f vs %.9f Hz\n",
+                  sqrt(d2 / r2), fa, fb);
+    assert_true(sqrt(d2 / r2) < 1e-6);
+    assert_true(fabs(fa - fb) < 1e-9 * fa);
+    free(xa);
+    free(xb);
+    sim_dyn_free(a), sim_dyn_free(b);
+    sim_model_free(ma), sim_model_free(mb);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -400,6 +447,7 @@ int main(void)
         cmocka_unit_test(test_truck_crawl_static),
         cmocka_unit_test(test_truck_free_vibration),
         cmocka_unit_test(test_modal_equivalent_load),
+        cmocka_unit_test(test_small_state_steps),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
