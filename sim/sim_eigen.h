@@ -63,7 +63,8 @@ int sim_eigen_solve(struct sim_eigen *e, const struct sim_model *m, struct sim_m
 
 /* The subspace iteration's convergence test: every kept eigenvalue changes by less than tol
  * relative between two iterations (1e-13 .. 1e-6; default 1e-13, set by sim_eigen_new). A
- * looser tol for the small steps of a weather (sim_dyn_set_state_small) halves their cost.
+ * looser tol for the small steps of a weather (sim_dyn_set_state_small) cuts their cost from
+ * about 50 ms to 6.5 ms (sim/README.md).
  * 0 or -EINVAL. */
 int sim_eigen_set_tol(struct sim_eigen *e, double tol);
 
