@@ -359,6 +359,7 @@ arm64-build: $(PROGS:%/scour-analyze=) $(UNIT_BINS)
 
 check-arm64: all
 	$(MAKE) BUILD=$(ARM64_BUILD) CC=aarch64-linux-gnu-gcc \
-		PKG_CONFIG=aarch64-linux-gnu-pkg-config PKG_LIBS="$(filter-out plplot,$(PKG_LIBS))" \
+		PKG_CONFIG="PKG_CONFIG_LIBDIR=/usr/lib/aarch64-linux-gnu/pkgconfig:/usr/share/pkgconfig pkg-config" \
+		PKG_LIBS="$(filter-out plplot,$(PKG_LIBS))" \
 		arm64-build
 	BUILD=$(ARM64_BUILD) NATIVE_BUILD=$(BUILD) tests/deb/cross-test.sh

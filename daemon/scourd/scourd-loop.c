@@ -451,8 +451,19 @@ static void publish_alerts(struct loop *l, const struct scd_pipeline_window *w)
 
 /* At start, after the decision state is loaded: the last alerts document (for the evidence),
  * then the document of the restored state. Without alerts.json this version runs for the first
- * time on this state directory: an older one retained alert events on <base>/alert, and such a
- * leftover would still read as "the active alert", so it is removed (once). */
+ * time on this state directory: if an older version used it (its baseline or history is there),
+ * that one retained alert events on <base>/alert, and such a leftover would still read as "the
+ * active alert", so it is removed (once). A new state directory (a new installation, a replay)
+ * has no such past: no empty message, which JSON consumers of <base>/alert would reject. */
+static bool used_before(struct loop *l)
+{
+    int dfd = scd_state_dirfd(l->st);
+    struct stat st; /* the history is opened (created) at start: a line in it counts */
+    return dfd >= 0 && (faccessat(dfd, SCD_STATE_BASELINE, F_OK, 0) == 0 ||
+                        (fstatat(dfd, SCD_STATE_HISTORY, &st, 0) == 0 && st.st_size > 0) ||
+                        faccessat(dfd, SCD_STATE_HISTORY_PREV, F_OK, 0) == 0);
+}
+
 static void alerts_start(struct loop *l)
 {
     char *js = NULL;
@@ -461,7 +472,7 @@ static void alerts_start(struct loop *l)
         l->alerts_doc = json_loads(js, 0, NULL);
         free(js);
     } else if (r == -ENOENT) {
-        r = publish_as(l, SCD_MQTT_ALERT_CLEAR, NULL, start_id(l));
+        r = used_before(l) ? publish_as(l, SCD_MQTT_ALERT_CLEAR, NULL, start_id(l)) : 0;
         if (r < 0 && r != -EALREADY)
             scourd_log(LOG_ERR, "mqtt: clearing the retained alert failed: %s", strerror(-r));
     } else {

@@ -5,7 +5,8 @@
 # tests/deb/deb-test.sh (make deb-test, after make deb; a stage of .ci/run): the Debian
 # packages used as a user would, in a fresh Debian 12 root (tests/deb/deb-root.sh: mmdebstrap
 # of bookworm, cached), as root, with the mounts in a namespace of their own:
-#  - apt installs the four .deb files (their dependencies are in the root: no download);
+#  - apt installs the four .deb files with their recommendations (all in the root: no
+#    download);
 #    /etc/scourd/scourd.conf is a conffile; the units are installed and not enabled;
 #  - scourd --check-config on the installed config and on can0.conf copied from it (README);
 #  - systemd-analyze verify of the installed units (empty stderr), man scourd, man 5 scourd.conf;
@@ -30,7 +31,9 @@ if [ "${1:-}" != --inside ]; then
         "$BUILD"/deb/scourwatch*_all.deb 2>/dev/null | grep -v -- -dbgsym_)
     [ ${#debs[@]} -eq 4 ] || { echo "deb-test: expected 4 packages in $BUILD/deb (make deb): ${debs[*]}"; exit 2; }
     # the root: the packages' own dependencies and what the test uses, as a user would have
-    deps=$(for d in "${debs[@]}"; do dpkg-deb -f "$d" Depends; done | tr ',' '\n' |
+    # (Recommends too: apt installs them by default)
+    deps=$(for d in "${debs[@]}"; do dpkg-deb -f "$d" Depends Recommends; done |
+        sed 's/^[A-Za-z-]*: //' | tr ',' '\n' |
         sed 's/(.*//; s/|.*//; s/ //g' | grep -v '^scourwatch' | grep -v '^$' | sort -u)
     t0=$(date +%s)
     tarball=$("$top/tests/deb/deb-root.sh" $deps man-db mosquitto mosquitto-clients systemd) ||
@@ -69,7 +72,7 @@ pkgs="scourwatch scourwatch-sim scourwatch-analyze scourwatch-doc"
 t0=$(date +%s)
 apt_install() { # the four packages and nothing else: their dependencies are in the root
     local log
-    log=$(in_root apt-get install -y -q --no-install-recommends \
+    log=$(in_root apt-get install -y -q \
         $(cd "$R" && ls tmp/debs/*.deb | sed 's|^|/|') 2>&1) || { echo "$log"; return 1; }
     grep -q '^0 upgraded, 4 newly installed, 0 to remove' <<<"$log" || { echo "$log"; return 1; }
 }

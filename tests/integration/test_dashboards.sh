@@ -7,7 +7,9 @@
 # ([mqtt] ha_discovery_prefix = homeassistant):
 #  - a late subscriber (mosquitto_sub, after scourd has gone) gets every active alert: the
 #    retained alerts document lists exactly the alerts raised and not cleared by the events;
-#  - clearing: every message on alerts is a JSON object, and a cleared alert leaves it;
+#  - clearing: every message on alerts is a JSON object, and a cleared alert leaves it; every
+#    message on alert too (a new state directory sends no empty message; one that an older
+#    version used gets the one empty retained message that removes its leftover);
 #  - Telegraf (not in Debian): a paho-mqtt subscriber reads etc/dashboards/telegraf.conf as TOML,
 #    subscribes to its topics and checks each message has every json_v2 path with its type;
 #  - Home Assistant: the three retained discovery messages, JSON, their state topics the ones
@@ -76,6 +78,28 @@ assert late == docs[-1], "the late document is the last one published"
 # after each clearing event, the next document no longer lists the alert
 print("active at the end:", active, "cleared events:", cleared)
 PYEOF
+
+tap_check "clearing: no empty message on alert from a new state directory (every payload JSON)" \
+    $PY -c '
+import json, sys
+n = 0
+for line in open(sys.argv[1]):
+    topic, _, p = line.rstrip("\n").partition(" ")
+    if topic.endswith("/alert"):
+        assert isinstance(json.loads(p), dict), p
+        n += 1
+assert n > 0
+' "$T/all.txt"
+# a state directory that an older version used (a history, no alerts.json): the leftover
+# retained alert event is removed, once, by the one empty retained message
+mkdir -p "$T/old"
+echo '{"type":"window","seq":1}' >"$T/old/history.jsonl"
+mqtt_sub "$T/old.txt"
+"$BIN/scourd" -c "$T/dash.conf" --replay /dev/null --exit-on-eof --state-dir "$T/old" \
+    2>"$T/old.err"
+sub_stop "$T/old.txt" "status offline"
+tap_check "an older version's state directory: one empty retained message removes its alert" \
+    sh -c "[ \$(grep -c '^scourwatch/bridge1/alert (null)\$' '$T/old.txt') -eq 1 ]"
 
 # ---- Telegraf ----------------------------------------------------------------------------------
 tap_check "Telegraf: every message on telegraf.conf's topics has the json_v2 paths and types" \
