@@ -6,11 +6,11 @@
 # build-arm64): the arm64 build run under qemu-user (qemu-aarch64-static, the arm64 libraries
 # of Debian's multiarch from /usr/lib/aarch64-linux-gnu), against the x86-64 build in
 # $NATIVE_BUILD (default build):
-#  - every unit test of the arm64 build passes;
 #  - the standard scenario end to end on arm64 (bridge-sim into a candump log, scourd --replay
 #    to a mosquitto on loopback): 22 windows, the same classes as on x86-64, f and MSR of
 #    every window equal to the x86-64 run within a relative 1e-6; the same x86-64 candump log
-#    through the arm64 scourd too (the analysis alone), within 1e-9.
+#    through the arm64 scourd too (the analysis alone), within 1e-9;
+#  - every unit test of the arm64 build passes.
 # Why not bit-equal: -std=c11 keeps GCC from contracting a*b+c into FMA on either
 # architecture, and glibc is the same version, but FFTW's and OpenBLAS's kernels differ by
 # architecture (SSE2/AVX against NEON: other summation orders), so sums differ in the last
@@ -35,18 +35,6 @@ out=$top/$BUILD/cross-test
 mkdir -p "$out"
 
 tap_check "the arm64 scourd is an aarch64 ELF" sh -c "file '$A/scourd' | grep -q 'ARM aarch64'"
-t0=$(date +%s)
-n=0 bad=()
-for t in "$top/$BUILD"/tests/test_*; do
-    [ -x "$t" ] || continue
-    n=$((n + 1))
-    if ! (cd "$top" && CMOCKA_MESSAGE_OUTPUT=TAP timeout 900 "$QEMU" "$t" >"$T/$(basename "$t").log" 2>&1); then
-        bad+=("$(basename "$t")")
-        tail -n 15 "$T/$(basename "$t").log" | sed 's/^/# /'
-    fi
-done
-tap_check "all $n arm64 unit tests pass under qemu-user ($(($(date +%s) - t0)) s)" test ${#bad[@]} -eq 0
-[ ${#bad[@]} -eq 0 ] || echo "# failed: ${bad[*]}"
 
 run() { # ARCH-BIN-DIR LOG OUT.txt: scourd --replay LOG to a fresh broker, windows into OUT
     local bin=$1 log=$2 sub=$3 pre=()
@@ -112,4 +100,17 @@ tap_check "arm64 analysis of the x86-64 log = x86-64: within 1e-9" \
 compare "$T/x86.txt" "$T/arm.txt" 1 | sed 's/^/# end to end: /'
 compare "$T/x86.txt" "$T/armx.txt" 1 | sed 's/^/# same log: /'
 cp "$T/x86.txt" "$T/arm.txt" "$T/armx.txt" "$out/" 2>/dev/null
+# the unit tests last: under emulation they take the longest (test_dsp_msr above all)
+t0=$(date +%s)
+n=0 bad=()
+for t in "$top/$BUILD"/tests/test_*; do
+    [ -x "$t" ] || continue
+    n=$((n + 1))
+    if ! (cd "$top" && CMOCKA_MESSAGE_OUTPUT=TAP timeout 900 "$QEMU" "$t" >"$T/$(basename "$t").log" 2>&1); then
+        bad+=("$(basename "$t")")
+        tail -n 15 "$T/$(basename "$t").log" | sed 's/^/# /'
+    fi
+done
+tap_check "all $n arm64 unit tests pass under qemu-user ($(($(date +%s) - t0)) s)" test ${#bad[@]} -eq 0
+[ ${#bad[@]} -eq 0 ] || echo "# failed: ${bad[*]}"
 tap_done
