@@ -194,23 +194,29 @@ static void window_reset(struct scd_pipeline *p, uint64_t w)
         p->seg[i].f2_hz = p->seg[i].f3_hz = NAN;
 }
 
-/* The f2 / f3 bands of cfg as spectral lines of p->dsp (the config checks them below Nyquist). */
-static void set_f23(struct scd_pipeline *p, const struct scd_config *cfg)
+bool scd_pipeline_f23_lines(const struct scd_config *cfg, const struct dsp_segment *dsp,
+                            size_t ret_lo[2], size_t ret_hi[2])
 {
-    p->f23 = cfg->compensation.mode != SCD_CFG_COMP_OFF;
-    double df = dsp_segment_df(p->dsp);
-    size_t nf = dsp_segment_nf(p->dsp);
+    bool ok = cfg->compensation.mode != SCD_CFG_COMP_OFF;
+    double df = dsp_segment_df(dsp);
+    size_t nf = dsp_segment_nf(dsp);
     double nyq = df * (double)(nf - 1);
     const double lo[2] = {cfg->compensation.f2_band_low_hz, cfg->compensation.f3_band_low_hz};
     const double hi[2] = {cfg->compensation.f2_band_high_hz, cfg->compensation.f3_band_high_hz};
     for (int i = 0; i < 2; i++) {
-        p->f23_lo[i] = (size_t)floor(lo[i] / df);
-        p->f23_hi[i] = (size_t)ceil(hi[i] / df) + 1;
-        if (p->f23_hi[i] > nf)
-            p->f23_hi[i] = nf;
-        if (p->f23_hi[i] < p->f23_lo[i] + 3 || !(hi[i] < nyq))
-            p->f23 = false; /* above Nyquist (a low-rate record): no f2 / f3 */
+        ret_lo[i] = (size_t)floor(lo[i] / df);
+        ret_hi[i] = (size_t)ceil(hi[i] / df) + 1;
+        if (ret_hi[i] > nf)
+            ret_hi[i] = nf;
+        if (ret_hi[i] < ret_lo[i] + 3 || !(hi[i] < nyq))
+            ok = false; /* above Nyquist (a low-rate record): no f2 / f3 */
     }
+    return ok;
+}
+
+static void set_f23(struct scd_pipeline *p, const struct scd_config *cfg)
+{
+    p->f23 = scd_pipeline_f23_lines(cfg, p->dsp, p->f23_lo, p->f23_hi);
 }
 
 int scd_pipeline_new(const struct scd_config *cfg, scd_pipeline_window_fn on_window, void *ctx,

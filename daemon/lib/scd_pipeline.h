@@ -149,6 +149,12 @@ void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_pa
  * interior peak), -EINVAL. */
 int scd_pipeline_band_peak(struct dsp_segment *dsp, size_t lo, size_t hi, double *ret_hz);
 
+/* The f2 / f3 bands of cfg's [compensation] as spectral lines [lo, hi) of dsp (the segment
+ * analysis made from cfg), for scd_pipeline_band_peak: index 0 f2, 1 f3. Returns true when the
+ * pipeline searches them (compensation on and both bands below Nyquist with >= 3 lines). */
+bool scd_pipeline_f23_lines(const struct scd_config *cfg, const struct dsp_segment *dsp,
+                            size_t ret_lo[2], size_t ret_hi[2]);
+
 /* The Welch lengths of cfg's analysis carried over to the sample rate fs_hz: welch_nperseg and
  * welch_nfft keep their duration (scaled by fs_hz / sample_rate_hz), each rounded to the
  * nearest power of two (ties up), nperseg at least 16 and nfft at least nperseg. The defaults,
