@@ -27,10 +27,13 @@
  *     forms them) through scd_decision_step with scd_pipeline_decision_params of the default
  *     config, [compensation] mode per engine.
  *
- * Usage: bench_all_weather [--quick | --full] [--jobs N] [--seed N] [--progress | --quiet]
+ * Usage: bench_all_weather [--quick | --full] [--grid] [--jobs N] [--seed N]
+ *                          [--progress | --quiet]
  *   (no mode)  the surface check only (a few seconds; what `make bench` runs).
- *   --quick    small pools, 5 healthy runs of 10 days, 50 detection runs (a few minutes).
+ *   --quick    small pools, 5 healthy runs of 10 days, 50 detection runs (about a minute).
  *   --full     the study of DETECTION.md: 20 healthy runs of 30 days, 200 detection runs.
+ *   --grid     instead of the main tables, candidate operating points (grid_vars) on the same
+ *              windows, default weather and drift, SNR 20 (and SNR 10 for the default weather).
  */
 /* the detection study's records, workers, noise model and progress line; not all of its
  * helpers are used here */
@@ -53,8 +56,11 @@
 #define MAXVAR  16 /* engines run on the same windows */
 #define WIN_S   1000.0
 #define DAY_W   86.4
-#define K0      180 /* windows of commissioning before anything is counted (50 h) */
-#define SCOUR_W 87  /* scoured windows per detection run (a day) */
+#define SCOUR_W 87 /* scoured windows per detection run (a day) */
+
+/* Windows of commissioning before anything is counted: the longest training of the engines
+ * plus 7 (180 = 50 h for the default 48 h). */
+static long K0 = 180;
 
 static const double dep_m[NDEP] = {0.0, 0.5, 1.0, 2.0};
 static const char *const q_name[NQ] = {"f1", "msr", "f2", "f3"};
@@ -77,7 +83,6 @@ static const struct variant grid_vars[] = {
     {.name = "off", .mode = SCD_CFG_COMP_OFF},
     {.name = "off P4 N3", .mode = SCD_CFG_COMP_OFF, .current = 4, .raise = 3},
     {.name = "cov", .mode = SCD_CFG_COMP_COVARIATES},
-    {.name = "cov P3", .mode = SCD_CFG_COMP_COVARIATES, .current = 3},
     {.name = "cov P4", .mode = SCD_CFG_COMP_COVARIATES, .current = 4},
     {.name = "cov N3", .mode = SCD_CFG_COMP_COVARIATES, .raise = 3},
     {.name = "cov P3 N3", .mode = SCD_CFG_COMP_COVARIATES, .current = 3, .raise = 3},
@@ -89,15 +94,12 @@ static const struct variant grid_vars[] = {
      .raise = 3,
      .min_rel_msr = 0.01},
     {.name = "cov tau1,6,24", .mode = SCD_CFG_COMP_COVARIATES, .tau_h = {1, 6, 24}},
+    {.name = "cov 96h", .mode = SCD_CFG_COMP_COVARIATES, .training_h = 96},
     {.name = "oo", .mode = SCD_CFG_COMP_OUTPUT_ONLY},
     {.name = "oo P4", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .current = 4},
     {.name = "oo N3", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .raise = 3},
     {.name = "oo P4 N3", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .current = 4, .raise = 3},
-    {.name = "oo P4 N3 m2%",
-     .mode = SCD_CFG_COMP_OUTPUT_ONLY,
-     .current = 4,
-     .raise = 3,
-     .margin_rel = 0.02},
+    {.name = "oo 96h", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .training_h = 96},
 };
 static const struct variant *vars = main_vars;
 static int nvar = NMODE;
@@ -761,7 +763,7 @@ int main(int argc, char **argv)
     double t2 = now_s();
     int hruns = full ? 20 : 5, druns = full ? 200 : 50;
     long days = full ? 30 : 10;
-    printf("# H: healthy, %d runs x %ld days after %d commissioning windows; class shares of the "
+    printf("# H: healthy, %d runs x %ld days after %ld commissioning windows; class shares of the "
            "verdict windows; outside/noinput: share of windows without a verdict for that reason; "
            "warning and critical: alerts raised (count, per bridge-month, per bridge-week)\n",
            hruns, days, K0);
@@ -774,20 +776,31 @@ int main(int argc, char **argv)
     if (grid_mode) {
         vars = grid_vars;
         nvar = (int)(sizeof(grid_vars) / sizeof(grid_vars[0]));
-        printf("# grid: candidate operating points on the same windows (default weather)\n");
-        struct hres h[MAXVAR];
-        if (run_healthy(&s, &sf, &base, 0, hruns, days, 1, h) < 0)
-            return 1;
-        print_healthy(base.name, "SNR20", h, days, hruns);
-        for (int l = 0; l < WLEV; l++)
-            for (int di = 1; di <= 2; di++) {
-                struct dres d[MAXVAR];
-                if (run_detection(&s, &sf, &base, l, di, druns, 10 + (uint64_t)(l * NDEP + di), d) <
-                    0)
-                    return 1;
-                print_detection(base.name, lev_name[l + 1], dep_m[di], d);
-                fflush(stdout);
-            }
+        K0 = 96 * 36 / 10 + 1 + 7; /* the longest training of grid_vars, 96 h */
+        printf("# grid: candidate operating points on the same windows (default weather, and "
+               "drift1), %ld commissioning windows\n",
+               K0);
+        struct wcase gc[2];
+        wcase_defaults(&gc[0], "default");
+        wcase_defaults(&gc[1], "drift1");
+        gc[1].a.drift_c = 1.0;
+        for (int c = 0; c < 2; c++) {
+            struct hres h[MAXVAR];
+            if (run_healthy(&s, &sf, &gc[c], 0, hruns, days, 1 + 99 * (uint64_t)c, h) < 0)
+                return 1;
+            print_healthy(gc[c].name, "SNR20", h, days, hruns);
+            for (int l = 0; l < WLEV; l++)
+                for (int di = 1; di <= 2; di++) {
+                    if (c == 1 && l == 1)
+                        continue;
+                    struct dres d[MAXVAR];
+                    uint64_t cell = 10 + (uint64_t)(l * NDEP + di) + 190 * (uint64_t)c;
+                    if (run_detection(&s, &sf, &gc[c], l, di, druns, cell, d) < 0)
+                        return 1;
+                    print_detection(gc[c].name, lev_name[l + 1], dep_m[di], d);
+                    fflush(stdout);
+                }
+        }
         printf("runtime: %.1f s wall in total\n", now_s() - t0);
         return ok ? 0 : 1;
     }
