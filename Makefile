@@ -29,7 +29,8 @@ DEB_PACKAGES := build-essential pkg-config clang libclang-rt-14-dev libfuzzer-14
 	libinih-dev libjansson-dev libcmocka-dev libplplot-dev plplot-driver-cairo \
 	mosquitto mosquitto-clients can-utils systemd python3-numpy python3-scipy \
 	qemu-system-x86 busybox-static xz-utils iproute2 openssl kmod time man-db procps bc \
-	debhelper dpkg-dev devscripts fakeroot lintian mmdebstrap python3-paho-mqtt
+	debhelper dpkg-dev devscripts fakeroot lintian mmdebstrap python3-paho-mqtt \
+	python3-jinja2
 
 PKG_LIBS := fftw3 lapacke libmosquitto libsystemd inih jansson cmocka plplot
 
@@ -37,6 +38,15 @@ PKG_LIBS := fftw3 lapacke libmosquitto libsystemd inih jansson cmocka plplot
 PKG_CONFIG ?= pkg-config
 PKG_CFLAGS := $(shell $(PKG_CONFIG) --cflags $(PKG_LIBS) 2>/dev/null)
 PKG_LDLIBS := $(shell $(PKG_CONFIG) --libs $(PKG_LIBS) 2>/dev/null) -llapack -lblas -lm
+# One missing library empties every flag above (pkg-config answers for all or none): name it,
+# unless the goal installs or needs no library (deps; demo runs deps first, then make again).
+PKG_MISSING := $(strip $(foreach p,$(PKG_LIBS),$(if $(shell $(PKG_CONFIG) --exists $(p) 2>/dev/null && echo y),,$(p))))
+NO_PKG_GOALS := deps deps-arm64 demo clean format format-check spdx spdx-check
+ifneq ($(PKG_MISSING),)
+ifneq ($(if $(MAKECMDGOALS),$(filter-out $(NO_PKG_GOALS),$(MAKECMDGOALS)),all),)
+$(error $(PKG_CONFIG) finds no $(PKG_MISSING): `make deps` (as root) installs the Debian packages)
+endif
+endif
 
 # CPPFLAGS, CFLAGS and LDFLAGS come from the environment or the command line (a package build
 # passes dpkg-buildflags': -D_FORTIFY_SOURCE=2, -fstack-protector-strong, relro, now). Warnings
@@ -94,6 +104,7 @@ PLOT_MODULE := lib/scourwatch/scour-analyze-plot.so
 PLOT_SRCS   := $(addprefix daemon/analyze/scour-analyze-,plot.c windows.c layout.c)
 PLOT_OBJS   := $(patsubst %.c,$(BUILD)/obj/%.o,$(PLOT_SRCS))
 PROG_LDFLAGS_scour-analyze := -Wl,--export-dynamic
+PLOT_DEFS   := -DSA_PLOT_MODULE='"$(PLOT_MODULE)"'
 
 lib_srcs = $(filter-out $(PROG_SRCS),$(wildcard $(1)/*.c))
 lib_file = $(if $(call lib_srcs,$(1)),$(BUILD)/lib/lib$(LIBNAME_$(1)).a)
@@ -148,7 +159,7 @@ endef
 $(foreach p,$(PROG_NAMES),$(eval $(call prog_rule,$(p))))
 
 $(PLOT_OBJS): ALL_CFLAGS += -fPIC -fvisibility=hidden
-$(BUILD)/obj/daemon/analyze/scour-analyze-module.o: ALL_CFLAGS += -DSA_PLOT_MODULE='"$(PLOT_MODULE)"'
+$(BUILD)/obj/daemon/analyze/scour-analyze-module.o: ALL_CFLAGS += $(PLOT_DEFS)
 $(BUILD)/$(PLOT_MODULE): $(PLOT_OBJS)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) $(ALL_LDFLAGS) -shared $^ $(PKG_LDLIBS) -o $@
@@ -240,8 +251,9 @@ format-check:
 
 lint:
 	cppcheck --quiet --error-exitcode=1 --enable=warning,performance,portability \
-		--inline-suppr --suppress=missingIncludeSystem -I. $(ALL_SRCS)
-	clang-tidy --quiet $(filter-out tests/fuzz/%,$(ALL_SRCS)) -- -std=c11 -D_GNU_SOURCE -I. $(PKG_CFLAGS)
+		--inline-suppr --suppress=missingIncludeSystem -I. $(PLOT_DEFS) $(ALL_SRCS)
+	clang-tidy --quiet $(filter-out tests/fuzz/%,$(ALL_SRCS)) -- -std=c11 -D_GNU_SOURCE -I. \
+		$(PLOT_DEFS) $(PKG_CFLAGS)
 
 # ---- demo ----------------------------------------------------------------------------------
 demo: deps
@@ -249,7 +261,7 @@ demo: deps
 	@BUILD=$(BUILD) tests/demo/demo.sh
 
 clean:
-	rm -rf build build-asan build-ubsan build-san build-fuzz
+	rm -rf build build-asan build-ubsan build-san build-fuzz build-arm64
 
 # ---- install -------------------------------------------------------------------------------
 # make install [PREFIX=/usr/local] [DESTDIR=]: the three programs, scour-analyze's plotting
@@ -316,6 +328,12 @@ install: all
 		echo "$(INSTALL) -m 644 $$f $(DESTDIR)$(DOCDIR)/mosquitto/"; \
 		$(INSTALL) -m 644 "$$f" $(DESTDIR)$(DOCDIR)/mosquitto/; \
 	done
+	@set -e; for f in etc/dashboards/*; do \
+		[ -f "$$f" ] || continue; \
+		$(INSTALL) -d -m 755 $(DESTDIR)$(DOCDIR)/dashboards; \
+		echo "$(INSTALL) -m 644 $$f $(DESTDIR)$(DOCDIR)/dashboards/"; \
+		$(INSTALL) -m 644 "$$f" $(DESTDIR)$(DOCDIR)/dashboards/; \
+	done
 
 # Removes what install installed; keeps /etc/scourd/scourd.conf (the operator's) and the state.
 uninstall:
@@ -362,3 +380,28 @@ deb:
 		$(DEB_DIR)/scourwatch_$(SCOURWATCH_VERSION)_*.changes
 deb-test: deb
 	BUILD=$(BUILD) tests/deb/deb-test.sh
+
+# ---- arm64: cross build, run under qemu-user -----------------------------------------------
+# make deps-arm64 adds Debian's arm64 architecture (multiarch), the cross toolchain and the
+# arm64 -dev packages; make check-arm64 cross-builds scourd, bridge-sim and the unit tests into
+# build-arm64/ and runs them under qemu-aarch64-static against the x86-64 build
+# (tests/deb/cross-test.sh). Not scour-analyze: libplplot-dev is not co-installable for two
+# architectures (installing its arm64 package removes the amd64 one). Separate from make check
+# and CI (several minutes under emulation; the README's "arm64" says how long).
+ARM64_PACKAGES := crossbuild-essential-arm64 qemu-user-static libfftw3-dev:arm64 \
+	liblapacke-dev:arm64 liblapack-dev:arm64 libblas-dev:arm64 libmosquitto-dev:arm64 \
+	libsystemd-dev:arm64 libinih-dev:arm64 libjansson-dev:arm64 libcmocka-dev:arm64
+ARM64_BUILD := build-arm64
+.PHONY: deps-arm64 check-arm64 arm64-build
+deps-arm64:
+	dpkg --print-foreign-architectures | grep -qx arm64 || dpkg --add-architecture arm64
+	apt-get update -q
+	DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(ARM64_PACKAGES)
+
+arm64-build: $(PROGS:%/scour-analyze=) $(UNIT_BINS)
+
+check-arm64: all
+	$(MAKE) BUILD=$(ARM64_BUILD) CC=aarch64-linux-gnu-gcc \
+		PKG_CONFIG=aarch64-linux-gnu-pkg-config PKG_LIBS="$(filter-out plplot,$(PKG_LIBS))" \
+		arm64-build
+	BUILD=$(ARM64_BUILD) NATIVE_BUILD=$(BUILD) tests/deb/cross-test.sh

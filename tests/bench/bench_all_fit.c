@@ -24,7 +24,7 @@
  *     parameters) with the measurement interval only (that curve claims no model error).
  *
  * Usage: bench_all_fit [--cases N] [--hours H] [--seed S] [--quiet]
- * Defaults: 6 cases of 6 h (a few minutes on one core); the issue's size is
+ * Defaults: 6 cases of 6 h (25 s here); the issue's size (893 s here; figures in sim/README.md) is
  * --cases 50 --hours 24.
  */
 #include <errno.h>
@@ -196,7 +196,7 @@ static int commission(const struct sim_model_params *p, double hours, uint64_t s
         r = new_dyn(m, seed, &d);
     fd.pl = pl;
     fd.noise = noise;
-    fd.buf = calloc(SIM_RUN_CHUNK_DEFAULT * 3, sizeof(double));
+    fd.buf = calloc((size_t)SIM_RUN_CHUNK_DEFAULT * 3, sizeof(double));
     if (r == 0 && !fd.buf)
         r = -ENOMEM;
     rp.duration_s = cfg.decision.baseline_windows * win_s;

@@ -14,6 +14,7 @@
 
 #include "daemon/lib/scd_decision.h"
 #include "daemon/lib/scd_pipeline.h"
+#include "daemon/lib/scd_report.h"
 #include "tests/unit/test_scd_decision_rng.h"
 
 #include <math.h>
@@ -158,6 +159,18 @@ static void test_scour_under_cycles(void **state)
             assert_int_equal(scd_decision_state_from_json(d2, js), 0);
             char *js2 = scd_decision_state_to_json(d2);
             assert_string_equal(js, js2);
+            /* restarted with another mode: the state is kept, the model retrained */
+            struct scd_decision_params po = p;
+            po.comp.mode = SCD_ENVCOMP_OUTPUT_ONLY;
+            struct scd_decision *d3;
+            assert_int_equal(scd_decision_new(&po, &d3), 0);
+            assert_int_equal(scd_decision_state_from_json(d3, js), 0);
+            assert_false(scd_envcomp_trained(scd_decision_envcomp(d3)));
+            assert_int_equal(scd_decision_next_alert_id(d3), scd_decision_next_alert_id(d));
+            struct scd_decision_alert a3;
+            assert_int_equal(scd_decision_alert_get(d3, SCD_DECISION_SCOUR, &a3), 0);
+            assert_true(a3.active);
+            scd_decision_free(d3);
             free(js);
             free(js2);
             struct trng g2 = g;
@@ -178,8 +191,13 @@ static void test_scour_under_cycles(void **state)
         }
         for (size_t e = 0; e < r.n_events; e++)
             if (r.events[e].cls == SCD_DECISION_SCOUR) {
-                if (r.events[e].type == SCD_DECISION_EV_RAISED && raised_at < 0)
+                if (r.events[e].type == SCD_DECISION_EV_RAISED && raised_at < 0) {
                     raised_at = k - 100;
+                    char text[400];
+                    scd_report_alert_text(&r.events[e], text, sizeof(text));
+                    assert_non_null(strstr(text, "against the baseline, compensated for "
+                                                 "temperature"));
+                }
                 cleared += r.events[e].type == SCD_DECISION_EV_CLEARED;
             }
     }
