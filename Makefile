@@ -122,8 +122,10 @@ FUZZ_SRCS  := $(wildcard tests/fuzz/fuzz_*.c)
 FUZZ_BINS  := $(patsubst tests/fuzz/%.c,$(BUILD)/fuzz/%,$(FUZZ_SRCS))
 
 SRC_DIRS := $(sort $(LIB_DIRS) $(foreach p,$(PROG_NAMES),$(patsubst %/,%,$(dir $(PROG_MAIN_$(p))))))
+# (tests/bench/detection_pools.c: the detection studies' common part, included by them, not a
+# program; formatted and linted with them)
 ALL_SRCS := $(foreach d,$(SRC_DIRS),$(wildcard $(d)/*.c)) $(UNIT_SRCS) $(BENCH_SRCS) \
-	$(FUZZ_SRCS)
+	$(wildcard tests/bench/detection_*.c) $(FUZZ_SRCS)
 ALL_HDRS := $(foreach d,$(SRC_DIRS),$(wildcard $(d)/*.h)) $(wildcard tests/*/*.h)
 
 .PHONY: all deps check check-parallel check-unit check-asan check-ubsan check-sanitizers fuzz \

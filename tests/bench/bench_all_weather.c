@@ -144,10 +144,12 @@ static int direct(struct solver *s, double d, const double t[3], double q[NQ])
         rc = sim_eigen_solve(s->e, s->m, &md);
     if (rc < 0)
         return rc;
-    int k[2], n = 0;
+    int k[2] = {0, 0}, n = 0;
     for (int i = 0; i < md.nmodes && n < 2; i++)
         if (i != md.sway)
             k[n++] = i;
+    if (n < 2)
+        return -ERANGE; /* fewer than 3 modes solved */
     q[0] = log(md.f_sway_hz);
     q[1] = log(fabs(md.msr));
     q[2] = log(md.f_hz[k[0]]);
