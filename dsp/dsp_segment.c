@@ -241,7 +241,7 @@ static const double *welch_input(const struct dsp_segment *s)
     return s->decim ? s->xd : s->xin;
 }
 
-struct dsp_fdd *dsp_segment_decompose(struct dsp_segment *s, size_t lo, size_t hi, int *ret_err)
+int dsp_segment_spectra(struct dsp_segment *s, size_t lo, size_t hi)
 {
     int err = s && s->g_hi && lo < hi && hi <= s->nf ? 0 : -EINVAL;
     if (err == 0 && (lo < s->g_lo || hi > s->g_hi)) { /* the lines beyond the band, from the
@@ -251,6 +251,12 @@ struct dsp_fdd *dsp_segment_decompose(struct dsp_segment *s, size_t lo, size_t h
         s->g_lo = a;
         s->g_hi = b;
     }
+    return err < 0 ? err : 0;
+}
+
+struct dsp_fdd *dsp_segment_decompose(struct dsp_segment *s, size_t lo, size_t hi, int *ret_err)
+{
+    int err = dsp_segment_spectra(s, lo, hi);
     if (err >= 0)
         err = dsp_fdd_execute(s->full, s->G, lo, hi);
     if (ret_err)

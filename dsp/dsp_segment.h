@@ -111,7 +111,7 @@ int dsp_segment_execute(struct dsp_segment *s, const double *x, const uint8_t *v
 
 /* Spectra of the last execute (pointers into the object, valid until the next execute/free).
  * execute computes the cross-spectra of the search band's lines only (all it reads); the other
- * lines of G are written by dsp_segment_decompose over them. */
+ * lines of G are written by dsp_segment_decompose or dsp_segment_spectra over them. */
 size_t dsp_segment_nf(const struct dsp_segment *s);               /* lines, nfft/2 + 1 */
 double dsp_segment_df(const struct dsp_segment *s);               /* Hz per line */
 const double complex *dsp_segment_G(const struct dsp_segment *s); /* [nf x nch x nch] */
@@ -121,5 +121,10 @@ const double complex *dsp_segment_G(const struct dsp_segment *s); /* [nf x nch x
  * execute are unaffected. Returns NULL with *ret_err set on failure (-EINVAL: also no usable
  * Welch block in the last execute, or lo >= hi or hi > nf; DSP_ESVD). Never allocates. */
 struct dsp_fdd *dsp_segment_decompose(struct dsp_segment *s, size_t lo, size_t hi, int *ret_err);
+/* Makes lines [lo, hi) of G those of the last execute's input, without decomposing them (the
+ * first step of dsp_segment_decompose; the lines already there are not computed again): for a
+ * caller that reads G beyond the band. 0, or -EINVAL (no usable Welch block in the last
+ * execute, lo >= hi or hi > nf). Never allocates. */
+int dsp_segment_spectra(struct dsp_segment *s, size_t lo, size_t hi);
 
 #endif

@@ -145,6 +145,10 @@ int scd_pipeline_band_peak(struct dsp_segment *dsp, size_t lo, size_t hi, double
         hi = nf;
     if (hi < lo + 3)
         return -EINVAL;
+    /* the segment's analysis computed its band's lines only: these first (a no-op when done) */
+    int e = dsp_segment_spectra(dsp, lo, hi);
+    if (e < 0)
+        return e;
     const double complex *g = dsp_segment_G(dsp);
     size_t best = 0;
     double bv = -1.0, prev = -1.0, cur = -1.0;
@@ -177,6 +181,9 @@ int scd_pipeline_band_peak(struct dsp_segment *dsp, size_t lo, size_t hi, double
 static void find_f23(struct scd_pipeline *p, struct scd_pipeline_seg *ps)
 {
     double f;
+    /* both bands' lines in one Welch run (the band peaks then compute nothing more) */
+    if (dsp_segment_spectra(p->dsp, p->f23_lo[0], p->f23_hi[1]) < 0)
+        return;
     if (scd_pipeline_band_peak(p->dsp, p->f23_lo[0], p->f23_hi[0], &f) == 0)
         ps->f2_hz = f;
     if (scd_pipeline_band_peak(p->dsp, p->f23_lo[1], p->f23_hi[1], &f) == 0)

@@ -145,8 +145,9 @@ void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_pa
 /* f2 / f3 of the last dsp_segment_execute of dsp: the highest interior local maximum of the
  * trace of the spectral density matrix in lines [lo, hi), refined as the FDD peak (first
  * singular value, dsp_fdd_peak) of the 7 lines around it: a mode frequency for the
- * compensation without decomposing the whole band (a tenth of the cost). 0, -ENOENT (no
- * interior peak), -EINVAL. */
+ * compensation without decomposing the whole band (a tenth of the cost). The execute computes
+ * the cross-spectra of its search band only: lines [lo, hi) are computed first when missing
+ * (dsp_segment_spectra). 0, -ENOENT (no interior peak), -EINVAL. */
 int scd_pipeline_band_peak(struct dsp_segment *dsp, size_t lo, size_t hi, double *ret_hz);
 
 /* The f2 / f3 bands of cfg's [compensation] as spectral lines [lo, hi) of dsp (the segment

@@ -276,9 +276,11 @@ static void weather_segment(void *ctx, const struct study *s, int state, int seg
         w->ok = r.valid && isfinite(r.f_hz) && r.f_hz > 0 && isfinite(r.msr) && r.msr != 0;
         w->r[0] = (float)(log(r.f_hz) - state_q[state][0]);
         w->r[1] = (float)(log(fabs(r.msr)) - state_q[state][1]);
+        /* both bands' lines in one Welch run, as the pipeline's find_f23 */
+        bool sp = w->ok && dsp_segment_spectra(c->dsp, c->lo[0], c->hi[1]) == 0;
         for (int i = 0; i < 2; i++) {
             double f = NAN;
-            if (!w->ok || scd_pipeline_band_peak(c->dsp, c->lo[i], c->hi[i], &f) < 0)
+            if (!sp || scd_pipeline_band_peak(c->dsp, c->lo[i], c->hi[i], &f) < 0)
                 f = NAN;
             w->r[2 + i] = (float)(log(f) - state_q[state][2 + i]);
         }

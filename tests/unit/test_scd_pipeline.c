@@ -526,6 +526,56 @@ static void test_welch_at_rate(void **state)
     assert_int_equal(nf, 16384);
 }
 
+/* f2 / f3 of a segment (scd_pipeline_band_peak on the [compensation] bands) right after the
+ * execute, which computes its search band's cross-spectra only: the peaks of three tones at
+ * 1.43, 5.6 and 7.7 Hz in noise, the same as after a decomposition of the whole spectrum, and
+ * not a peak of the previous segment's spectrum (a second segment with the tones moved). */
+static void test_band_peak_after_execute(void **state)
+{
+    (void)state;
+    struct scd_config cfg;
+    scd_config_defaults(&cfg);
+    struct dsp_segment_params dp;
+    scd_pipeline_dsp_params(&cfg, &dp);
+    struct dsp_segment *dsp = NULL;
+    assert_int_equal(dsp_segment_new(&dp, &dsp), 0);
+    size_t lo[2], hi[2];
+    assert_true(scd_pipeline_f23_lines(&cfg, dsp, lo, hi));
+    size_t n = dp.n;
+    double *x = malloc(sizeof(double) * 3 * n);
+    assert_non_null(x);
+    const double shift[2] = {0.0, 0.15}; /* Hz: the second segment's modes moved */
+    uint64_t r = 12345;
+    for (int seg = 0; seg < 2; seg++) {
+        const double f[3] = {1.43, 5.6 + shift[seg], 7.7 + shift[seg]};
+        for (size_t i = 0; i < n; i++) {
+            double t = (double)i / dp.fs;
+            for (int c = 0; c < 3; c++) {
+                r = r * 6364136223846793005ull + 1442695040888963407ull;
+                double u = (double)(r >> 11) / 9007199254740992.0 - 0.5;
+                x[3 * i + c] = (c == 1 ? 1.0 : 0.1) * sin(2 * M_PI * f[0] * t) +
+                               0.5 * sin(2 * M_PI * f[1] * t + c) +
+                               0.5 * sin(2 * M_PI * f[2] * t + 2 * c) + 0.05 * u;
+            }
+        }
+        struct dsp_segment_result res;
+        assert_int_equal(dsp_segment_execute(dsp, x, NULL, &res), 0);
+        double f2 = 0, f3 = 0, g2 = 0, g3 = 0;
+        assert_int_equal(scd_pipeline_band_peak(dsp, lo[0], hi[0], &f2), 0);
+        assert_int_equal(scd_pipeline_band_peak(dsp, lo[1], hi[1], &f3), 0);
+        /* tolerance: a tenth of a spectral line (0.0122 Hz) */
+        assert_true(fabs(f2 - f[1]) < 0.0013);
+        assert_true(fabs(f3 - f[2]) < 0.0013);
+        int err = 0;
+        assert_non_null(dsp_segment_decompose(dsp, 1, dsp_segment_nf(dsp), &err));
+        assert_int_equal(scd_pipeline_band_peak(dsp, lo[0], hi[0], &g2), 0);
+        assert_int_equal(scd_pipeline_band_peak(dsp, lo[1], hi[1], &g3), 0);
+        assert_true(f2 == g2 && f3 == g3);
+    }
+    free(x);
+    dsp_segment_free(dsp);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -536,6 +586,7 @@ int main(void)
         cmocka_unit_test(test_clipping_flagged),
         cmocka_unit_test(test_samples_entry_equals_frames),
         cmocka_unit_test(test_welch_at_rate),
+        cmocka_unit_test(test_band_peak_after_execute),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
