@@ -71,12 +71,16 @@ int main(int argc, char **argv)
         dsp_segment_execute(seg, x, NULL, &r);
     double t_seg = (now_s() - t0) / reps;
     double f2 = NAN, f3 = NAN;
+    /* each time after a fresh execute: the execute computes its band's cross-spectra only, the
+     * pipeline computes the f2 / f3 lines first (scd_pipeline.c find_f23), then the peaks */
     t0 = now_s();
-    for (int k = 0; k < reps * 10; k++) {
+    for (int k = 0; k < reps; k++) {
+        dsp_segment_execute(seg, x, NULL, &r);
+        dsp_segment_spectra(seg, lo[0], hi[1]); /* both bands in one run, as find_f23 */
         scd_pipeline_band_peak(seg, lo[0], hi[0], &f2);
         scd_pipeline_band_peak(seg, lo[1], hi[1], &f3);
     }
-    double t_f23 = (now_s() - t0) / (reps * 10);
+    double t_f23 = fmax(0.0, (now_s() - t0) / reps - t_seg);
 
     /* decision steps, off and compensated (trained), 10 segments per window */
     struct scd_decision_params poff, pon;
