@@ -6,8 +6,9 @@
  * Pacing: a frame of time t_s (s after the start of the stream) is sent no earlier than
  * start + t_s / speed, start chosen so that the first frame is due when it is sent (the time
  * spent before it, e.g. the simulator building its model, does not make the first frames late
- * and come in a burst); speed 1: real time; 10: ten times faster; 0: as fast as possible. A full transmit queue (ENOBUFS, EAGAIN) is waited out in
- * 0.5 ms pauses: POLLOUT on CAN_RAW is not a reliable signal of room.
+ * and come in a burst); speed 1: real time; 10: ten times faster; 0: as fast as possible. A full
+ * transmit queue (ENOBUFS, EAGAIN) is waited out in 0.5 ms pauses: POLLOUT on CAN_RAW is not a
+ * reliable signal of room.
  */
 #ifndef DRV_CANTX_H
 #define DRV_CANTX_H
