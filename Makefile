@@ -38,6 +38,15 @@ PKG_LIBS := fftw3 lapacke libmosquitto libsystemd inih jansson cmocka plplot
 PKG_CONFIG ?= pkg-config
 PKG_CFLAGS := $(shell $(PKG_CONFIG) --cflags $(PKG_LIBS) 2>/dev/null)
 PKG_LDLIBS := $(shell $(PKG_CONFIG) --libs $(PKG_LIBS) 2>/dev/null) -llapack -lblas -lm
+# One missing library empties every flag above (pkg-config answers for all or none): name it,
+# unless the goal installs or needs no library (deps; demo runs deps first, then make again).
+PKG_MISSING := $(strip $(foreach p,$(PKG_LIBS),$(if $(shell $(PKG_CONFIG) --exists $(p) 2>/dev/null && echo y),,$(p))))
+NO_PKG_GOALS := deps deps-arm64 demo clean format format-check spdx spdx-check
+ifneq ($(PKG_MISSING),)
+ifneq ($(if $(MAKECMDGOALS),$(filter-out $(NO_PKG_GOALS),$(MAKECMDGOALS)),all),)
+$(error $(PKG_CONFIG) finds no $(PKG_MISSING): `make deps` (as root) installs the Debian packages)
+endif
+endif
 
 # CPPFLAGS, CFLAGS and LDFLAGS come from the environment or the command line (a package build
 # passes dpkg-buildflags': -D_FORTIFY_SOURCE=2, -fstack-protector-strong, relro, now). Warnings
@@ -95,6 +104,7 @@ PLOT_MODULE := lib/scourwatch/scour-analyze-plot.so
 PLOT_SRCS   := $(addprefix daemon/analyze/scour-analyze-,plot.c windows.c layout.c)
 PLOT_OBJS   := $(patsubst %.c,$(BUILD)/obj/%.o,$(PLOT_SRCS))
 PROG_LDFLAGS_scour-analyze := -Wl,--export-dynamic
+PLOT_DEFS   := -DSA_PLOT_MODULE='"$(PLOT_MODULE)"'
 
 lib_srcs = $(filter-out $(PROG_SRCS),$(wildcard $(1)/*.c))
 lib_file = $(if $(call lib_srcs,$(1)),$(BUILD)/lib/lib$(LIBNAME_$(1)).a)
@@ -112,8 +122,10 @@ FUZZ_SRCS  := $(wildcard tests/fuzz/fuzz_*.c)
 FUZZ_BINS  := $(patsubst tests/fuzz/%.c,$(BUILD)/fuzz/%,$(FUZZ_SRCS))
 
 SRC_DIRS := $(sort $(LIB_DIRS) $(foreach p,$(PROG_NAMES),$(patsubst %/,%,$(dir $(PROG_MAIN_$(p))))))
+# (tests/bench/detection_pools.c: the detection studies' common part, included by them, not a
+# program; formatted and linted with them)
 ALL_SRCS := $(foreach d,$(SRC_DIRS),$(wildcard $(d)/*.c)) $(UNIT_SRCS) $(BENCH_SRCS) \
-	$(FUZZ_SRCS)
+	$(wildcard tests/bench/detection_*.c) $(FUZZ_SRCS)
 ALL_HDRS := $(foreach d,$(SRC_DIRS),$(wildcard $(d)/*.h)) $(wildcard tests/*/*.h)
 
 .PHONY: all deps check check-parallel check-unit check-asan check-ubsan check-sanitizers fuzz \
@@ -149,7 +161,7 @@ endef
 $(foreach p,$(PROG_NAMES),$(eval $(call prog_rule,$(p))))
 
 $(PLOT_OBJS): ALL_CFLAGS += -fPIC -fvisibility=hidden
-$(BUILD)/obj/daemon/analyze/scour-analyze-module.o: ALL_CFLAGS += -DSA_PLOT_MODULE='"$(PLOT_MODULE)"'
+$(BUILD)/obj/daemon/analyze/scour-analyze-module.o: ALL_CFLAGS += $(PLOT_DEFS)
 $(BUILD)/$(PLOT_MODULE): $(PLOT_OBJS)
 	@mkdir -p $(dir $@)
 	$(CC) $(ALL_CFLAGS) $(ALL_LDFLAGS) -shared $^ $(PKG_LDLIBS) -o $@
@@ -241,8 +253,9 @@ format-check:
 
 lint:
 	cppcheck --quiet --error-exitcode=1 --enable=warning,performance,portability \
-		--inline-suppr --suppress=missingIncludeSystem -I. $(ALL_SRCS)
-	clang-tidy --quiet $(filter-out tests/fuzz/%,$(ALL_SRCS)) -- -std=c11 -D_GNU_SOURCE -I. $(PKG_CFLAGS)
+		--inline-suppr --suppress=missingIncludeSystem -I. $(PLOT_DEFS) $(ALL_SRCS)
+	clang-tidy --quiet $(filter-out tests/fuzz/%,$(ALL_SRCS)) -- -std=c11 -D_GNU_SOURCE -I. \
+		$(PLOT_DEFS) $(PKG_CFLAGS)
 
 # ---- demo ----------------------------------------------------------------------------------
 demo: deps
@@ -391,6 +404,7 @@ arm64-build: $(PROGS:%/scour-analyze=) $(UNIT_BINS)
 
 check-arm64: all
 	$(MAKE) BUILD=$(ARM64_BUILD) CC=aarch64-linux-gnu-gcc \
-		PKG_CONFIG=aarch64-linux-gnu-pkg-config PKG_LIBS="$(filter-out plplot,$(PKG_LIBS))" \
+		PKG_CONFIG="PKG_CONFIG_LIBDIR=/usr/lib/aarch64-linux-gnu/pkgconfig:/usr/share/pkgconfig pkg-config" \
+		PKG_LIBS="$(filter-out plplot,$(PKG_LIBS))" \
 		arm64-build
 	BUILD=$(ARM64_BUILD) NATIVE_BUILD=$(BUILD) tests/deb/cross-test.sh
