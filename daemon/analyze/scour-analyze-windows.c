@@ -2,6 +2,9 @@
  * its temperature and scour figures: the window means of f and MSR (with their segment standard
  * deviations) against time, coloured by class, the commissioning baseline and the minimum
  * relative changes of the decision as a band around it, and the alerts marked where raised.
+ * With temperature compensation (windows with a "compensation" object) also the compensated
+ * values (baseline mean x (1 + f_comp_rel), (1 + msr_comp_rel)), the windows in training and
+ * outside the training range shaded, and a third panel of the nodes' temperatures (temp_c).
  *
  * Input: window JSON lines (scourd's history.jsonl, scour-analyze --candump --json output) or a
  * `mosquitto_sub -v` capture ("topic {json}"), where alert messages are read too. Lines that are

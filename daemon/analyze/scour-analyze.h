@@ -180,7 +180,8 @@ int sa_plot_open(const char *path, const char *geometry);
 int sa_plot(const char *path, const double *sv, size_t nf, size_t nch, double df, double f_max,
             double band_lo, double band_hi, const struct dsp_peak *pk);
 
-/* --windows FILE --plot OUT: f and MSR per window with classes, baseline band and alerts, from
+/* --windows FILE --plot OUT: f and MSR per window with classes, baseline band and alerts (with
+ * compensation also the compensated values and the node temperatures), from
  * window JSON lines or a mosquitto_sub -v capture. 0 or -errno (a message went to diag). */
 int sa_windows_plot(const char *in, const char *out, const struct scd_config *cfg, FILE *diag);
 /* --windows FILE --export OUT: the windows as CSV, one row each (scour-analyze-export.c); FILE
