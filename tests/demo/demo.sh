@@ -68,24 +68,28 @@ for c in scourd scourd-weather; do
 done
 
 # the weather scenario, in the background from now on: its own subscriber, then bridge-sim into
-# scourd through a pipe (on vcan0 at 500x real time its three days would take 9 minutes). The
-# simulation is cut to what the analysis needs, a third of the CPU of the full model's (72 s to
-# 23 s for the three days): CAN FD frames of 20 samples (a tenth of the candump lines to write
-# and parse), the modal method with equivalent modal loads (statistically the same response,
-# bridge-sim(1)) and 16 of its 32 modes (the analysis band, f2 and f3 lie in the first few; the
-# recovery study, sim/README.md, runs on 8). scourd has the shipped defaults.
+# scourd through a pipe (on vcan0 at 500x real time its three days would take 9 minutes), a
+# FIFO so that each end is a process of ours to stop. The simulation is cut to what the
+# analysis needs, a seventh of the CPU of the full model's (81 s to 11 s for the three days,
+# measured on the 2-core build machine; the analysis of them, scour-analyze --candump, 6 s):
+# CAN FD frames of 20 samples (a tenth of the candump lines to write and parse), the modal
+# method with equivalent modal loads (statistically the same response, bridge-sim(1)) and 16 of
+# its 32 modes (f1, f2 and f3, the modes the analysis and the compensation read, are modes 1-3,
+# 1.4-7.7 Hz: bridge-sim modes; the recovery study, sim/README.md, runs on 8). scourd has the
+# shipped defaults.
 mosquitto_sub -h 127.0.0.1 -p "$port" -t 'scourwatch/demo-weather/#' -v -q 1 \
     >"$out/messages-weather.txt" &
 pids+=($!)
 sleep 0.3
-(
-    "$bin/bridge-sim" run --scenario "$weather_scn" --method modal --modal-load equivalent \
-        --modes 16 --fd 20 --snr 20 --candump - 2>"$tmp/sim-weather.log" |
-        "$bin/scourd" -c "$tmp/scourd-weather.conf" --replay - --exit-on-eof \
-            2>"$tmp/scourd-weather.log"
-) &
+mkfifo "$tmp/weather.candump" || exit 1
+"$bin/scourd" -c "$tmp/scourd-weather.conf" --replay - --exit-on-eof \
+    <"$tmp/weather.candump" 2>"$tmp/scourd-weather.log" &
 weather=$!
 pids+=($weather)
+"$bin/bridge-sim" run --scenario "$weather_scn" --method modal --modal-load equivalent \
+    --modes 16 --fd 20 --snr 20 --candump - >"$tmp/weather.candump" 2>"$tmp/sim-weather.log" &
+weather_sim=$!
+pids+=($weather_sim)
 
 echo "scourwatch demo: a two-span integral bridge, 22 windows of 1000 s (about 6 hours)"
 echo "  broker  mosquitto on 127.0.0.1:$port, topics scourwatch/demo/{status,window,alert,alerts,health}"
@@ -143,6 +147,12 @@ echo "scourwatch demo, second scenario: $(basename "$weather_scn"), three days o
 echo "flood on day 3 (running since the start; topics scourwatch/demo-weather/...), one line per"
 echo "6 hours and every alert raised or cleared:"
 echo
+wait "$weather_sim"
+rc=$?
+if [ "$rc" -ne 0 ]; then
+    echo "demo: the weather scenario's bridge-sim failed (exit $rc): $(tail -n 3 "$tmp/sim-weather.log")" >&2
+    exit 1
+fi
 wait "$weather"
 rc=$?
 sleep 1
