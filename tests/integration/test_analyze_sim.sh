@@ -88,7 +88,8 @@ printf 'seed 5\nhealthy 240 s\nscour 3 ramp 60 s\nrun 180 s\n' >"$tmp/scour.scn"
 # times), the frame counters (no frames) and temperature_c: the status frames carry the nodes'
 # temperatures (bridge-sim: the members' at T0, 10 deg C, plus each sensor's offset within
 # +-0.3 and its 0.05 noise), a CSV none: a window from the log has the mean of the nodes within
-# 0.31 deg C of 10, one from the CSV null.
+# 0.31 deg C of 10, one from the CSV null; the same for temp_c, each node's: within 0.5 deg C
+# of 10 (the offset's 0.3 and 4 sd of the noise) and their mean temperature_c, or null.
 tap_check "--csv of the quantised samples == --candump of the same run: every window and alert member" \
     $PY - "$tmp/q.csv.jsonl" "$tmp/q.log.jsonl" <<'PY'
 import json, sys
@@ -106,12 +107,19 @@ def load(p):
     return out
 def temps(p):
     return [o["temperature_c"] for o in map(json.loads, open(p)) if o["type"] == "window"]
+def nodes(p):
+    return [o["temp_c"] for o in map(json.loads, open(p)) if o["type"] == "window"]
 tc, tl = temps(sys.argv[1]), temps(sys.argv[2])
 assert tc and all(t is None for t in tc), tc
 assert tl and all(t is not None and abs(t - 10) <= 0.31 for t in tl), tl
+nc, nl = nodes(sys.argv[1]), nodes(sys.argv[2])
+assert all(n is None for n in nc), nc
+assert all(sorted(n) == ["s1", "s2", "s3"] and all(abs(v - 10) <= 0.5 for v in n.values()) and
+           abs(sum(n.values()) / 3 - t) < 1e-9 for n, t in zip(nl, tl)), nl
 a, b = load(sys.argv[1]), load(sys.argv[2])
 for o in a + b:
     o.pop("temperature_c", None)
+    o.pop("temp_c", None)
 wins = [x for x in b if x["type"] == "window" and x["complete"]]
 cls = [x["class"] for x in wins]
 alerts = [x for x in b if x["type"] == "alert"]
