@@ -70,8 +70,9 @@ done
 # the weather scenario, in the background from now on: its own subscriber, then bridge-sim into
 # scourd through a pipe (on vcan0 at 500x real time its three days would take 9 minutes), a
 # FIFO so that each end is a process of ours to stop. The simulation is cut to what the
-# analysis needs, a seventh of the CPU of the full model's (81 s to 11 s for the three days,
-# measured on the 2-core build machine; the analysis of them, scour-analyze --candump, 6 s):
+# analysis needs, a fifth of the CPU of the full model's (weather-flood.scn states that one):
+# 11 s for the three days, measured on the 2-core build machine (their analysis, scour-analyze
+# --candump of the same frames, 6 s):
 # CAN FD frames of 20 samples (a tenth of the candump lines to write and parse), the modal
 # method with equivalent modal loads (statistically the same response, bridge-sim(1)) and 16 of
 # its 32 modes (f1, f2 and f3, the modes the analysis and the compensation read, are modes 1-3,
