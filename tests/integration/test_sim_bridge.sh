@@ -21,56 +21,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 if [ ! -x "$SIM" ]; then
     tap_fail "bridge-sim exists" "not found: $SIM"
-    
-SA=$BIN/scour-analyze
-if [ -x "$SA" ]; then
-    head -8 "$tmp/nominal.ini" >"$tmp/nom2.ini"
-    "$SIM" run --bridge "$tmp/truth.ini" --duration 5h --method modal --modal-load equivalent \
-        --snr 20 --seed 3 --csv "$tmp/comm.csv" --quiet &&
-        "$SA" --csv "$tmp/comm.csv" --set decision.baseline_windows=18 --json \
-            >"$tmp/comm.jsonl" 2>/dev/null &&
-        "$SIM" fit --bridge "$tmp/nom2.ini" --history "$tmp/comm.jsonl" \
-            --output "$tmp/e2e.ini" >"$tmp/e2e.out" 2>&1
-    tap_check "end to end: commissioning through scour-analyze, fit from its windows" \
-        grep -q "18 baseline windows" "$tmp/e2e.out"
-    # --reference-history: the bias measured on the file's own model's simulation. With the
-    # truth file and its own commissioning as the reference the corrected values are the
-    # truth's eigen values exactly, so the fit returns the truth's parameters (1e-6).
-    "$SIM" fit --bridge "$tmp/truth.ini" --history "$tmp/comm.jsonl" \
-        --reference-history "$tmp/comm.jsonl" --output "$tmp/self.ini" >"$tmp/self.out" 2>&1
-    tap_check "--reference-history: self-reference gives back the file's parameters" "$PY" -c "
-import sys
-v = {}
-sec = ''
-for l in open(sys.argv[1]):
-    l = l.strip()
-    if l.startswith('['): sec = l
-    elif '=' in l and not l.startswith(';'):
-        k, x = [t.strip() for t in l.split('=', 1)]
-        v[sec + k] = x
-assert abs(float(v['[soil]k_n_m3']) / 19560000 - 1) < 1e-6, v['[soil]k_n_m3']
-assert abs(float(v['[deck]ei_nm2']) / 82560000000 - 1) < 1e-6, v['[deck]ei_nm2']" "$tmp/self.ini"
-    "$SIM" calibrate --bridge "$tmp/e2e.ini" --scour 0:4:0.5 | sed -n '/^\[calibration\]/,$p' \
-        >"$tmp/band.conf"
-    printf 'seed 9\nhealthy 5 h\nscour 2.0\nrun 3 h\n' >"$tmp/sc.scn"
-    "$SIM" run --bridge "$tmp/truth.ini" --scenario "$tmp/sc.scn" --method modal \
-        --modal-load equivalent --snr 20 --csv "$tmp/sc.csv" --quiet &&
-        "$SA" --csv "$tmp/sc.csv" -c "$tmp/band.conf" --set decision.baseline_windows=18 --json \
-            >"$tmp/sc.jsonl" 2>/dev/null
-    tap_check "end to end: the scour alert's depth interval contains the true 2 m" "$PY" -c "import json,sys
-a = [json.loads(l) for l in open(sys.argv[1]) if '\"type\":\"alert\"' in l]
-r = [x for x in a if x['event'] == 'raised' and x['class'] == 'scour']
-assert r, 'no scour alert'
-x = r[0]
-print('#', x['message'])
-assert x['depth_lo_m'] <= 2.0 <= x['depth_hi_m'], (x['depth_lo_m'], x['depth_hi_m'])
-import math
-assert 'estimated scour depth %.1f-%.1f m' % (math.floor(x['depth_lo_m'] * 10) / 10.0,
-    math.ceil(x['depth_hi_m'] * 10) / 10.0) in x['message'], x['message']" "$tmp/sc.jsonl"
-else
-    tap_skip "end to end" "scour-analyze not built"
-fi
-tap_done
+    tap_done
     exit
 fi
 
@@ -101,6 +52,25 @@ tap_check "run refuses it too (exit 64)" [ $? = 64 ]
 "$SIM" modes --bridge sim/bridges/paper-25m.ini --span 20 >/dev/null 2>&1
 tap_check "--span with --bridge: exit 64" [ $? = 64 ]
 
+# truth_params_within TOL FILE [PYTHON]: FILE (a bridge file) has the truth bridge's soil_k and
+# deck_ei (the values written into truth.ini below) within TOL relative; PYTHON, if given, is
+# one more statement run with the file's keys in v ('[section]key' -> text).
+truth_params_within() {
+    "$PY" -c "import sys
+v = {}
+sec = ''
+for l in open(sys.argv[1]):
+    l = l.strip()
+    if l.startswith('['): sec = l
+    elif '=' in l and not l.startswith(';'):
+        k, x = [t.strip() for t in l.split('=', 1)]
+        v[sec + k] = x
+tol = float(sys.argv[2])
+assert abs(float(v['[soil]k_n_m3']) / 19560000 - 1) < tol, v['[soil]k_n_m3']
+assert abs(float(v['[deck]ei_nm2']) / 82560000000 - 1) < tol, v['[deck]ei_nm2']
+${3:-}" "$2" "$1"
+}
+
 # a "real" bridge and its nominal file
 cat >"$tmp/nominal.ini" <<'INI'
 [bridge]
@@ -126,18 +96,8 @@ print('f2 %.10g %.3g' % (j['f_hz'][1], j['f_hz'][1] * 1e-3))" "$tmp/truth.json" 
 tap_check "fit: exit 0" [ $? = 0 ]
 "$SIM" bridge --bridge "$tmp/fitted.ini" >"$tmp/fitted.txt" 2>&1
 tap_check "fitted file reads back" [ $? = 0 ]
-tap_check "fit recovers soil_k and deck_ei within 1e-4" "$PY" -c "import sys
-v = {}
-sec = ''
-for l in open(sys.argv[1]):
-    l = l.strip()
-    if l.startswith('['): sec = l
-    elif '=' in l and not l.startswith(';'):
-        k, x = [t.strip() for t in l.split('=', 1)]
-        v[sec + k] = x
-assert abs(float(v['[soil]k_n_m3']) / 19560000 - 1) < 1e-4, v['[soil]k_n_m3']
-assert abs(float(v['[deck]ei_nm2']) / 82560000000 - 1) < 1e-4, v['[deck]ei_nm2']
-assert '[fitted]chi2' in v" "$tmp/fitted.ini"
+tap_check "fit recovers soil_k and deck_ei within 1e-4" \
+    truth_params_within 1e-4 "$tmp/fitted.ini" "assert '[fitted]chi2' in v"
 "$SIM" calibrate --bridge "$tmp/fitted.ini" >"$tmp/cal.txt" 2>"$tmp/err"
 tap_check "calibrate --bridge FITTED: 11 points, each with the band's two values" \
     [ "$(grep -cE '^point = ([^,]+, ){4}[^,]+$' "$tmp/cal.txt")" = 11 ]
@@ -193,18 +153,8 @@ if [ -x "$SA" ]; then
     # truth's eigen values exactly, so the fit returns the truth's parameters (1e-6).
     "$SIM" fit --bridge "$tmp/truth.ini" --history "$tmp/comm.jsonl" \
         --reference-history "$tmp/comm.jsonl" --output "$tmp/self.ini" >"$tmp/self.out" 2>&1
-    tap_check "--reference-history: self-reference gives back the file's parameters" "$PY" -c "
-import sys
-v = {}
-sec = ''
-for l in open(sys.argv[1]):
-    l = l.strip()
-    if l.startswith('['): sec = l
-    elif '=' in l and not l.startswith(';'):
-        k, x = [t.strip() for t in l.split('=', 1)]
-        v[sec + k] = x
-assert abs(float(v['[soil]k_n_m3']) / 19560000 - 1) < 1e-6, v['[soil]k_n_m3']
-assert abs(float(v['[deck]ei_nm2']) / 82560000000 - 1) < 1e-6, v['[deck]ei_nm2']" "$tmp/self.ini"
+    tap_check "--reference-history: self-reference gives back the file's parameters" \
+        truth_params_within 1e-6 "$tmp/self.ini"
     "$SIM" calibrate --bridge "$tmp/e2e.ini" --scour 0:4:0.5 | sed -n '/^\[calibration\]/,$p' \
         >"$tmp/band.conf"
     printf 'seed 9\nhealthy 5 h\nscour 2.0\nrun 3 h\n' >"$tmp/sc.scn"
