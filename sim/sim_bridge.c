@@ -25,6 +25,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "drivers/drv_ini.h"
 #include "drivers/drv_text.h"
 
 #if INI_HANDLER_LINENO
@@ -230,13 +231,7 @@ static int failf(struct parse *st, unsigned line, const char *sec, const char *k
         va_start(ap, fmt);
         vsnprintf(msg, sizeof(msg), fmt, ap);
         va_end(ap);
-        if (sec && key)
-            snprintf(st->err, st->errlen, "%s:%u: [%s] %s: %s", st->name, st->errline, sec, key,
-                     msg);
-        else if (sec)
-            snprintf(st->err, st->errlen, "%s:%u: [%s]: %s", st->name, st->errline, sec, msg);
-        else
-            snprintf(st->err, st->errlen, "%s:%u: %s", st->name, st->errline, msg);
+        drv_ini_format_error(st->err, st->errlen, st->name, st->errline, sec, key, msg);
     }
     return -EINVAL;
 }
@@ -252,15 +247,10 @@ static int known_section(const char *s, size_t len)
 static char *reader(char *str, int num, void *stream)
 {
     struct parse *st = stream;
-    if (!*st->pos || num < 3)
+    size_t len;
+    const char *s = num < 3 ? NULL : drv_ini_next_line(&st->pos, &st->lineno, &len);
+    if (!s)
         return NULL;
-    const char *s = st->pos;
-    const char *eol = strchr(s, '\n');
-    size_t len = eol ? (size_t)(eol - s) : strlen(s);
-    st->pos = eol ? eol + 1 : s + len;
-    st->lineno++;
-    if (len > 0 && s[len - 1] == '\r')
-        len--;
     while (len > 0 && isspace((unsigned char)*s)) {
         s++;
         len--;
@@ -548,7 +538,7 @@ static int handler(void *user, const char *section, const char *name, const char
         handle_key(st, k, value);
         return 1;
     }
-    failf(st, st->lineno, section[0] ? section : NULL, name,
+    failf(st, st->lineno, section[0] ? section : NULL, section[0] ? name : NULL,
           section[0] ? "unknown key" : "key outside any section");
     return 1;
 }

@@ -28,6 +28,7 @@
 
 #include "daemon/lib/scd_config_keys.h"
 #include "daemon/lib/scd_mqtt_util.h"
+#include "drivers/drv_ini.h"
 #include "drivers/drv_text.h"
 
 #if INI_HANDLER_LINENO
@@ -202,21 +203,16 @@ static void check_section_line(struct parse_state *st, const char *s, size_t n)
 static char *reader(char *str, int num, void *stream)
 {
     struct parse_state *st = stream;
-    if (!*st->pos || num < 3)
+    size_t len; /* without the CR of a CRLF file; inih would strip it anyway */
+    const char *s = num < 3 ? NULL : drv_ini_next_line(&st->pos, &st->lineno, &len);
+    if (!s)
         return NULL;
-    const char *s = st->pos;
-    const char *eol = strchr(s, '\n');
-    size_t len = eol ? (size_t)(eol - s) : strlen(s);
-    st->pos = eol ? eol + 1 : s + len;
-    st->lineno++;
 
     if (st->lineno == 1 && len >= 3 && (unsigned char)s[0] == 0xEF && (unsigned char)s[1] == 0xBB &&
         (unsigned char)s[2] == 0xBF) {
         s += 3; /* UTF-8 byte order mark */
         len -= 3;
     }
-    if (len > 0 && s[len - 1] == '\r')
-        len--; /* CRLF file; inih would strip it anyway */
     size_t limit = SCD_CONFIG_LINE_MAX;
     if ((size_t)num - 2 < limit)
         limit = (size_t)num - 2;

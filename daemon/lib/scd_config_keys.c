@@ -11,6 +11,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "drivers/drv_ini.h"
 #include "drivers/drv_text.h"
 
 int scd_config_key_find(const char *section, const char *name)
@@ -35,27 +36,14 @@ int scd_config_fail(const struct scd_config_msg *m, unsigned line, const char *s
 {
     if (!m->err || m->errlen == 0)
         return -EINVAL;
-    char where[64], what[2 * SCD_CONFIG_LINE_MAX + 64], text[1024];
-    where[0] = '\0';
-    if (m->file && line)
-        snprintf(where, sizeof(where), ":%u: ", line);
-    else if (m->file)
-        snprintf(where, sizeof(where), ": ");
-    if (section && key)
-        snprintf(what, sizeof(what), "[%s] %s: ", section, key);
-    else if (section)
-        snprintf(what, sizeof(what), "[%s]: ", section);
-    else if (key)
-        snprintf(what, sizeof(what), "%s: ", key);
-    else
-        what[0] = '\0';
+    char text[1024];
     va_list ap;
     va_start(ap, fmt);
     /* clang-analyzer 14 reports ap as uninitialised on some paths when analysing several
      * files in one run: a false positive (va_start is right above). */
     vsnprintf(text, sizeof(text), fmt, ap); // NOLINT(clang-analyzer-valist.Uninitialized)
     va_end(ap);
-    snprintf(m->err, m->errlen, "%s%s%s%s", m->file ? m->file : "", where, what, text);
+    drv_ini_format_error(m->err, m->errlen, m->file, line, section, key, text);
     return -EINVAL;
 }
 
