@@ -4,57 +4,38 @@
  * - on failure ret_cfg is untouched;
  * - on success the config validates, and print -> parse -> print is the identity (the second
  *   parse succeeds, gives an equal struct and the same text). */
-#include <errno.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "daemon/lib/scd_config.h"
+#include "tests/fuzz/fuzz_parse.h"
 
-static char *print(const struct scd_config *cfg)
+static int parse(const char *text, const char *name, void *ret, char *err, size_t errlen)
 {
-    char *buf = NULL;
-    size_t len = 0;
-    FILE *f = open_memstream(&buf, &len);
-    if (!f || scd_config_print(cfg, f) != 0)
-        abort();
-    fclose(f);
-    return buf;
+    return scd_config_parse_string(text, name, ret, err, errlen);
+}
+
+static int print(FILE *f, const void *cfg)
+{
+    return scd_config_print(cfg, f);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    char *text = malloc(size + 1);
-    if (!text)
-        return 0;
-    memcpy(text, data, size);
-    text[size] = '\0'; /* an embedded NUL ends the text, as for any C string */
-
-    static struct scd_config cfg, sentinel, back;
+    static struct scd_config cfg, back;
     char err[512];
-    memset(&cfg, 0x5A, sizeof(cfg));
-    memset(&sentinel, 0x5A, sizeof(sentinel));
-    err[0] = '\0';
-    int r = scd_config_parse_string(text, "fuzz.conf", &cfg, err, sizeof(err));
-    free(text);
-    if (r == -EINVAL) {
-        if (strncmp(err, "fuzz.conf:", 10) != 0 || memchr(err, '\0', sizeof(err)) == NULL)
-            abort();
-        if (memcmp(&cfg, &sentinel, sizeof(cfg)) != 0)
-            abort();
+    if (fuzz_parse(parse, data, size, "fuzz.conf", &cfg, sizeof(cfg), err, sizeof(err)) != 0)
         return 0;
-    }
-    if (r != 0)
-        abort();
     if (scd_config_validate(&cfg, err, sizeof(err)) != 0)
         abort();
-    char *t1 = print(&cfg);
+    char *t1 = test_print_string(print, &cfg);
     if (scd_config_parse_string(t1, "printed", &back, err, sizeof(err)) != 0)
         abort();
     if (!scd_config_equal(&cfg, &back))
         abort();
-    char *t2 = print(&back);
+    char *t2 = test_print_string(print, &back);
     if (strcmp(t1, t2) != 0)
         abort();
     free(t1);

@@ -32,16 +32,11 @@
 
 #include "daemon/lib/scd_config.h"
 #include "daemon/lib/scd_config_keys.h"
+#include "tests/unit/test_print_string.h"
 
-static char *print_to_string(const struct scd_config *cfg)
+static int config_print(FILE *f, const void *cfg)
 {
-    char *buf = NULL;
-    size_t len = 0;
-    FILE *f = open_memstream(&buf, &len);
-    assert_non_null(f);
-    assert_int_equal(scd_config_print(cfg, f), 0);
-    assert_int_equal(fclose(f), 0);
-    return buf;
+    return scd_config_print(cfg, f);
 }
 
 static const char *top_dir(void)
@@ -157,7 +152,7 @@ static void test_shipped_conf_is_defaults(void **state)
     if (r != 0)
         fail_msg("%s: %d %s", path, r, err);
     assert_true(scd_config_equal(&c, &def));
-    char *a = print_to_string(&def), *b = print_to_string(&c);
+    char *a = test_print_string(config_print, &def), *b = test_print_string(config_print, &c);
     assert_string_equal(a, b);
 
     /* Every key is an active line of the shipped file, with a comment above its block. */
@@ -562,12 +557,12 @@ static void roundtrip(const struct scd_config *c)
 {
     char err[512] = "";
     struct scd_config back;
-    char *t1 = print_to_string(c);
+    char *t1 = test_print_string(config_print, c);
     int r = scd_config_parse_string(t1, "printed", &back, err, sizeof(err));
     if (r)
         fail_msg("%d %s\n%s", r, err, t1);
     assert_true(scd_config_equal(c, &back));
-    char *t2 = print_to_string(&back);
+    char *t2 = test_print_string(config_print, &back);
     assert_string_equal(t1, t2);
     free(t1);
     free(t2);
@@ -725,7 +720,7 @@ static void test_roundtrip_every_key_changed(void **state)
     assert_int_equal(scd_config_welch_noverlap(&c), 250);
 
     /* Key by key, the printed value differs from the printed default. */
-    char *pc = print_to_string(&c), *pd = print_to_string(&def);
+    char *pc = test_print_string(config_print, &c), *pd = test_print_string(config_print, &def);
     char *sc = pc, *sd = pd, *lc, *ld;
     size_t keys = 0;
     while ((ld = next_key_line(&sd)) != NULL) {

@@ -19,6 +19,7 @@
 #include "sim/sim_bridge.h"
 #include "sim/sim_eigen.h"
 #include "sim/sim_model.h"
+#include "tests/unit/test_print_string.h"
 
 #ifndef SRCDIR
 #define SRCDIR "."
@@ -37,15 +38,9 @@ static void assert_params_equal(const struct sim_model_params *a, const struct s
     assert_memory_equal(&x, &y, sizeof(x)); /* no padding holes: doubles and ints only */
 }
 
-static char *write_string(const struct sim_bridge *b)
+static int bridge_write(FILE *f, const void *b)
 {
-    char *buf = NULL;
-    size_t len = 0;
-    FILE *f = open_memstream(&buf, &len);
-    assert_non_null(f);
-    assert_int_equal(sim_bridge_write(f, b), 0);
-    fclose(f);
-    return buf;
+    return sim_bridge_write(f, b);
 }
 
 static void test_paper_files_are_defaults(void **state)
@@ -117,7 +112,7 @@ static void test_round_trip(void **state)
     b.cov_log[3] = 0.25;
     b.chi2 = 0.123;
     b.n_observations = 4;
-    char *text = write_string(&b);
+    char *text = test_print_string(bridge_write, &b);
     char err[512];
     assert_int_equal(sim_bridge_parse_string(text, "rt", &back, err, sizeof(err)), 0);
     assert_params_equal(&back.p, &b.p);
@@ -129,7 +124,7 @@ static void test_round_trip(void **state)
     assert_int_equal(back.identified[0], 1);
     assert_int_equal(back.identified[1], 0);
     assert_true(back.chi2 == b.chi2);
-    char *text2 = write_string(&back);
+    char *text2 = test_print_string(bridge_write, &back);
     assert_string_equal(text, text2); /* text round trip */
     free(text);
     free(text2);
