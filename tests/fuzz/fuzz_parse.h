@@ -1,7 +1,7 @@
 /* The harness shared by the fuzz targets of the config-like text parsers (scourd.conf, bridge
  * files): the fuzzer's bytes as the text of a file, parsed, with the properties every such
- * parser promises on failure checked; test_print_string gives the printer's text for the
- * round trip. A broken property is an abort() (the fuzzer's crash). */
+ * parser promises on failure checked; and the round trip print -> parse -> print of what was
+ * parsed. A broken property is an abort() (the fuzzer's crash). */
 #ifndef FUZZ_PARSE_H
 #define FUZZ_PARSE_H
 
@@ -44,6 +44,24 @@ static int fuzz_parse(fuzz_parse_fn parse, const uint8_t *data, size_t size, con
         if (((const unsigned char *)ret)[i] != 0x5A)
             abort();
     return -EINVAL;
+}
+
+/* print -> parse -> print is the identity: obj's text parses (as the file name) into back,
+ * back equals obj by equal (when not NULL; nonzero: equal), and back prints the same text. */
+static void fuzz_roundtrip(fuzz_parse_fn parse, test_print_fn print, const void *obj, void *back,
+                           const char *name, int (*equal)(const void *a, const void *b))
+{
+    char err[512];
+    char *t1 = test_print_string(print, obj);
+    if (parse(t1, name, back, err, sizeof(err)) != 0)
+        abort();
+    if (equal && !equal(obj, back))
+        abort();
+    char *t2 = test_print_string(print, back);
+    if (strcmp(t1, t2) != 0)
+        abort();
+    free(t1);
+    free(t2);
 }
 
 #endif

@@ -7,7 +7,6 @@
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <string.h>
 
 #include "daemon/lib/scd_config.h"
 #include "tests/fuzz/fuzz_parse.h"
@@ -22,6 +21,11 @@ static int print(FILE *f, const void *cfg)
     return scd_config_print(cfg, f);
 }
 
+static int equal(const void *a, const void *b)
+{
+    return scd_config_equal(a, b);
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     static struct scd_config cfg, back;
@@ -30,15 +34,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     if (scd_config_validate(&cfg, err, sizeof(err)) != 0)
         abort();
-    char *t1 = test_print_string(print, &cfg);
-    if (scd_config_parse_string(t1, "printed", &back, err, sizeof(err)) != 0)
-        abort();
-    if (!scd_config_equal(&cfg, &back))
-        abort();
-    char *t2 = test_print_string(print, &back);
-    if (strcmp(t1, t2) != 0)
-        abort();
-    free(t1);
-    free(t2);
+    fuzz_roundtrip(parse, print, &cfg, &back, "printed", equal);
     return 0;
 }

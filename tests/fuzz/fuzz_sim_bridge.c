@@ -5,8 +5,6 @@
  * - on success write -> parse -> write is the identity (same text). */
 #include <stdint.h>
 #include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
 
 #include "sim/sim_bridge.h"
 #include "tests/fuzz/fuzz_parse.h"
@@ -27,13 +25,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     char err[512];
     if (fuzz_parse(parse, data, size, "fuzz.ini", &b, sizeof(b), err, sizeof(err)) != 0)
         return 0;
-    char *t1 = test_print_string(print, &b);
-    if (sim_bridge_parse_string(t1, "again.ini", &back, err, sizeof(err)) != 0)
-        abort();
-    char *t2 = test_print_string(print, &back);
-    if (strcmp(t1, t2) != 0)
-        abort();
-    free(t1);
-    free(t2);
+    fuzz_roundtrip(parse, print, &b, &back, "again.ini", NULL);
     return 0;
 }
