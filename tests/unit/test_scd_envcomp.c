@@ -75,6 +75,16 @@ static void window_in(struct trng *g, uint64_t k, double *t, double df, double d
     in->y[1] = log(0.0949) + BM1 * t[0] + BM2 * t[1] + SM * trng_normal(g) + log1p(dm);
 }
 
+/* A new model of p (a failed test if refused), and g seeded with seed. */
+static struct scd_envcomp *model_new(const struct scd_envcomp_params *p, struct trng *g,
+                                     uint64_t seed)
+{
+    struct scd_envcomp *e;
+    assert_int_equal(scd_envcomp_new(p, &e), 0);
+    trng_seed(g, seed);
+    return e;
+}
+
 static void train(struct scd_envcomp *e, struct trng *g, uint64_t *k)
 {
     struct scd_envcomp_output o;
@@ -108,10 +118,8 @@ static void test_coefficients_within_se(void **state)
     int within = 0, total = 0;
     double r2_min = 1.0;
     for (uint64_t seed = 1; seed <= 200; seed++) {
-        struct scd_envcomp *e;
-        assert_int_equal(scd_envcomp_new(&p, &e), 0);
         struct trng g;
-        trng_seed(&g, seed);
+        struct scd_envcomp *e = model_new(&p, &g, seed);
         uint64_t k = 0;
         train(e, &g, &k);
         const double truth[2][2] = {{BF1, BF2}, {BM1, BM2}};
@@ -149,10 +157,8 @@ static void test_scour_detected_swing_not(void **state)
     p.tau_s[1] = 3 * 3600.0;
     p.tau_s[2] = 12 * 3600.0;
     p.ridge = 0.01;
-    struct scd_envcomp *e;
-    assert_int_equal(scd_envcomp_new(&p, &e), 0);
     struct trng g;
-    trng_seed(&g, 7);
+    struct scd_envcomp *e = model_new(&p, &g, 7);
     uint64_t k = 0;
     train(e, &g, &k);
     const struct scd_envcomp_fit *f = scd_envcomp_get_fit(e, 0);
@@ -196,10 +202,8 @@ static void test_outside_range(void **state)
     (void)state;
     struct scd_envcomp_params p;
     params_default(&p, 2);
-    struct scd_envcomp *e;
-    assert_int_equal(scd_envcomp_new(&p, &e), 0);
     struct trng g;
-    trng_seed(&g, 3);
+    struct scd_envcomp *e = model_new(&p, &g, 3);
     uint64_t k = 0;
     train(e, &g, &k);
     const struct scd_envcomp_fit *f = scd_envcomp_get_fit(e, 0);
@@ -222,10 +226,8 @@ static void test_stuck_and_absurd(void **state)
     (void)state;
     struct scd_envcomp_params p;
     params_default(&p, 3);
-    struct scd_envcomp *e;
-    assert_int_equal(scd_envcomp_new(&p, &e), 0);
     struct trng g;
-    trng_seed(&g, 11);
+    struct scd_envcomp *e = model_new(&p, &g, 11);
     struct scd_envcomp_input in;
     struct scd_envcomp_output o;
     double t[3];
@@ -305,10 +307,8 @@ static void test_output_only(void **state)
     params_default(&p, 0);
     p.mode = SCD_ENVCOMP_AUTO;
     p.ridge = 0.01;
-    struct scd_envcomp *e;
-    assert_int_equal(scd_envcomp_new(&p, &e), 0);
     struct trng g;
-    trng_seed(&g, 5);
+    struct scd_envcomp *e = model_new(&p, &g, 5);
     struct scd_envcomp_output o;
     double zmax = 0.0;
     int caught = 0;
@@ -412,10 +412,8 @@ static void test_no_allocation(void **state)
     p.tau_s[1] = 3 * 3600.0;
     p.tau_s[2] = 12 * 3600.0;
     p.ridge = 0.01;
-    struct scd_envcomp *e;
-    assert_int_equal(scd_envcomp_new(&p, &e), 0);
     struct trng g;
-    trng_seed(&g, 13);
+    struct scd_envcomp *e = model_new(&p, &g, 13);
     struct scd_envcomp_input in;
     struct scd_envcomp_output o;
     double t[3];
