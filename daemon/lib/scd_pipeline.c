@@ -339,8 +339,9 @@ static void finish_window(struct scd_pipeline *p, bool complete)
     w.n_seg = p->nseg;
     w.seg = p->seg;
     size_t nv = 0;
-    double q[5][SCD_PIPELINE_MAX_SEG];
-    size_t nq[5] = {0};
+    /* per analysed segment: SV ratio, prominence, |MSR phase|, zeta, MSR of S3, f2, f3 */
+    double q[7][SCD_PIPELINE_MAX_SEG];
+    size_t nq[7] = {0};
     for (unsigned i = 0; i < p->nseg; i++) {
         const struct dsp_segment_result *r = &p->seg[i].r;
         if (!p->seg[i].analysed || !r->valid || p->seg[i].clipped)
@@ -355,12 +356,18 @@ static void finish_window(struct scd_pipeline *p, bool complete)
             q[3][nq[3]++] = r->zeta;
         if (isfinite(r->msr_s3))
             q[4][nq[4]++] = r->msr_s3;
+        if (isfinite(p->seg[i].f2_hz))
+            q[5][nq[5]++] = p->seg[i].f2_hz;
+        if (isfinite(p->seg[i].f3_hz))
+            q[6][nq[6]++] = p->seg[i].f3_hz;
     }
     w.sv_ratio_mean = mean_of(q[0], nq[0]);
     w.prominence_db_mean = mean_of(q[1], nq[1]);
     w.msr_phase_abs_mean = mean_of(q[2], nq[2]);
     w.zeta_mean = mean_of(q[3], nq[3]);
     w.msr_s3_mean = mean_of(q[4], nq[4]);
+    w.f2_hz_mean = mean_of(q[5], nq[5]);
+    w.f3_hz_mean = mean_of(q[6], nq[6]);
     double ts = 0;
     unsigned nt = 0;
     for (unsigned i = 0; i < NCH; i++)
@@ -369,19 +376,6 @@ static void finish_window(struct scd_pipeline *p, bool complete)
             nt++;
         }
     w.temp_c_mean = nt ? ts / nt : NAN;
-    double t23[2][SCD_PIPELINE_MAX_SEG];
-    size_t n23[2] = {0, 0};
-    for (unsigned i = 0; i < p->nseg; i++) {
-        const struct scd_pipeline_seg *sg = &p->seg[i];
-        if (!sg->analysed || !sg->r.valid || sg->clipped)
-            continue;
-        if (isfinite(sg->f2_hz))
-            t23[0][n23[0]++] = sg->f2_hz;
-        if (isfinite(sg->f3_hz))
-            t23[1][n23[1]++] = sg->f3_hz;
-    }
-    w.f2_hz_mean = mean_of(t23[0], n23[0]);
-    w.f3_hz_mean = mean_of(t23[1], n23[1]);
     double temps[NCH];
     for (unsigned i = 0; i < NCH; i++)
         temps[i] = p->node[i].temp_c;
