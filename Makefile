@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # scourwatch: top-level build.
 #
 # Layout (see README.md): one static library per folder (drivers -> libdrv.a, dsp -> libdsp.a,

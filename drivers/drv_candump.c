@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* candump log line reader and writer; the format and error codes are in drv_candump.h. */
 #include "drivers/drv_candump.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* candump log lines: reader and writer (pure functions over strings; drv_candump_write puts a
  * line on a stdio stream).
  *

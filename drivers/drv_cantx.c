@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* drv_cantx: paced CAN_RAW transmit socket (see drv_cantx.h). */
 #include "drivers/drv_cantx.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* drv_cantx: the transmit side of SocketCAN: a CAN_RAW socket bound to one interface that sends
  * frames (classic and, when enabled, CAN FD), paced against CLOCK_MONOTONIC. Used by the
  * simulator to put its frames on a bus; the receive side is the socketcan input driver

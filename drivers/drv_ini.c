@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* drv_ini: the line reader and the error layout of the INI-like file readers (see drv_ini.h). */
 #include "drivers/drv_ini.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* drv_ini: what the project's INI-like file readers share (the daemon's scourd.conf in
  * daemon/lib/scd_config, the simulator's bridge files in sim/sim_bridge), both of which feed
  * inih's ini_parse_stream from a string: taking the next line of the text, and the one layout

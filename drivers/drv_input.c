@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Input driver dispatch; see drv_input.h. */
 #include "drivers/drv_input_impl.h"
 

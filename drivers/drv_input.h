@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Input drivers: where CAN frames come from. One small interface (chrony's refclock pattern: an
  * opaque instance and a table of functions), one short file per driver:
  *   socketcan  drv_socketcan.c  a CAN_RAW socket on an interface (classic and FD frames)

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Internal to drivers/: the instance and the driver table behind drv_input.h. */
 #ifndef DRV_INPUT_IMPL_H
 #define DRV_INPUT_IMPL_H

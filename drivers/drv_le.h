@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* drv_le: little-endian byte order, the one copy for the CAN protocol (drv_proto) and any other
  * binary format of the project (the daemon's outbox records). Byte i holds bits 8i .. 8i+7.
  * p points to at least 2, 3, 4 or 8 bytes; no alignment needed. */

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* CAN wire protocol v1 codec; see drv_proto.h and drivers/README.md for the byte layout. */
 #include "drivers/drv_proto.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* CAN wire protocol v1: encode/decode of sample and status frames (pure functions, no I/O).
  *
  * The byte-level tables are in drivers/README.md; this header is the API contract shared by the

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* replay input driver: a candump log (drv_candump.h) from a file or standard input. Lines are
  * split from a fixed buffer (no allocation after open); a line the parser rejects is counted,
  * with its number and error, and skipped; an overlong line is skipped up to its newline.

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Per-node sequence unwrap and frame classification; see drv_seq.h for the classes. */
 #include "drivers/drv_seq.h"
 

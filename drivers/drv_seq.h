@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Per-node sequence tracking: unwraps the wire sample index of each sample frame (u16 seq of a
  * classic frame, u32 index of an FD frame) into a 64-bit global sample index, and classifies the
  * frame. Status frames (u32 full sample counter) resynchronise the unwrap and reveal reboots.

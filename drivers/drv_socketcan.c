@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* socketcan input driver: a CAN_RAW socket bound to one interface, exact-ID filters for the
  * configured nodes' sample and status frames, all error classes, kernel receive timestamps
  * (SO_TIMESTAMP), the socket's drop counter (SO_RXQ_OVFL) and batched receive (recvmmsg).

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* drv_text: numbers and durations from text, one set of rules (see drv_text.h). */
 #include "drivers/drv_text.h"
 

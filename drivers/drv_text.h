@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* drv_text: the one set of rules for numbers and durations written by people (command-line
  * options, scenario files, temperature specs, configuration values). Pure functions, no
  * allocation, independent of the program's locale.

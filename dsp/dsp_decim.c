@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Integer decimation: Blackman-windowed sinc FIR, evaluated only at the kept output samples. */
 #include <math.h>
 #include <stdlib.h>

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Integer decimation with an anti-alias FIR filter.
  *
  * Filter: linear-phase windowed-sinc (Blackman), 64*q + 1 taps, cut-off (-6 dB) at 0.45 * fs_out

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* EFDD: SDOF bell around a peak -> inverse FFT -> correlation function -> log decrement. */
 #include <complex.h>
 #include <fftw3.h>

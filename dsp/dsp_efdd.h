@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Enhanced FDD: damping ratio (and frequency) from the first singular value around a peak.
  *
  * The "SDOF bell": lines around the peak whose first singular vector has MAC >= mac_threshold

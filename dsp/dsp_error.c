@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Messages for dsp error codes and invalid-segment reasons. */
 #include <string.h>
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* dsp error codes and invalid-segment reasons.
  *
  * Every dsp function returns 0 (or a count) on success and a negative errno on failure:

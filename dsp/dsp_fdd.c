@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* FDD: decomposition of the cross-PSD matrix line by line (LAPACK, column-major, into the
  * workspaces made here: nothing is allocated per line), peaks of the first singular value, MAC.
  * LAPACK's routines are called directly (lapack.h), not through LAPACKE: its column-major

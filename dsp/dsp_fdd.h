@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Frequency Domain Decomposition: singular values and first singular vector per frequency line
  * of a cross-PSD matrix, peak search with sub-line refinement, Modal Assurance Criterion.
  *

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* One segment: validate and copy -> decimate -> Welch -> FDD over the band -> peak -> MSR,
  * quality, EFDD. All memory comes from dsp_segment_new. */
 #include <complex.h>

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* One-call analysis of one segment (the object the daemon and scour-analyze use):
  * samples [n x nch] -> (optional decimation) -> Welch cross-PSD -> FDD over the search band ->
  * mode peak -> frequency, MSR, S3/S2, quality figures, (optional) EFDD damping.

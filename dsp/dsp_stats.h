@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Statistics of per-segment estimates over a window: mean, sample standard deviation, COV and
  * count, invalid segments excluded and counted. Welford's update (numerically stable). No
  * allocation; the accumulator is a plain struct. */

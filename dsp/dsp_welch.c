@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Welch cross-PSD matrix: one r2c FFT per channel and block (one FFTW "many" plan over the
  * channels), then the upper triangle of X X^H accumulated per line, the lower filled by symmetry.
  */

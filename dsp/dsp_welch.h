@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Welch cross-power-spectral-density matrix for nch channels (FFTW, plans made once).
  *
  * Convention: G[k][i][j] = 2 / (fs * sum(w^2)) * mean over blocks of X_i(f_k) * conj(X_j(f_k)),

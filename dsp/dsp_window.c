@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Data windows (periodic, as scipy.signal.get_window with fftbins=True). */
 #include <errno.h>
 #include <math.h>

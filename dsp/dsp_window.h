@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Data windows for Welch averaging. */
 #ifndef DSP_WINDOW_H
 #define DSP_WINDOW_H

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* bridge-sim fit: model updating from commissioning measurements (sim/sim_fit.h).
  *
  *   bridge-sim fit --bridge FILE (--measured FILE | --history FILE) --output FILE

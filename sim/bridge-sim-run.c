@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* bridge-sim run: model -> response (sim_dyn) -> sensor noise -> CSV / candump / SocketCAN.
  * Output is streamed: memory does not grow with the duration (the only buffer is the SNR
  * calibration window, 100 s by default).

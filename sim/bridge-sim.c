@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* bridge-sim: the finite-element bridge simulator (sim/bridge-model.md).
  *
  * Subcommands: modes, sweep, calibrate (eigen analysis, in this file) and run (time series;

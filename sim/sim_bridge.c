@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_bridge: reading and writing bridge description files (sim_bridge.h).
  *
  * One table (keys[]) drives reading, range checks and writing, so that what is written reads

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_bridge: bridge description files (sim/bridge-model.md, "Bridge description files").
  *
  * An INI file (the syntax of scourd.conf: [section], key = value, ';' or '#' comments) that

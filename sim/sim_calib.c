@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_calib: calibration curve and its band from a fitted bridge (sim_calib.h). */
 #include "sim/sim_calib.h"
 

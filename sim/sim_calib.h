@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_calib: the scour calibration curve of a bridge (MSR and sway frequency against pier
  * scour depth) and its uncertainty band from a fitted bridge file (sim_bridge.h [fitted]).
  *

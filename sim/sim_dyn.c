@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_dyn: model + integrator + loads -> sensor accelerations; see sim_dyn.h. */
 #include "sim/sim_dyn.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_dyn: the bridge's response in time: model (sim_model.h) + integrator (direct
  * Wilson-theta, sim_wilson.h, or modal superposition, sim_modal.h) + loads (ambient, sim_load.h;
  * truck over a road profile, sim_truck.h, sim_road.h), producing the accelerations at S1, S2, S3.

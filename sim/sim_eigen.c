@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_eigen: lowest modes of the banded bridge model with LAPACKE (see sim_eigen.h). */
 #include "sim/sim_eigen.h"
 

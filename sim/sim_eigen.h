@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_eigen: the lowest modes of a sim_model, K phi = omega^2 M phi (generalised symmetric).
  *
  * Three LAPACKE paths on the same model:

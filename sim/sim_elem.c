@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_elem: 2D Euler-Bernoulli frame element and axial spring (see sim_elem.h). */
 #include "sim/sim_elem.h"
 

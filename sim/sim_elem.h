@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_elem: element matrices of the bridge model.
  *
  * 2D Euler-Bernoulli frame element, 2 nodes x (u, v, theta): DOF order

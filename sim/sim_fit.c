@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_fit: Levenberg-Marquardt model updating on the eigen analysis (sim_fit.h). */
 #include "sim/sim_fit.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_fit: model updating. Adjusts the [fit] parameters of a bridge file (sim_bridge.h) so that
  * the model's modal quantities match measured ones, and says how well the data pin each.
  *

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_load: xoshiro256+ streams, ziggurat normals, ambient white-noise load. */
 #include "sim/sim_load.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_load: seeded random streams and the ambient load of sim/bridge-model.md ("Loads and noise").
  *
  * Generator: xoshiro256+ (Blackman & Vigna) whose 256-bit state is filled by splitmix64 from

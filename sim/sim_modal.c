@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_modal: modal superposition with batched load projection; see sim_modal.h. */
 #include "sim/sim_modal.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_modal: modal superposition on the first m mass-normalised modes (phi' M phi = 1) with
  * Rayleigh damping C = c_m M + c_k K, so mode k obeys
  *     eta_k'' + (c_m + c_k w_k^2) eta_k' + w_k^2 eta_k = g_k(t) = phi_k' r(t).

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_model: nodes, members, soil springs, scour, temperature and banded assembly of the bridge
  * model of sim/bridge-model.md (see sim_model.h for the conventions). */
 #include "sim/sim_model.h"

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_model: the finite-element model of the two-span integral bridge (sim/bridge-model.md).
  *
  * A 2D frame (x along the bridge to the right, y up, rotations counter-clockwise) of

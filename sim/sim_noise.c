@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_noise: SNR-scaled white sensor noise and CAN-scale quantisation. */
 #include "sim/sim_noise.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_noise: sensor noise at a given SNR and quantisation to the CAN scale
  * (sim/bridge-model.md, "Loads and noise"; drivers/README.md, the CAN protocol).
  *

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_output: CSV rows and protocol v1 framing. */
 #include "sim/sim_output.h"
 

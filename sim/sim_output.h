@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_output: where the simulated sensor samples go: CSV, or CAN frames (protocol v1 through the
  * drivers' codec, drivers/drv_proto.h) handed to a frame consumer; the consumers that write a
  * candump log (drv_candump_write) or send to a SocketCAN interface (drv_cantx) are in drivers/.

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_progress: the status line of a long simulation (formatting only). */
 #include "sim/sim_progress.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_progress: the status line of a long simulation ("42.1 %  3600.0 / 86400.0 s  x 812 real
  * time  elapsed 0:00:04  ETA 0:01:42"), for bridge-sim run and the detection study.
  *

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_road: ISO 8608 sum-of-cosines road profile. */
 #include "sim/sim_road.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_run: warm-up, load case or scenario timeline on a sim_dyn (see sim_run.h). */
 #include "sim/sim_run.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_run: the executor of a simulated record, shared by bridge-sim run and the detection study:
  * a warm-up (simulated, not output), then one segment of a load case or the timeline of a
  * scenario (sim_scenario.h: seeds, loads, state changes, runs and ramps) on a sim_dyn, the

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_scenario: line-based timeline parser; see sim_scenario.h for the format. */
 #include "sim/sim_scenario.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_scenario: a timeline of bridge states and loads in a small line-based text format
  * (documented with examples in sim/README.md, "Scenario files").
  *

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_thermo: node temperature sensors: offset, noise, quantisation (see sim_thermo.h). */
 #include "sim/sim_thermo.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_thermo: the temperature sensor of a CAN node, for the status frames' temp_centi
  * (drivers/drv_proto.h): what the node would measure at its mounting, with a realistic error.
  *

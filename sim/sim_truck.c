@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_truck: 4-DOF truck, Wilson-theta, for the vehicle-bridge interaction. */
 #include "sim/sim_truck.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_truck: the two-axle, 4-DOF truck of sim/bridge-model.md (Table 2) and its time stepping
  * for the iterative vehicle-bridge interaction.
  *

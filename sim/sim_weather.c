@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_weather: daily air cycle, seeded drift of the daily mean, first-order member lags
  * (see sim_weather.h for the model and its defaults). */
 #include "sim/sim_weather.h"

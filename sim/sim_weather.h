@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_weather: air temperature over days and the effective temperature of each member that
  * follows it (sim/bridge-model.md, "Weather"), for the `weather` scenario directive and
  * `bridge-sim run --weather`.

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_wilson: Wilson-theta on banded matrices; see sim_wilson.h for the formulation. */
 #include "sim/sim_wilson.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_wilson: Wilson-theta time integration of M a + C v + K u = r(t) on symmetric banded
  * matrices (sim/bridge-model.md, "Geometry and members"), with Rayleigh damping C = c_m M + c_k K.
  *

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # Runs each libFuzzer target in $1/fuzz for $2 seconds on a scratch copy of its seed corpus
 # (tests/fuzz/corpus/<target>/), and prints the number of executions of each.
 set -u

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # run-parallel.sh [N]: the `make check-parallel` runner. N (default 2) copies of the whole suite
 # run at the same time on this machine, each in a fresh clone of its own, as two developers'
 # checkouts would: tests must not collide with another run (ports, addresses, paths, the vcan

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # Runs every unit test binary ($BUILD/tests/test_*) and every integration script
 # (tests/integration/test_*.sh), collects their TAP output, and ends with the summary line
 # "N passed, N failed, N skipped". Exit status is non-zero if anything failed or crashed.

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # valgrind's memcheck on the end-to-end replay (issue 6): scourd reads a candump log of a known
 # tone (tests/lib/tonelog.py: 5 windows, scour in the last two) and publishes to a real mosquitto;
 # then scour-analyze --candump runs the same log. Both must finish with no memcheck error and no

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scour-analyze --candump FILE [-c scourd.conf]: scourd's pipeline offline. The log is read by
  * the replay driver and every frame goes through scd_pipeline, the code scourd runs, so the
  * windows printed here are the windows scourd publishes for the same log. */

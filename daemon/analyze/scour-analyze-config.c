@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scour-analyze: the configuration of an analysis. It starts from scourd's defaults or from the
  * file given by -c, and the command-line options set keys of it (--segment is
  * [analysis] segment_s, ...). The options are not applied to the struct here: the effective

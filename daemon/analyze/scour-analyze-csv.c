@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scour-analyze --csv FILE: a CSV record through scourd's pipeline. The rows go in at the
  * sample level (scd_pipeline_samples), so segments, windows, the FDD, the decision and the
  * window JSON are scourd's; the configuration is scourd's (defaults or -c) with the options'

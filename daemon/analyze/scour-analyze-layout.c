@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scour-analyze: text on the figures with its box known. PLplot draws text but does not say how
  * large it is (plstrl is internal), so the figures place their labels through these functions,
  * which estimate each text's box from the DejaVu Sans advance widths (cairo's default sans face)

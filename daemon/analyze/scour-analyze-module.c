@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scour-analyze: the plotting module, found and loaded when a plot is asked for
  * (scour-analyze.h, "the plotting module"). PLplot and the libraries it brings (12 of the
  * program's 26 shared objects) cost every run their loading, plot or not; with the figures in

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scour-analyze: the per-segment and mode lines of the CSV analysis, as an aligned table or JSON
  * lines (jansson; NaN becomes null). The window lines are scour-analyze-report.c's. */
 #include <complex.h>

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scour-analyze: the singular value diagram (PLplot; PNG, SVG or PDF by the file name): every
  * singular value spectrum on a log scale ((m/s^2)^2/Hz) against frequency, the search band's
  * edges dashed and labelled, the picked peak marked and labelled, as the SVD diagram of the

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scour-analyze: CSV records. The file is read in large blocks and every field is converted
  * by sa_parse_number in place (no line copies, no splitting); most of a CSV analysis used to be
  * strtod and getline. The time column, when there is one, fixes the rate and the row of each

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scour-analyze: the windows of the pipeline as scourd reports them, for both inputs. JSON lines
  * are scd_report_window's and scd_report_alert's (the MQTT payloads' builders, without the
  * outbox's msg_id); the table has one line per window and one per raised or cleared alert. */

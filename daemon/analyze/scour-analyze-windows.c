@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scour-analyze --windows FILE --plot OUT: the monitoring record as the method's paper draws
  * its temperature and scour figures: the window means of f and MSR (with their segment standard
  * deviations) against time, coloured by class, the commissioning baseline and the minimum

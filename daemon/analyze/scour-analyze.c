@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scour-analyze: the analysis of scourd, offline, on a recorded file.
  *
  *   scour-analyze --csv FILE [--fs HZ] [--columns 1,2,3] [ANALYSIS OPTIONS] [-c scourd.conf]

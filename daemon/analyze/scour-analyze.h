@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scour-analyze (program-internal): scourd's analysis offline, on recorded files. There is one
  * analysis path: a CSV record and a candump log both go through scd_pipeline (the CSV's rows
  * at the sample level, scd_pipeline_samples; the log's frames as scourd gets them) with a

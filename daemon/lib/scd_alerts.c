@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The retained document of the active alerts; see scd_alerts.h. */
 #include "daemon/lib/scd_alerts.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_alerts: the retained document of every active alert, published on <base>/alerts (see
  * scd_mqtt.h), and the policy that builds it. A subscriber that connects at any time reads the
  * whole alert state from this one retained message; the <base>/alert topic is the event stream

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Aligner and segmenter on sample-index time; see scd_align.h. */
 #include "daemon/lib/scd_align.h"
 

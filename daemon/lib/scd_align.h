@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Aligner and segmenter: puts the per-node sample streams side by side on the common sample
  * index (all nodes sample on one bus clock; drivers/README.md) and cuts them into segments of
  * seg_len samples, numbered on sample-index time: segment s covers [s * seg_len, (s + 1) * seg_len)

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_cmd: rate limit and log summary of commands (see scd_cmd.h). */
 #include "daemon/lib/scd_cmd.h"
 

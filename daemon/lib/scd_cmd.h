@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_cmd: the pure parts of scourd's command policy (scourd(8), COMMANDS): the rate limit and
  * the one-line summary of a command body for the log. No I/O, no logging, no clock of its own:
  * the caller passes CLOCK_MONOTONIC milliseconds.

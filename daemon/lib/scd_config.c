@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_config: reading (inih), printing and validating the daemon configuration.
  *
  * Line numbers. inih reports a line number to the handler only when the LIBRARY was built with

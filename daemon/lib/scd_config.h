@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_config: the daemon's configuration (INI, parsed with inih).
  *
  * One struct holds every key of scourd and scour-analyze. scd_config_defaults() fills it with the

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_config_check: the whole-config check (every key's range, the calibration curve and the
  * constraints between keys). */
 #include <errno.h>

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_config_doc: the documentation generated from the key table: the shipped config file
  * (etc/scourd.conf, `scourd --config-template`) and the key reference of scourd.conf(5). */
 #include <errno.h>

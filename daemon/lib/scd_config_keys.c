@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_config_keys: the key table, defaults, value parsing and formatting. */
 #include "daemon/lib/scd_config_keys.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_config_keys: the table of every config key (internal to scd_config*.c).
  *
  * One row per key (scd_config_table.c): section, name, type, where it lives in struct

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_config_table: the one table of configuration keys.
  *
  * Each row is everything known about a key: section, name, type, where it lives in struct

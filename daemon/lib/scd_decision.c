@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_decision: the decision engine (see scd_decision.h for the rules). */
 #include "daemon/lib/scd_decision.h"
 #include "daemon/lib/scd_depth.h"

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_decision: the decision engine (daemon/lib/README.md, "Decision engine").
  *
  * Pure logic: no I/O, no logging, no dependency on dsp/ or MQTT code. One call per 1000 s window

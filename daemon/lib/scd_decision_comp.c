@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_decision_comp: the decision engine's use of the compensation model (scd_envcomp): the
  * step of the model with each window and the compensated changes of the pooled current sample
  * (the rules: scd_decision.h, "Compensation"). */

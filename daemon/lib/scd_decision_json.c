@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_decision_json: the engine state to and from JSON (jansson).
  *
  * Format (version 1), one object, every key required, no other keys:

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_decision_state: the engine's internal state, shared by scd_decision.c (logic) and
  * scd_decision_json.c (persistence). Not for other modules: use scd_decision.h. */
 #ifndef SCD_DECISION_STATE_H

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_decision_stats: summaries, incomplete beta, Student-t, Welch test (see the header). */
 #include "daemon/lib/scd_decision_stats.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_decision_stats: the statistics under the decision engine (scd_decision.h).
  *
  * Sample summaries that pool exactly, the regularised incomplete beta function, the Student-t

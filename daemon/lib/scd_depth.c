@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_depth: depth interval from a calibration curve with a band (scd_depth.h). */
 #include "daemon/lib/scd_depth.h"
 

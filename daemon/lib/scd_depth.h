@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_depth: the interval of a scour depth read from a calibration curve with an uncertainty
  * band (bridge-sim calibrate --bridge FITTED writes the band as the 4th and 5th values of each
  * [calibration] point).

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_envcomp: environmental compensation (see scd_envcomp.h for the model). */
 #include "daemon/lib/scd_envcomp.h"
 #include "daemon/lib/scd_envcomp_state.h"

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_envcomp: environmental compensation of the window means (issue 11, part 2).
  *
  * Learns, during commissioning, how the window means of f1 and of the MSR move with the

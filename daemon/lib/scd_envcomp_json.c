@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_envcomp_json: the compensation state to and from JSON, and the health summary (jansson).
  *
  * State (version 1), every key required:

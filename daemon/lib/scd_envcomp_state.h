@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_envcomp_state: the internal state of scd_envcomp, shared by scd_envcomp.c (the numbers)
  * and scd_envcomp_json.c (persistence and the health summary). Not for other modules. */
 #ifndef SCD_ENVCOMP_STATE_H

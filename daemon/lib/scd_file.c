@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_file: atomic replace, whole-file read and setting files aside (see scd_file.h). */
 #include "daemon/lib/scd_file.h"
 

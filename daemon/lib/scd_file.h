@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_file: small, crash-safe file primitives for the state directory (daemon/lib/README.md, "MQTT
  * publisher, outbox and state directory" runtime": written atomically, a corrupt file is set aside,
  * never silently trusted).

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_mqtt: libmosquitto client driven from the owner's event loop, publishing through the outbox
  * (see scd_mqtt.h for topics, session, security and loop contract). */
 #include "daemon/lib/scd_mqtt.h"

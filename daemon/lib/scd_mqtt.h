@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_mqtt: the MQTT publisher (README.md, "MQTT topics and payloads"), over libmosquitto, with the
  * on-disk outbox.
  *

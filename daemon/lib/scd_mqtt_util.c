@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_mqtt_util: pure helpers of the MQTT publisher (see scd_mqtt_util.h). */
 #include "daemon/lib/scd_mqtt_util.h"
 

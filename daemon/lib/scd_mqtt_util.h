@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_mqtt_util: the pure helpers of the MQTT publisher (internal to daemon/lib/scd_mqtt.c and its
  * tests): error mapping, name and topic checks, the password file, the "msg_id" rewrite. */
 #ifndef SCD_MQTT_UTIL_H

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_outbox: append-only, CRC-checked record log with a persisted acknowledgement head
  * (see scd_outbox.h for the format and the rules). */
 #include "daemon/lib/scd_outbox.h"

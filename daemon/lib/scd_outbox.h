@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_outbox: the on-disk MQTT outbox (README.md, "MQTT topics and payloads": no loss across broker
  * outages and daemon restarts).
  *

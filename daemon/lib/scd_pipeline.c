@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The monitoring pipeline without the network; see scd_pipeline.h. */
 #include "daemon/lib/scd_pipeline.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_pipeline: the monitoring pipeline without the network, shared by scourd and
  * scour-analyze --candump so that the two can never disagree:
  *

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* JSON documents of the pipeline's results; see scd_report.h. */
 #include "daemon/lib/scd_report.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_report: the JSON documents of the pipeline's results (jansson), one builder per message
  * kind, used by scourd (MQTT payloads) and by scour-analyze (--json lines) alike, so that the two
  * print identical windows for one log. Field reference: daemon/README.md, "Messages".

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_resolve: getaddrinfo in a detached thread, polled by its owner (see scd_resolve.h). */
 #include "daemon/lib/scd_resolve.h"
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_resolve: a host-name lookup that never blocks the caller. getaddrinfo(3) runs in a
  * detached thread of its own; the owner polls for the answer from its event loop (the MQTT tick)
  * and may walk away from a lookup that hangs (a DNS server that does not answer costs

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_state: the state directory: versioned JSON documents and the window history
  * (see scd_state.h). */
 #include "daemon/lib/scd_state.h"

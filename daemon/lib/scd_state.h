@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_state: the daemon's state directory (daemon/lib/README.md).
  *
  * Layout of the directory (systemd's StateDirectory=, default /var/lib/scourd):

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scourd's logging: scourd_logf() for every message of the program (scourd.h says where a
  * message goes and in which form).
  *

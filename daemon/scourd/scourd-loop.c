@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scourd's event loop (sd-event): one thread, no blocking calls except the analysis of one
  * closed segment at a time.
  *

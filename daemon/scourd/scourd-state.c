@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scourd: which state directory to use (scourd(8) "STATE DIRECTORY"). scourd never creates the
  * service's directory: systemd does (StateDirectory=), so that a trial run as root cannot leave a
  * /var/lib/scourd with a simulated baseline behind for a later scourd.service to pick up. */

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scourd: the scour monitoring daemon. Options and configuration; the logging is in
  * scourd-log.c, the loop in scourd-loop.c. See scourd(8) and daemon/README.md. */
 #include "daemon/scourd/scourd.h"

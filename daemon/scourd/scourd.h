@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scourd: the program's own parts (not in libscd.a): command line, logging and the event loop.
  * scourd.c holds main and options; scourd-log.c the logging; scourd-loop.c the sd-event loop
  * that ties the input driver, the pipeline, the MQTT publisher and the state directory

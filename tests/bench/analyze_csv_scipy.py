@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 """Baseline for bench_analyze_csv: scour-analyze --csv's job done with numpy/scipy (Debian
 python3-numpy, python3-scipy): read a bridge-sim CSV (t_s,s1_ms2,s2_ms2,s3_ms2) with
 numpy.loadtxt (numpy's own C reader, its fastest), then per 100 s segment the Welch cross-PSD

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Detection-performance study (issue 8): how early scour is caught and how rarely a false alarm
  * is raised, measured by driving the real code: the simulator (sim_model, sim_dyn with modal
  * superposition, ambient load, sim_noise at an SNR, sim_quantize to the CAN scale), the daemon's

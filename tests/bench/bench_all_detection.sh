@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # Detection-performance study (issue 8; results and method in tests/bench/DETECTION.md).
 #
 # `make bench` runs this in the quick mode: small segment pools (about 1500 simulated 100 s

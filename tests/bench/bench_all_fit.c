@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* bench_all_fit: the model-updating study of issue 16 ("your bridge, not the paper's").
  *
  * For each case (seeded): a synthetic "real" bridge, 22 m spans, its soil stiffness (soil_k)

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Loss study (issue 14): what lost CAN frames do to f, the MSR and scour detection, and which
  * gap policy of the daemon keeps them closest to the lossless figures. It reuses the detection
  * study (bench_all_detection.c, included below: the same simulator set-up, segment pools, worker

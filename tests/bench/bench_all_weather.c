@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The detection study under weather (issue 11, part 3): healthy bridges for 30 days, scour at a
  * random time of day, and the robustness cases, through the real decision engine for three
  * [compensation] modes on the same windows (off = the engine before compensation, covariates,

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # The whole job of scour-analyze --csv on one 1000 s window of a bridge-sim CSV (100 001 lines:
 # t_s and three channels at 100 Hz): read, analyse (scourd's pipeline: segments, FDD, decision),
 # print the JSON lines. Baseline in the same run: numpy/scipy doing the same job

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Benchmark: one 1000 s window, 3 channels at 100 Hz, 10 segments of 100 s through dsp_segment
  * (Welch Hann 2048 / overlap 1024 / nfft 8192, FDD over 0.8-3 Hz, MSR, EFDD), as DESIGN.md's
  * prototype. Prints the time per window (median of repeats) for both LAPACK solvers, the

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # One 1000 s window (3 channels, 100 Hz, 10 segments of 100 s): dsp_segment in C against
 # scipy.signal.csd + numpy.linalg.svd doing the same computation on the same record, in the same
 # run. Prints both CPU times per window and their ratio, checks that both give the same f and MSR

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* bench_scd_compensation: the study of the temperature compensation's operating point (issue 11,
  * part 2), on synthetic windows through the real decision engine (scd_decision with
  * scd_pipeline_decision_params of the default config, [compensation] mode set per column).

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* bench_scd_envcomp: the CPU the temperature compensation adds to a window, against the
  * window's analysis (issue 11: target < 10 %).
  *

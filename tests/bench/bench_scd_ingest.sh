@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # Replay ingest of the daemon's pipeline (issue 5): decode, align, segment, analyse, decide.
 # A bridge-sim log of HOURS hours (3 nodes at 100 Hz, SNR 20, classic CAN: 150 sample frames/s
 # plus 3 status frames/s) goes through

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # Soak of the whole daemon (issue 14): HOURS simulated hours of bridge-sim frames piped into
 # `scourd --replay - --speed SPEED` (a pipe, as from a live recorder), publishing to a real
 # mosquitto that is stopped and restarted every RESTART_S seconds, with a SIGHUP every HUP_S

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Eigen analysis benchmark: the full sweep of issue 3 (11 scour depths 0..5 m x 2 temperature
  * states T0, T_k; model state change + the lowest 6 modes each) with the default solver
  * (subspace iteration on the banded Cholesky factor), target under 1 s; and one solve of the

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Benchmark: 1000 s of ambient response at 100 Hz, three sensor channels, the full bridge model
  * (675 free DOFs, kd = 8): direct Wilson-theta and modal superposition (32 modes, batched
  * projection of the per-DOF load, and the covariance-equivalent modal load), wall and CPU time of

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # bridge-sim integration benchmark with its same-run baseline: the C integrators
 # ($BUILD/bench/bench_sim_integrate: 1000 s of ambient response, direct Wilson-theta and modal)
 # against tests/bench/sim_wilson_scipy.py, the same banded Wilson-theta in numpy/scipy (dsbmv +

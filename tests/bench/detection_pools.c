@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The detection studies' common part (included by bench_all_detection.c and, through it or
  * directly, by the other bench_all_* studies; not a program of its own): the simulator set-up,
  * the sensors' noise and quantiser, the daemon's segment analysis, the segment-pool records and

@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 """Baseline for bench_dsp_fdd: the same computation with scipy/numpy (Debian python3-scipy).
 
 For each of the 10 segments of 100 s (3 channels, 100 Hz): the Welch cross-PSD matrix with

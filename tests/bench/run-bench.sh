@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # Runs every benchmark: $BUILD/bench/bench_* binaries, then tests/bench/bench_*.sh scripts.
 # Each prints its own figures and its ratio against a baseline measured in the same run.
 set -u

@@ -1,4 +1,6 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 """Baseline for bench_scd_ingest.sh: the least a replay must do, in plain Python: read every
 candump line, split it, unhex the payload and unpack the protocol v1 samples (u16 seq and two
 signed 24-bit values) of each sample frame. No alignment, no analysis. Prints frames/s."""

@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 """Baseline for bench_sim_integrate: the same banded Wilson-theta integration in numpy/scipy.
 
 Reads the matrices dumped by `bench_sim_integrate --dump DIR` (LAPACK upper band storage,

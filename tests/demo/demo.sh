@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # make demo: the whole pipeline on its embedded defaults, end to end, for two scenarios:
 #   bridge-sim (standard scenario: healthy, 2 m scour, warm spell, refilling; SNR 20)
 #     -> CAN frames (vcan0 where the kernel has CAN, else a candump pipe into the replay driver)

@@ -1,4 +1,6 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 """make demo: turns `mosquitto_sub -v` output of scourd's topics into what an operator reads:
 one line per window (time, f, MSR, change against the baseline, class), the alerts as they
 are raised and cleared (the `alert` events) and, when it changes, the set of active alerts (the

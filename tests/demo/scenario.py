@@ -1,4 +1,6 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 """The scour timeline of a bridge-sim scenario file (bridge-sim(1), SCENARIO FILES), for the
 demo's summary (format.py) and test_demo.sh: when the depth changes, in seconds from the start
 of the run. Only what moves the depth or the clock is read (healthy, run/hold, scour D [ramp

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* libFuzzer target: the candump log line reader (drivers/drv_candump).
  * Input: one line of bytes. Properties checked beyond "no crash, no sanitizer report":
  * the result is 1, 0 or one of the documented error codes; a parsed record that the writer

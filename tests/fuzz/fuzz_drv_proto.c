@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* libFuzzer target: the protocol v1 decoder and the sequence classifier on random frames.
  * Input: a sequence of records  ctl, idsel, len, data[len]  (short input is zero-padded):
  *   ctl bit 0: status base (0x280) instead of sample base (0x180); bit 1: CAN_EFF_FLAG;

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* libFuzzer: arbitrary bytes as samples (any double: NaN, Inf, subnormal, huge) and a validity
  * mask through dsp_segment_execute; it must return 0 and give either a valid result with finite
  * f and MSR or an invalid one with a reason, never crash or hang. */

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The harness shared by the fuzz targets of the config-like text parsers (scourd.conf, bridge
  * files): the fuzzer's bytes as the text of a file, parsed, with the properties every such
  * parser promises on failure checked; and the round trip print -> parse -> print of what was

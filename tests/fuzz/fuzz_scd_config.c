@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* libFuzzer target: the config parser (daemon/lib/scd_config), on arbitrary bytes.
  * Properties checked beyond "no crash, no sanitizer report":
  * - the result is 0 or -EINVAL, and the message is a terminated string naming the file first;

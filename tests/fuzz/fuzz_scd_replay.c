@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* libFuzzer target: the replay path, a candump log through the replay driver into the
  * monitoring pipeline (drivers/drv_replay -> daemon/lib/scd_pipeline -> scd_report), as
  * `scour-analyze --candump` and `scourd --replay` run it. Built with UBSan (make fuzz), so any

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* libFuzzer target: the bridge file parser (sim/sim_bridge), on arbitrary bytes.
  * Properties checked beyond "no crash, no sanitizer report":
  * - the result is 0 or -EINVAL, and a failure's message names the file first;

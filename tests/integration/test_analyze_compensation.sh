@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # The temperature compensation through the whole pipeline (scour-analyze --candump on a
 # bridge-sim log; issue 11, part 2):
 #  - f2 and f3 of every window against bridge-sim's own eigen solution (`bridge-sim modes

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # bridge-sim's records through scour-analyze, as they are (issue 12, "the tools do not compose"):
 #  - `bridge-sim run --csv` read with no options: the t_s column is the time, not S1; the rate
 #    comes from it; f and MSR of the window against bridge-sim's own eigen solution

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # make demo's script, as CI runs it (issue 7): it must finish, show the alerts of the standard
 # scenario in the order the scenario makes them (scour raised, warming raised, refilling raised,
 # scour cleared), and leave a valid PNG of the expected size (1200 x 800). It must also clean up:

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # The detection study (tests/bench/bench_all_detection) on long work (issue 13, item 6): with
 # stderr on a pseudo-terminal its model check and its segment pools each keep a '\r' progress
 # line (the same sim_progress line as bridge-sim run) whose percent and simulated time increase

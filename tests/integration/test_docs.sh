@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # The user's documentation and `make install`:
 #  - the four man pages render with `man --warnings -l` with an empty stderr (and a broken copy
 #    does not, so the check can fail), have the required sections, and name every option that

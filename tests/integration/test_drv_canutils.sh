@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # can-utils compatibility of the candump log reader and writer (drivers/drv_candump).
 #
 # How: no shipped program writes logs yet, and test-only programs should not be shipped, so the

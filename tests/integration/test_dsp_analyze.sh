@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # scour-analyze in CSV mode: a 3-DOF response made here by numpy/scipy (exact ZOH discretisation,
 # scipy.signal.cont2discrete; expected frequencies and shapes from scipy.linalg.eigh of the
 # undamped problem: an implementation independent of dsp/), the koma shear-frame record when

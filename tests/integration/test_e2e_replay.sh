@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # End to end through the replay driver (issue 5): bridge-sim runs the standard scenario
 # (sim/scenarios/standard.scn: healthy baseline, 2 m of scour, a warm spell, refilling) with
 # SNR 20 sensor noise into a candump log; scourd with the SHIPPED defaults (only the broker

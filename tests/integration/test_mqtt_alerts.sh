@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # What a subscriber that connects late reads (issue 13): the first K windows of the standard
 # scenario (sim/scenarios/standard.scn, SNR 20, shipped defaults) are replayed into a real
 # mosquitto by `scourd --replay - --exit-on-eof`, one bridge id and state directory per K; then

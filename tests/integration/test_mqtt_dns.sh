@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # The broker's host name is looked up without ever stalling scourd (daemon/lib/scd_resolve). scourd
 # runs in a private mount namespace (unshare -m, root) whose /etc/resolv.conf points at
 # tests/lib/dnsstub.py on port 53 of a loopback address of this run's own, which swallows queries (a name server that does not

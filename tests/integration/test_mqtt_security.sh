@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # MQTT security of the gateway broker: the shipped etc/mosquitto/scourwatch-gateway.conf and
 # scourwatch.acl (paths, port and bridge id replaced by sed, the bridge section removed) run by
 # a real mosquitto on a free 127.0.0.1 port, with a test CA and server certificate made here by

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # The uplink: scourd publishes to the gateway's mosquitto, whose bridge forwards scourwatch/# to
 # a central mosquitto (QoS 1, persistent bridge session), both over TLS with passwords and ACLs.
 # Both brokers run the shipped etc/mosquitto/scourwatch-gateway.conf and central.conf (paths,

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # The figures (issue 12, item 6): every plot is rendered and what can be checked is checked.
 # The plotting code places its texts through daemon/analyze/scour-analyze-layout.c, which writes
 # each text's box (page fractions) to $SCOUR_ANALYZE_TEXT_BOXES; here, for each figure:

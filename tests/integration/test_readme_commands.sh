@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # The commands of README.md and etc/mosquitto/README.md, run as written on a fresh "gateway":
 # a private mount and network namespace (unshare -m -n, root) in which /usr/local, /run and
 # /tmp are empty tmpfs mounts and /etc and /var are copy-on-write overlays of the host's

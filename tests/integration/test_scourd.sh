@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # scourd end to end through the replay driver with a real mosquitto on loopback: publication,
 # broker outage, SIGKILL and restart, sd_notify, SIGHUP, SIGTERM, bad config and bad input.
 # The input is a candump log of a known tone written by tests/lib/tonelog.py (an independent

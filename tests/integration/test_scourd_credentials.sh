@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # [mqtt] password_file as a systemd credential name (scourd.conf(5)): scourd reads
 # $CREDENTIALS_DIRECTORY/NAME, as the units' LoadCredential=mqtt-password:FILE provide it.
 #  - with the credential: scourd logs in to a broker that refuses anonymous clients and

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # Results survive a full or unwritable disk (issue 14, "Nothing lost"), and a window decided
 # again after a crash keeps its msg_id.
 #  a. the state directory (a 1 MiB tmpfs) full for a while, broker up: every window reaches MQTT

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # scourd's log output, by destination (scourd(8), LOGGING):
 #  - on a terminal (a pty from python3's pty module) and into a regular file: plain lines
 #    "scourd: LEVEL: message", no "<N>" prefix; also when $JOURNAL_STREAM is inherited but names

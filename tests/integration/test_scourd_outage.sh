@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # Outages are states, not crashes (issue 13, item 2).
 #  - A bus that goes silent for longer than stall_timeout_s is reported (one journal warning,
 #    STATUS=, health "bus":"silent") while WATCHDOG=1 keeps coming: for several watchdog periods

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # scourd's start-up and reload against what can go wrong around them:
 #  - the config file is a FIFO: --check-config and a start refuse it at once ("not a regular
 #    file"), and a SIGHUP after the file was replaced by a FIFO keeps the running configuration

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # The state directory is systemd's (StateDirectory=) or the operator's (--state-dir), never
 # scourd's to create (issue 13, item 3). As root, in a private mount namespace with a tmpfs on
 # /var/lib, so that nothing real is touched:

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # bridge-sim --bridge FILE, bridge-sim bridge, fit and calibrate with a band (issue 16):
 #  - the shipped paper files are exactly `bridge-sim bridge --span S` (one fact in one place:
 #    the defaults in sim_model.c), and every command gives byte-identical output with the file

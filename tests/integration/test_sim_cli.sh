@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # bridge-sim modes / sweep / calibrate: JSON fields and values against sim/bridge-model.md (parsed with
 # Debian's /usr/bin/python3), the calibrate output's syntax, and exit codes for bad input.
 source "$(dirname "$0")/../lib/itest.sh"

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # bridge-sim run on long work (issue 13, item 6):
 #  - progress: with stderr on a pseudo-terminal the run keeps a '\r' status line whose percent
 #    and simulated time increase, whose rate and ETA are numbers, that ends at 100 % with the

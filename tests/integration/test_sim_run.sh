@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # bridge-sim run: bad input (unknown option, no or unknown output target, bad scenario files,
 # off-mesh or negative scour) exits 64 (EX_USAGE) with a clear message; CSV line count and --json fields;
 # same seed -> identical output, other seed -> different; a candump log decodes with the drivers'

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # bridge-sim run --can: live frames on a real vcan0 (the host's, or a qemu guest's when the host
 # kernel has no CAN; tests/vcan/vcan-run.sh, which says which path it took and never skips).
 #   1. `--speed max` for 2 s: candump -L on vcan0 receives exactly the 300 sample + 6 status

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # bridge-sim run --weather and scenario weather lines, end to end: a day of weather written as a
 # candump log, decoded with the drivers' codec (test_drv_candump --decode-log), gives per node a
 # daily temperature cycle whose amplitude, time of maximum and mean match the --weather spec

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # systemd/scourd.service and systemd/scourd@.service:
 #  - `systemd-analyze verify` passes with EMPTY output on stderr (any warning fails);
 #  - the same check reports a deliberately broken copy (so this check can fail);

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # test_vcan_harness: tests/vcan/vcan-run.sh runs commands where a real vcan0 exists (the host's,
 # or a qemu guest's when the host kernel has no CAN) and hands back their output and status.
 #   1. VCAN_FD=1: tests/vcan/vcan-selftest.sh through the harness: `candump -L vcan0` sees exactly

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # test_vcan_scourd: scourd's SocketCAN path for real, on a vcan0 (the host's, or a qemu guest's:
 # tests/vcan/vcan-run.sh), with a mosquitto inside. One run of tests/vcan/scourd-live.sh there;
 # everything that can be computed outside runs here on the host (12x faster than the guest).

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # Helpers for the daemon's integration tests (source after tap.sh).
 #   mqtt_start DIR [CONF-LINES]  start a private mosquitto on a free 127.0.0.1 port; sets
 #                                MQTT_PORT and MQTT_PID (persistence on, in DIR). A port already

@@ -1,4 +1,6 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 """A DNS server for the tests that never gives an address: names given with --nxdomain are
 answered NXDOMAIN at once, every other query is swallowed (the client times out), like a name
 server that is unreachable. Each query is logged as "QNAME QTYPE ANSWER" (one line, flushed) to

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # The common start of an integration script: source it first, in place of tap.sh (a script
 # that re-executes itself in a namespace sources it after that exec, so that the exec does not
 # leave a directory behind). It gives:

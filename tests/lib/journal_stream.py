@@ -1,4 +1,6 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 """Runs a command with its stdout and stderr on a stream to the journal, as systemd connects a
 unit's (StandardError=journal): a connection to journald's /run/systemd/journal/stdout socket,
 the stream header (identifier, no unit id, default priority 6, "<N>" prefixes parsed, no

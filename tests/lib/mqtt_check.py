@@ -1,4 +1,6 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 """Reads `mosquitto_sub -v` output and checks what scourd published.
 
 usage: mqtt_check.py FILE [--windows N] [--classes c1,c2,...] [--alerts e1:c1,...]

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # shellcheck shell=bash disable=SC2034
 # Helpers for the MQTT security and uplink tests (source after tap.sh and daemon.sh).
 # Everything is made in a directory the caller owns (a mktemp -d); nothing outside it is touched.

@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 """Run a program with its stderr (only) on a pseudo-terminal, for the progress-line tests.
 
 usage: pty_run.py TTY_FILE OUT_FILE PROGRAM [ARGS...]

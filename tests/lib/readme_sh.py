@@ -1,4 +1,6 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 """The commands of Markdown files: every fenced block whose info string is `sh`.
 
 usage: readme_sh.py OUTDIR [--set NAME=VALUE]... [--skip REGEX REASON]... FILE...

@@ -1,3 +1,5 @@
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # TAP helpers for the integration scripts (source this file).
 #   tap_ok NAME / tap_fail NAME [DETAIL] / tap_skip NAME REASON / tap_check NAME CMD...
 #   tap_done: exits non-zero if any check failed.

@@ -1,4 +1,6 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 """Writes a candump log of protocol v1 frames (classic CAN) carrying a known tone, for the
 daemon's tests: an independent generator (it shares no code with the project's encoder).
 

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Allocation counter for tests and benchmarks that prove "no allocation after set-up": the
  * executable's malloc family overrides libc's for every library (FFTW, LAPACK included) and
  * forwards to glibc's internal entry points, counting each call in n_alloc. Not under ASan,

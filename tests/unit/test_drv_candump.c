@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Unit tests of the candump log line reader and writer (drivers/drv_candump).
  *
  * Independent expectations: the log lines below are written by hand in the format of can-utils'

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Unit tests of the CAN transmit socket (drivers/drv_cantx) that need no CAN interface: bad
  * parameters are refused before any socket is made, and opening a missing interface fails the
  * way the kernel says it must. The expectation comes from the kernel itself: a plain

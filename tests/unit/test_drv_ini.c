@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Unit tests of the INI readers' shared pieces (drivers/drv_ini).
  *
  * Independent expectations: the lines and messages below are written by hand from the rules in

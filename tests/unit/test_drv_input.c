@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Input drivers. replay: a log written by our own candump writer plus hand-made bad lines must
  * give back exactly the good frames (bit-identical) and count each bad line with its number;
  * pacing is checked on an injected clock (exact: due times are integer nanoseconds).

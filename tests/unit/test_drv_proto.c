@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Unit tests of the CAN wire protocol v1 codec (drivers/drv_proto).
  *
  * Independent expectations: the byte arrays below were written by hand from the layout tables

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Unit tests of the per-node sequence unwrap and classifier (drivers/drv_seq).
  *
  * Independent expectation: every expected 64-bit index, gap size and class below is worked out

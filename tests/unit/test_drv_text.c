@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Unit tests of the number and duration parser (drivers/drv_text).
  *
  * Independent expectations: every value below is written by hand from the rules in drv_text.h

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* EFDD damping on the analytic 2-DOF system (test_dsp_sim.h) against the true damping ratio of
  * its Rayleigh damping. */
 #include <setjmp.h>

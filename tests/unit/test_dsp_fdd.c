@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* FDD on analytic 2- and 3-DOF systems under white noise (exact ZOH discretisation in
  * test_dsp_sim.h), against the undamped eigenproblem as the independent expectation; peak
  * refinement accuracy on a pure tone; both LAPACK solvers agree. */

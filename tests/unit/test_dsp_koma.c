@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* FDD on an external record nobody on this project wrote: the simulated 5-storey shear frame of
  * knutankv/koma (../shared/external/koma-shearframe, see its README). All five modes must be
  * found within 1 % of the EFFECTIVE frequencies of its trapezoidal time stepping at dt = 1/12 s,

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* MSR estimators under sensor noise: bias and scatter of SVD, CROSS and CROSSREF at SNR 20
  * (white noise of RMS 5 % of each channel's clean RMS, sim/bridge-model.md) on a bridge-like
  * synthetic system whose first mode has S1/S2 = 0.1 exactly.

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* dsp_segment: bad input (flat / zero channel, NaN and Inf, short record, band beyond Nyquist,
  * bad channel indices, NULL) gives a clear error or a counted invalid segment, never a number
  * from bad data; execute never allocates (malloc family interposed and counted); and the

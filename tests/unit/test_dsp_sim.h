@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Test-only helpers for the dsp unit tests: a seeded Gaussian generator and an exact
  * discretisation of an n-DOF linear system  M x'' + C x' + K x = f(t)  under white noise.
  *

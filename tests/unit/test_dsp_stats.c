@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Window statistics against hand-computed values. */
 #include <setjmp.h>
 #include <stdarg.h>

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Welch cross-PSD, windows and decimation against independent expectations: a direct DFT
  * (second implementation), Parseval for a tone, the white-noise level, the phase of a delay,
  * block dropping, and the decimation filter's pass and stop bands. */

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The text a printer writes for one object, as a malloc'd NUL-terminated string (free() it):
  * for the print -> parse -> print round trips of the text formats (scourd.conf, bridge files),
  * in unit tests and fuzz targets alike. A stream that cannot be opened or closed, or a printer

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Tests of the retained alerts document (daemon/lib/scd_alerts.h): which alerts it lists, in
  * which order, with which evidence, and that a restart (engine state and last document read
  * back from JSON) gives the same document.

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Aligner/segmenter tests. The expectation is the input itself: every stored sample must come
  * out bit-identical at its place, missing ones as NaN, and interpolated gaps of a linear ramp must
  * equal the ramp (linear interpolation is exact on a line, so the tolerance is 1e-12 relative,

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Tests of the command rate limit and the log summary of a command body (daemon/lib/scd_cmd.h).
  * Expectations from the documented numbers: a full bucket of SCD_CMD_BURST (10) commands, one
  * command back every 60000 / SCD_CMD_PER_MINUTE = 6000 ms; one rebaseline per 600 s; summaries

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The documentation generated from the config key table, and the SIGHUP merge.
  *
  * - etc/scourd.conf is exactly scd_config_write_template()'s output, and the key reference of

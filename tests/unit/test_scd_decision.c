@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Tests of the decision engine (daemon/lib/scd_decision.h): classes of Table 8, indeterminate and
  * masking, the ksigma and t-test statistics, persistence, invalid windows, rebaseline, alert
  * ids, depth interpolation, input validation. Expectations are Table 8 itself (DESIGN.md),

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Decision-level tests of the compensation (scd_decision.h "Compensation"): windows built from
  * the physics table of bridge-sim modes (changes vs the healthy bridge at 10 degC: deck +8 degC:
  * f1 -0.60 %, MSR +8.07 %; pier +8 degC: f1 -1.10 %, MSR -4.65 %; scour 1.0 m: f1 -2.23 %, MSR

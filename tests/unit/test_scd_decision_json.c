@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Tests of the decision engine's state persistence (scd_decision_state_to_json / _from_json).
  * Expectations: a restored engine re-serialises to the identical string and then behaves
  * identically to the original on the same further windows (bit-identical results: the

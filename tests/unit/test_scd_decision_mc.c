@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Detection / false-alarm sanity check of the decision engine's DEFAULTS against DESIGN.md's
  * independent prototype figures (Decision section): per-segment COV of f 0.96 %, of MSR 3.8 %,
  * segments independent; 1.0 m of scour moves MSR by -4.9 % and f by -2.2 %; the prototype

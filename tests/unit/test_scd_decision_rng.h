@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Seeded normal draws for the decision engine tests: splitmix64 (Steele, Lea & Flood 2014) and
  * the Box-Muller transform. Deterministic across platforms with IEEE doubles and a correctly
  * rounded libm (log, sqrt, cos as in glibc). */

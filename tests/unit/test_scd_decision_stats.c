@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Tests of daemon/lib/scd_decision_stats: incomplete beta, Student-t, Welch test, summaries.
  * Expectations: printed t tables (3 decimals), closed forms of I_x(a,b) and of the t CDF for
  * df = 1, 2, and scipy 1.10 (stats.t, stats.beta, stats.ttest_ind) as a second implementation. */

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The depth interval of a calibration curve with a band (scd_depth) and the alert sentence that
  * carries it (scd_report_alert_text). Expectations by hand on a linear curve, r(d) = -0.1 d
  * (MSR falls 10 % per metre): with a measured change of -20 % and a measurement sd of 2 %,

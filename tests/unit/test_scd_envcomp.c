@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Tests of the environmental compensation model (daemon/lib/scd_envcomp.h) against known
  * answers: a synthetic linear temperature law with normal noise whose coefficients are known,
  * so that the fitted coefficients must lie within their standard errors at the stated rate

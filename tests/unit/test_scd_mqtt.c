@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Tests of the MQTT publisher (daemon/lib/scd_mqtt.h) against a REAL mosquitto broker started by
  * this test on a free loopback port (listener 127.0.0.1 only, anonymous, persistence on), with
  * libmosquitto subscribers in this process and publishers killed with SIGKILL in forked children.

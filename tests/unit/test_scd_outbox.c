@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Tests of the on-disk outbox (daemon/lib/scd_outbox.h) on real files in a temporary directory,
  * including a child process killed with SIGKILL while it appends.
  *

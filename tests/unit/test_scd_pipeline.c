@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The pipeline end to end on synthetic CAN frames made with the protocol encoder: three
  * channels carry a sinusoid of known frequency with known amplitude ratios (S1/S2 = MSR,
  * S3/S2) plus independent white noise, quantised at the default 1e-5 m/s^2 per LSB.

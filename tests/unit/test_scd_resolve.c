@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Tests of the non-blocking host-name lookup (daemon/lib/scd_resolve.h). Expectations: what
  * getaddrinfo(3) itself answers, called directly here, for the same names (a second
  * implementation: the C library's synchronous call); inet_pton's grammar for numeric addresses.

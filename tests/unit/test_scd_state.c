@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Tests of the state directory (daemon/lib/scd_state.h) and the atomic file primitives
  * (daemon/lib/scd_file.h) on real files, including a writer killed with SIGKILL mid-replace.
  *

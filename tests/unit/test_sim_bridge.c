@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Bridge description files (sim_bridge): the shipped paper files are the defaults (every field
  * of struct sim_model_params bit for bit, and the same eigen results), writing and reading
  * round-trips exactly (text and values, also for a fitted file), and bad files are refused

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The bridge in time (sim_dyn over sim_model): direct Wilson-theta against modal superposition,
  * reproducibility, continuity across a state change, the truck at crawl speed against a static
  * solve, free vibration after the truck at the first frequency, and the exact modal map against

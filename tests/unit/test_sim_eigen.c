@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* sim_eigen: the three solvers (subspace iteration, banded dsbgvx, dense dsygvd) against each
  * other on the bridge model, the eigen residual and M-orthonormality of the subspace result, and
  * argument checks. dsygvd on the dense matrices is a second, independent implementation

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Element matrices (sim_elem) against closed forms: natural frequencies of a simply supported
  * beam, a cantilever and an axial bar assembled from them, invariance under rotation, the spring
  * element and the Hermitian shape functions. */

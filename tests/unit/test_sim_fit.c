@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Model updating (sim_fit) with known answers: observations computed by the model itself at
  * perturbed parameters (a 22 m bridge, soil +20 %, deck EI -20 %) are fitted from the nominal
  * file and give back the perturbed values to the solver's tolerance; a parameter whose effect

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Random streams and the ambient load: the normal deviates against the normal CDF, the streams'
  * independence and reproducibility, and the scale of the ambient force. */
 #include <setjmp.h>

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The bridge model (sim_model + sim_eigen) against the published numbers of sim/bridge-model.md:
  * f1, f2, the DOF count, Table 3, the temperature effect, the span variants, the sign convention;
  * and the API contracts the dynamics code relies on (state changes keep the numbering, shape

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Sensor noise at an SNR and quantisation to the CAN scale. */
 #include <setjmp.h>
 #include <stdarg.h>

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Protocol v1 framing of the simulator's samples: frames decoded with the drivers' own decoder
  * (drv_proto_decode) give back the quantised samples, indices, invalid padding, status
  * counters, rate code and clip flags. */

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The progress line: when one is due, and its numbers (percent, simulated time, rate, ETA)
  * against hand-computed values. */
 #include <setjmp.h>

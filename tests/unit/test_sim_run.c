@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The executor of a simulated record (sim/sim_run): sample counts of warm-up and output worked
  * out by hand from the durations and the rate; the output is bit for bit the record a twin
  * engine gives when advanced directly (same seed, same model: the executor adds nothing to the

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Scenario files: a full example parses into the expected timeline; every kind of bad input is
  * rejected with a message naming the line and the problem. */
 #include <setjmp.h>

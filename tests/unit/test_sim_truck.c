@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The Table 2 truck and the ISO 8608 road profile against closed forms. */
 #include <setjmp.h>
 #include <stdarg.h>

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Weather and node thermometers: the member lags against an independent RK4 integration of
  * tau dT/dt = u - T and against the analytic amplitude ratio 1 / sqrt(1 + (w tau)^2) and phase
  * lag atan(w tau) / w; the drift's reproducibility and its variance n drift^2 after n days; the

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* Wilson-theta integrator: against a second, textbook implementation (dsbmv + dpbtrs), the
  * stationary variance of a single-DOF oscillator under white noise against the analytic value,
  * and continuity across a change of K. */

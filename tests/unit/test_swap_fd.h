@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* swap_fd(fd, path, &saved): puts the file behind path in place of the descriptor fd (the
  * original kept in saved); swap_fd(fd, NULL, &saved) puts it back. For fault injection in the
  * unit tests of the state directory: /dev/full in place of a file is a full disk (every write

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* A fresh temporary directory per cmocka test (group setup/teardown): dir holds its path
  * (count_files counts the files in it by name prefix)
  * ($TMPDIR or /tmp, name prefix TEST_TMPDIR_PREFIX), removed with everything in it afterwards.

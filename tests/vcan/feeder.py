@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 """Paced sender of a candump log onto a SocketCAN interface that keeps going while the interface
 goes down or away (what a CAN bus does to its nodes: frames sent meanwhile are lost on the wire).
 For tests/vcan/scourd-*.sh; run with Debian's /usr/bin/python3 (AF_CAN raw sockets).

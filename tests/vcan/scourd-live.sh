@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # scourd-live.sh DIR: the guest-side half of tests/integration/test_vcan_scourd.sh (run through
 # vcan-run.sh, classic CAN: MTU 16). The daemon's SocketCAN path, for real, on vcan0, with a
 # mosquitto on 127.0.0.1 inside. It only records; the host test judges. DIR (VCAN_OUT) holds the

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # vcan-guest.sh CTL: the part of a vcan-run.sh guest run that runs inside the chroot (the host's
 # root, read-only), with the host's bash. CTL is the control directory (writable 9p export):
 #   CTL/env   bash assignments of the passed-through environment (written by vcan-run.sh)

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # vcan-image.sh: makes sure a guest kernel and initramfs for vcan-run.sh are in the cache and
 # prints their paths as shell assignments (VCAN_KVER=, VCAN_KERNEL=, VCAN_INITRD=).
 #

@@ -1,4 +1,6 @@
 #!/bin/sh
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # /init of the vcan-run.sh guest (busybox sh, PID 1, inside the initramfs built by vcan-image.sh).
 #
 # 1. loads the modules listed in /lib/modules/load-order (virtio, 9p, CAN, vcan; dependency

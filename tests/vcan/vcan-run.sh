@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # vcan-run.sh [--force-guest] [--force-host] -- CMD [ARGS...]
 #
 # Runs CMD where a real vcan0 exists and exits with CMD's exit status:

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: Apache-2.0
+# SPDX-FileCopyrightText: 2026 The scourwatch authors
 # vcan-selftest.sh OUTDIR PORT: the half of tests/integration/test_vcan_harness.sh that runs
 # through vcan-run.sh (with VCAN_FD=1), on the host's vcan0 or inside the guest. It only records
 # what happens, in OUTDIR (which must be writable there: VCAN_OUT); the test on the host judges it.
