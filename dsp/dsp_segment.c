@@ -19,8 +19,12 @@ struct dsp_segment {
     double fs_dec, df;
     double *xin;       /* [n x nch] cleaned copy (masked rows -> NaN) */
     double *xd;        /* [n_dec x nch] decimated (NULL without decimation: xin is used) */
-    double complex *G; /* [nf x nch x nch]; lines [g_lo, g_hi) from the last Welch run */
-    size_t g_lo, g_hi; /* g_hi == 0: no Welch run on the current input (no G) */
+    double complex *G; /* [nf x nch x nch]; the lines flagged in have, from the last execute */
+    uint8_t *have;     /* [nf] 1: line of G computed from the current input */
+    int g_ok;          /* 0: no Welch block used on the current input (no G at all) */
+    /* the lines every execute computes: the band and the set_lines ranges, sorted, merged */
+    struct dsp_welch_range wr[1 + DSP_SEGMENT_MAX_LINES];
+    size_t nwr;
     struct dsp_decim *decim;
     struct dsp_welch *welch;
     struct dsp_fdd *fdd;  /* band decomposition of each execute */
@@ -95,6 +99,7 @@ struct dsp_segment *dsp_segment_free(struct dsp_segment *s)
     free(s->xin);
     free(s->xd);
     free(s->G);
+    free(s->have);
     free(s);
     return NULL;
 }
@@ -164,7 +169,8 @@ int dsp_segment_new(const struct dsp_segment_params *p, struct dsp_segment **ret
     s->df = s->fs_dec / (double)p->nfft;
     s->xin = malloc(p->n * nch * sizeof(double));
     s->G = malloc(s->nf * nch * nch * sizeof(double complex));
-    if (!s->xin || !s->G)
+    s->have = calloc(s->nf, 1);
+    if (!s->xin || !s->G || !s->have)
         goto fail;
     if (p->decim > 1) {
         struct dsp_decim_params dp = {.nch = nch, .n_in = p->n, .q = p->decim};
@@ -200,6 +206,8 @@ int dsp_segment_new(const struct dsp_segment_params *p, struct dsp_segment **ret
     err = -EINVAL;
     if (s->hi < s->lo + 3)
         goto fail;
+    s->wr[0] = (struct dsp_welch_range){s->lo, s->hi};
+    s->nwr = 1;
     if (p->efdd) {
         size_t hw = p->nfft / 64 > 4 ? p->nfft / 64 : 4;
         struct dsp_efdd_params ep = {.nch = nch,
@@ -241,17 +249,50 @@ static const double *welch_input(const struct dsp_segment *s)
     return s->decim ? s->xd : s->xin;
 }
 
+int dsp_segment_set_lines(struct dsp_segment *s, size_t n, const size_t *lo, const size_t *hi)
+{
+    if (!s || n > DSP_SEGMENT_MAX_LINES || (n && (!lo || !hi)))
+        return -EINVAL;
+    for (size_t i = 0; i < n; i++)
+        if (lo[i] >= hi[i] || hi[i] > s->nf)
+            return -EINVAL;
+    struct dsp_welch_range r[1 + DSP_SEGMENT_MAX_LINES];
+    size_t nr = 0;
+    r[nr++] = (struct dsp_welch_range){s->lo, s->hi};
+    for (size_t i = 0; i < n; i++) { /* insertion by lo */
+        size_t k = nr++;
+        for (; k > 0 && r[k - 1].lo > lo[i]; k--)
+            r[k] = r[k - 1];
+        r[k] = (struct dsp_welch_range){lo[i], hi[i]};
+    }
+    /* overlapping or adjacent ranges merged: each line accumulated once (the same numbers) */
+    s->nwr = 0;
+    for (size_t i = 0; i < nr; i++) {
+        struct dsp_welch_range *t = s->nwr ? &s->wr[s->nwr - 1] : NULL;
+        if (t && r[i].lo <= t->hi)
+            t->hi = r[i].hi > t->hi ? r[i].hi : t->hi;
+        else
+            s->wr[s->nwr++] = r[i];
+    }
+    return 0; /* G and its flags stay those of the last execute */
+}
+
 int dsp_segment_spectra(struct dsp_segment *s, size_t lo, size_t hi)
 {
-    int err = s && s->g_hi && lo < hi && hi <= s->nf ? 0 : -EINVAL;
-    if (err == 0 && (lo < s->g_lo || hi > s->g_hi)) { /* the lines beyond the band, from the
-                                                        same input: the same numbers */
-        size_t a = lo < s->g_lo ? lo : s->g_lo, b = hi > s->g_hi ? hi : s->g_hi;
-        err = dsp_welch_execute_lines(s->welch, welch_input(s), s->n_dec, NULL, a, b, s->G);
-        s->g_lo = a;
-        s->g_hi = b;
-    }
-    return err < 0 ? err : 0;
+    if (!s || !s->g_ok || lo >= hi || hi > s->nf)
+        return -EINVAL;
+    while (lo < hi && s->have[lo]) /* the lines already there are not computed again */
+        lo++;
+    while (hi > lo && s->have[hi - 1])
+        hi--;
+    if (lo == hi)
+        return 0;
+    /* the lines beyond those of the execute, from the same input: the same numbers */
+    int err = dsp_welch_execute_lines(s->welch, welch_input(s), s->n_dec, NULL, lo, hi, s->G);
+    if (err < 0)
+        return err;
+    memset(s->have + lo, 1, hi - lo);
+    return 0;
 }
 
 struct dsp_fdd *dsp_segment_decompose(struct dsp_segment *s, size_t lo, size_t hi, int *ret_err)
@@ -344,20 +385,25 @@ int dsp_segment_execute(struct dsp_segment *s, const double *x, const uint8_t *v
     const int s1 = s->p.ch_s1, s2 = s->p.ch_s2, s3 = s->p.ch_s3;
     clear_result(ret, nch);
     ret->reason = DSP_SEG_OK;
-    s->g_hi = 0;
+    s->g_ok = 0;
     if (load_input(s, x, valid, ret)) {
         ret->reason = DSP_SEG_FLAT_CHANNEL;
         return 0;
     }
     if (s->decim)
         dsp_decim_execute(s->decim, s->xin, s->xd);
-    /* the band's lines only: the analysis reads no other (dsp_segment_decompose adds them) */
+    /* the band's lines and those of set_lines only, in one pass: the analysis reads no other
+     * (dsp_segment_spectra adds them) */
     int used =
-        dsp_welch_execute_lines(s->welch, welch_input(s), s->n_dec, NULL, s->lo, s->hi, s->G);
+        dsp_welch_execute_ranges(s->welch, welch_input(s), s->n_dec, NULL, s->wr, s->nwr, s->G);
     if (used < 0)
         return used;
-    s->g_lo = s->lo;
-    s->g_hi = used > 0 ? s->hi : 0;
+    if (used > 0) {
+        memset(s->have, 0, s->nf);
+        for (size_t i = 0; i < s->nwr; i++)
+            memset(s->have + s->wr[i].lo, 1, s->wr[i].hi - s->wr[i].lo);
+        s->g_ok = 1;
+    }
     size_t nb = dsp_welch_nblocks(s->welch, s->n_dec);
     ret->block_fraction = nb ? (double)used / (double)nb : 0.0;
     if (used == 0 || ret->block_fraction < s->p.min_valid_blocks) {

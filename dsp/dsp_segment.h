@@ -110,8 +110,9 @@ int dsp_segment_execute(struct dsp_segment *s, const double *x, const uint8_t *v
                         struct dsp_segment_result *ret);
 
 /* Spectra of the last execute (pointers into the object, valid until the next execute/free).
- * execute computes the cross-spectra of the search band's lines only (all it reads); the other
- * lines of G are written by dsp_segment_decompose or dsp_segment_spectra over them. */
+ * execute computes the cross-spectra of the search band's lines only (all it reads) and those
+ * of dsp_segment_set_lines; the other lines of G are written by dsp_segment_decompose or
+ * dsp_segment_spectra over them. */
 size_t dsp_segment_nf(const struct dsp_segment *s);               /* lines, nfft/2 + 1 */
 double dsp_segment_df(const struct dsp_segment *s);               /* Hz per line */
 const double complex *dsp_segment_G(const struct dsp_segment *s); /* [nf x nch x nch] */
@@ -126,5 +127,15 @@ struct dsp_fdd *dsp_segment_decompose(struct dsp_segment *s, size_t lo, size_t h
  * caller that reads G beyond the band. 0, or -EINVAL (no usable Welch block in the last
  * execute, lo >= hi or hi > nf). Never allocates. */
 int dsp_segment_spectra(struct dsp_segment *s, size_t lo, size_t hi);
+
+/* Line ranges every execute computes besides the band: lines [lo[i], hi[i]) of G, i < n, for a
+ * caller that reads them after every execute (the daemon's f2 / f3 search). They come from the
+ * execute's own Welch pass (every FFT shared: what they cost is the accumulation of their
+ * lines, where a dsp_segment_spectra after the execute runs all the FFTs again), the same
+ * numbers. n = 0 (the default) removes them: the execute then computes the band only.
+ * 0, or -EINVAL (n > DSP_SEGMENT_MAX_LINES, lo[i] >= hi[i], hi[i] > nf). Applies from the next
+ * execute; never allocates. */
+#define DSP_SEGMENT_MAX_LINES 4
+int dsp_segment_set_lines(struct dsp_segment *s, size_t n, const size_t *lo, const size_t *hi);
 
 #endif

@@ -128,31 +128,44 @@ int dsp_welch_execute(struct dsp_welch *w, const double *x, size_t n, const uint
 int dsp_welch_execute_lines(struct dsp_welch *w, const double *x, size_t n, const uint8_t *valid,
                             size_t lo, size_t hi, double complex *ret_G)
 {
-    if (!w || !x || !ret_G || n < w->p.nperseg || lo >= hi || hi > w->nf)
-        return -EINVAL;
-    const size_t nch = w->p.nch, nf = w->nf, step = w->p.nperseg - w->p.noverlap;
-    const size_t nb = dsp_welch_nblocks(w, n);
-    double complex *G0 = ret_G + lo * nch * nch;
-    size_t used = 0;
-    for (size_t b = 0; b < nb; b++) {
-        if (!load_block(w, x, valid, b * step))
-            continue;
-        fftw_execute(w->plan);
-        if (used == 0)
-            memset(G0, 0, (hi - lo) * nch * nch * sizeof(double complex));
-        used++;
-        for (size_t k = lo; k < hi; k++) {
-            const double complex *X = w->spec + k * nch;
-            double complex *G = ret_G + k * nch * nch;
-            for (size_t i = 0; i < nch; i++) {
-                double complex xi = X[i];
-                for (size_t j = i; j < nch; j++)
-                    G[i * nch + j] += xi * conj(X[j]);
-            }
+    struct dsp_welch_range r = {lo, hi};
+    return dsp_welch_execute_ranges(w, x, n, valid, &r, 1, ret_G);
+}
+
+static int ranges_ok(const struct dsp_welch_range *r, size_t nr, size_t nf)
+{
+    if (!r || nr == 0)
+        return 0;
+    for (size_t a = 0; a < nr; a++) {
+        if (r[a].lo >= r[a].hi || r[a].hi > nf)
+            return 0;
+        for (size_t b = 0; b < a; b++)
+            if (r[a].lo < r[b].hi && r[b].lo < r[a].hi)
+                return 0;
+    }
+    return 1;
+}
+
+/* G[k] += X X^H (upper triangle) for lines [lo, hi) of the block in spec. */
+static void accumulate(const struct dsp_welch *w, size_t lo, size_t hi, double complex *ret_G)
+{
+    const size_t nch = w->p.nch;
+    for (size_t k = lo; k < hi; k++) {
+        const double complex *X = w->spec + k * nch;
+        double complex *G = ret_G + k * nch * nch;
+        for (size_t i = 0; i < nch; i++) {
+            double complex xi = X[i];
+            for (size_t j = i; j < nch; j++)
+                G[i * nch + j] += xi * conj(X[j]);
         }
     }
-    if (used == 0)
-        return 0;
+}
+
+/* Scales the sums of lines [lo, hi) over used blocks to the density; fills the lower triangle. */
+static void finish(const struct dsp_welch *w, size_t lo, size_t hi, size_t used,
+                   double complex *ret_G)
+{
+    const size_t nch = w->p.nch, nf = w->nf;
     for (size_t k = lo; k < hi; k++) {
         int edge = k == 0 || k == nf - 1;
         double s = w->scale * (edge ? 1.0 : 2.0) / (double)used;
@@ -165,5 +178,31 @@ int dsp_welch_execute_lines(struct dsp_welch *w, const double *x, size_t n, cons
             }
         }
     }
+}
+
+int dsp_welch_execute_ranges(struct dsp_welch *w, const double *x, size_t n, const uint8_t *valid,
+                             const struct dsp_welch_range *r, size_t nr, double complex *ret_G)
+{
+    if (!w || !x || !ret_G || n < w->p.nperseg || !ranges_ok(r, nr, w->nf))
+        return -EINVAL;
+    const size_t nch = w->p.nch, step = w->p.nperseg - w->p.noverlap;
+    const size_t nb = dsp_welch_nblocks(w, n);
+    size_t used = 0;
+    for (size_t b = 0; b < nb; b++) {
+        if (!load_block(w, x, valid, b * step))
+            continue;
+        fftw_execute(w->plan);
+        if (used == 0)
+            for (size_t q = 0; q < nr; q++)
+                memset(ret_G + r[q].lo * nch * nch, 0,
+                       (r[q].hi - r[q].lo) * nch * nch * sizeof(double complex));
+        used++;
+        for (size_t q = 0; q < nr; q++)
+            accumulate(w, r[q].lo, r[q].hi, ret_G);
+    }
+    if (used == 0)
+        return 0;
+    for (size_t q = 0; q < nr; q++)
+        finish(w, r[q].lo, r[q].hi, used, ret_G);
     return (int)used;
 }

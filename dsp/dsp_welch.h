@@ -52,4 +52,16 @@ int dsp_welch_execute(struct dsp_welch *w, const double *x, size_t n, const uint
 int dsp_welch_execute_lines(struct dsp_welch *w, const double *x, size_t n, const uint8_t *valid,
                             size_t lo, size_t hi, double complex *ret_G);
 
+/* Lines [lo, hi) of a spectrum. */
+struct dsp_welch_range {
+    size_t lo, hi;
+};
+
+/* The same for the nr ranges r[0..nr) at once (each lo < hi <= nf, no two overlapping; any
+ * order): one pass over the blocks, every FFT shared, so a range beyond the first costs only
+ * the accumulation of its lines. The lines written are the same numbers as
+ * dsp_welch_execute's. -EINVAL also for nr = 0, a bad or an overlapping range. */
+int dsp_welch_execute_ranges(struct dsp_welch *w, const double *x, size_t n, const uint8_t *valid,
+                             const struct dsp_welch_range *r, size_t nr, double complex *ret_G);
+
 #endif

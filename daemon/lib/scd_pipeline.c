@@ -145,7 +145,8 @@ int scd_pipeline_band_peak(struct dsp_segment *dsp, size_t lo, size_t hi, double
         hi = nf;
     if (hi < lo + 3)
         return -EINVAL;
-    /* the segment's analysis computed its band's lines only: these first (a no-op when done) */
+    /* the segment's analysis computed its band's lines only (and those of
+     * dsp_segment_set_lines, as the pipeline's are): these first (a no-op when there) */
     int e = dsp_segment_spectra(dsp, lo, hi);
     if (e < 0)
         return e;
@@ -181,9 +182,7 @@ int scd_pipeline_band_peak(struct dsp_segment *dsp, size_t lo, size_t hi, double
 static void find_f23(struct scd_pipeline *p, struct scd_pipeline_seg *ps)
 {
     double f;
-    /* both bands' lines in one Welch run (the band peaks then compute nothing more) */
-    if (dsp_segment_spectra(p->dsp, p->f23_lo[0], p->f23_hi[1]) < 0)
-        return;
+    /* the execute computed both bands' lines (set_f23): the band peaks compute no spectra */
     if (scd_pipeline_band_peak(p->dsp, p->f23_lo[0], p->f23_hi[0], &f) == 0)
         ps->f2_hz = f;
     if (scd_pipeline_band_peak(p->dsp, p->f23_lo[1], p->f23_hi[1], &f) == 0)
@@ -224,6 +223,10 @@ bool scd_pipeline_f23_lines(const struct scd_config *cfg, const struct dsp_segme
 static void set_f23(struct scd_pipeline *p, const struct scd_config *cfg)
 {
     p->f23 = scd_pipeline_f23_lines(cfg, p->dsp, p->f23_lo, p->f23_hi);
+    /* the f2 / f3 lines from the segment's own Welch pass (the FFTs shared): with the
+     * compensation off, or no f2 / f3, the segment computes its band only. The lines are
+     * valid ones, so this cannot fail (if it did, the band peaks would compute them). */
+    (void)dsp_segment_set_lines(p->dsp, p->f23 ? 2 : 0, p->f23_lo, p->f23_hi);
 }
 
 int scd_pipeline_new(const struct scd_config *cfg, scd_pipeline_window_fn on_window, void *ctx,

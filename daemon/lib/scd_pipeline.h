@@ -147,7 +147,9 @@ void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_pa
  * singular value, dsp_fdd_peak) of the 7 lines around it: a mode frequency for the
  * compensation without decomposing the whole band (a tenth of the cost). The execute computes
  * the cross-spectra of its search band only: lines [lo, hi) are computed first when missing
- * (dsp_segment_spectra). 0, -ENOENT (no interior peak), -EINVAL. */
+ * (dsp_segment_spectra, a second Welch pass), unless dsp_segment_set_lines had the execute
+ * compute them (the pipeline sets the f2 / f3 lines so). 0, -ENOENT (no interior peak),
+ * -EINVAL. */
 int scd_pipeline_band_peak(struct dsp_segment *dsp, size_t lo, size_t hi, double *ret_hz);
 
 /* The f2 / f3 bands of cfg's [compensation] as spectral lines [lo, hi) of dsp (the segment

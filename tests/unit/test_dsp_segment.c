@@ -197,6 +197,61 @@ static void test_bad_params(void **state)
     assert_int_equal(dsp_msr_estimator_parse("SVD!", &e), -EINVAL);
 }
 
+/* Extra line ranges (dsp_segment_set_lines) come from the execute's Welch pass: the band
+ * results are the same to the bit as without them, and the extra lines the same as those
+ * dsp_segment_spectra computes in a second pass after a plain execute (overlapping ranges,
+ * and one overlapping the band, merged); asking for them then computes nothing (the lines are
+ * flagged there). n = 0 removes them; bad ranges are -EINVAL. */
+static void test_set_lines(void **state)
+{
+    (void)state;
+    struct dsp_segment *a = mk(), *b = mk();
+    size_t nf = dsp_segment_nf(a), m = 9;
+    const size_t lo[3] = {540, 376, 50}, hi[3] = {738, 542, 120}; /* band ~65-248 */
+    assert_int_equal(dsp_segment_set_lines(b, 3, lo, hi), 0);
+    double *x = make_record(6);
+    for (int rep = 0; rep < 2; rep++) {
+        struct dsp_segment_result ra, rb;
+        assert_int_equal(dsp_segment_execute(a, x, NULL, &ra), 0);
+        assert_int_equal(dsp_segment_execute(b, x, NULL, &rb), 0);
+        assert_true(ra.valid && rb.valid);
+        assert_memory_equal(&ra, &rb, sizeof(ra));
+        const double complex *ga = dsp_segment_G(a), *gb = dsp_segment_G(b);
+        assert_int_equal(dsp_segment_spectra(a, 376, 738), 0); /* the second pass */
+        assert_memory_equal(ga + 376 * m, gb + 376 * m, (738 - 376) * m * sizeof(*ga));
+        assert_int_equal(dsp_segment_spectra(a, 50, 120), 0);
+        assert_memory_equal(ga + 50 * m, gb + 50 * m, (120 - 50) * m * sizeof(*ga));
+        /* already there: nothing computed (a sentinel written into a flagged line stays) */
+        double complex keep = gb[400 * m];
+        ((double complex *)gb)[400 * m] = 7.0;
+        assert_int_equal(dsp_segment_spectra(b, 380, 700), 0);
+        assert_true(gb[400 * m] == 7.0);
+        ((double complex *)gb)[400 * m] = keep;
+        /* a line beyond them is computed, the same number */
+        assert_int_equal(dsp_segment_spectra(a, 800, 801), 0);
+        assert_int_equal(dsp_segment_spectra(b, 800, 801), 0);
+        assert_memory_equal(ga + 800 * m, gb + 800 * m, m * sizeof(*ga));
+        x[0] += 1e-3; /* the second round on other data: no stale lines */
+    }
+    const size_t blo[5] = {1, 2, 3, 4, 5}, bhi[5] = {2, 3, 4, 5, 6};
+    assert_int_equal(dsp_segment_set_lines(b, 5, blo, bhi), -EINVAL); /* > MAX_LINES */
+    assert_int_equal(dsp_segment_set_lines(b, 1, bhi, blo), -EINVAL); /* lo >= hi */
+    const size_t big = nf + 1;
+    assert_int_equal(dsp_segment_set_lines(b, 1, blo, &big), -EINVAL);
+    assert_int_equal(dsp_segment_set_lines(b, 1, NULL, bhi), -EINVAL);
+    assert_int_equal(dsp_segment_set_lines(NULL, 0, NULL, NULL), -EINVAL);
+    assert_int_equal(dsp_segment_set_lines(b, 0, NULL, NULL), 0); /* back to the band only */
+    struct dsp_segment_result rb;
+    assert_int_equal(dsp_segment_execute(b, x, NULL, &rb), 0);
+    double complex sentinel = 3.0;
+    ((double complex *)dsp_segment_G(b))[400 * m] = sentinel;
+    assert_int_equal(dsp_segment_spectra(b, 400, 401), 0); /* no longer there: computed */
+    assert_true(dsp_segment_G(b)[400 * m] != sentinel);
+    free(x);
+    dsp_segment_free(a);
+    dsp_segment_free(b);
+}
+
 /* 200 executes after set-up allocate nothing: the interposed malloc family counts every call
  * from any library (FFTW, LAPACK, libc). mallinfo2's in-use bytes must not change either. */
 static void test_no_allocation(void **state)
@@ -216,6 +271,8 @@ static void test_no_allocation(void **state)
     assert_int_equal(dsp_segment_new(&p, &s), 0);
     p.decim = 2, p.n = 2 * NS, p.solver = DSP_FDD_ZGESVD; /* the other code paths */
     assert_int_equal(dsp_segment_new(&p, &s2), 0);
+    const size_t lo[2] = {100, 150}, hi[2] = {200, 400}; /* the extra lines' path (f2 / f3) */
+    assert_int_equal(dsp_segment_set_lines(s2, 2, lo, hi), 0);
     double *x = make_record(4), *x2 = malloc(sizeof(double) * 2 * NS * 3);
     for (size_t i = 0; i < 2 * NS * 3; i++)
         x2[i] = x[i % (NS * 3)];
@@ -339,13 +396,10 @@ static void test_constructor_failures(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_good_record),
-        cmocka_unit_test(test_flat_channel),
-        cmocka_unit_test(test_nan_inf),
-        cmocka_unit_test(test_overflow),
-        cmocka_unit_test(test_bad_params),
-        cmocka_unit_test(test_no_allocation),
-        cmocka_unit_test(test_constructor_failures),
+        cmocka_unit_test(test_good_record),   cmocka_unit_test(test_flat_channel),
+        cmocka_unit_test(test_nan_inf),       cmocka_unit_test(test_overflow),
+        cmocka_unit_test(test_bad_params),    cmocka_unit_test(test_set_lines),
+        cmocka_unit_test(test_no_allocation), cmocka_unit_test(test_constructor_failures),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -173,6 +173,57 @@ static void test_block_dropping(void **state)
     dsp_welch_free(w);
 }
 
+/* Several line ranges in one pass (dsp_welch_execute_ranges): every line of each range is the
+ * same number, to the bit, as a whole-spectrum run's (the same accumulation in the same order),
+ * the lines outside are not written, the block count is the same; a bad, an overlapping or no
+ * range is -EINVAL. */
+static void test_ranges(void **state)
+{
+    (void)state;
+    const size_t L = 256, ov = 128, nfft = 1024, n = 2000, nch = 3;
+    struct dsp_welch *w = mk(10.0, nch, L, ov, nfft);
+    double *x = malloc(sizeof(double) * n * nch);
+    struct tsim_rng rng;
+    tsim_seed(&rng, 9);
+    for (size_t i = 0; i < n * nch; i++)
+        x[i] = tsim_gauss(&rng);
+    x[3 * 700 + 1] = NAN; /* a dropped block too */
+    size_t nf = dsp_welch_nf(w), m = nf * nch * nch;
+    double complex *G = malloc(sizeof(double complex) * m), *H = malloc(sizeof(double complex) * m);
+    int used = dsp_welch_execute(w, x, n, NULL, G);
+    assert_true(used > 0 && used < (int)dsp_welch_nblocks(w, n));
+    for (size_t i = 0; i < m; i++)
+        H[i] = 12345.0; /* a value no line has */
+    /* unsorted, adjacent, the edges of the spectrum included */
+    const struct dsp_welch_range r[4] = {{300, nf}, {40, 90}, {0, 3}, {90, 91}};
+    assert_int_equal(dsp_welch_execute_ranges(w, x, n, NULL, r, 4, H), used);
+    size_t written = 0;
+    for (size_t k = 0; k < nf; k++) {
+        int in = 0;
+        for (int q = 0; q < 4; q++)
+            in |= k >= r[q].lo && k < r[q].hi;
+        const double complex *g = G + k * nch * nch, *h = H + k * nch * nch;
+        for (size_t i = 0; i < nch * nch; i++) {
+            if (in)
+                assert_memory_equal(&g[i], &h[i], sizeof(double complex));
+            else
+                assert_true(h[i] == 12345.0);
+        }
+        written += (size_t)in;
+    }
+    assert_int_equal(written, (nf - 300) + 50 + 3 + 1);
+    const struct dsp_welch_range overlap[2] = {{40, 90}, {89, 100}}, bad[2] = {{5, 5}, {0, nf + 1}};
+    assert_int_equal(dsp_welch_execute_ranges(w, x, n, NULL, overlap, 2, H), -EINVAL);
+    assert_int_equal(dsp_welch_execute_ranges(w, x, n, NULL, bad, 1, H), -EINVAL);
+    assert_int_equal(dsp_welch_execute_ranges(w, x, n, NULL, bad + 1, 1, H), -EINVAL);
+    assert_int_equal(dsp_welch_execute_ranges(w, x, n, NULL, r, 0, H), -EINVAL);
+    assert_int_equal(dsp_welch_execute_ranges(w, x, n, NULL, NULL, 1, H), -EINVAL);
+    free(x);
+    free(G);
+    free(H);
+    dsp_welch_free(w);
+}
+
 static void test_bad_params(void **state)
 {
     (void)state;
@@ -259,6 +310,7 @@ int main(void)
         cmocka_unit_test(test_direct_dft),  cmocka_unit_test(test_levels),
         cmocka_unit_test(test_delay_phase), cmocka_unit_test(test_block_dropping),
         cmocka_unit_test(test_bad_params),  cmocka_unit_test(test_decimation),
+        cmocka_unit_test(test_ranges),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -529,7 +529,9 @@ static void test_welch_at_rate(void **state)
 /* f2 / f3 of a segment (scd_pipeline_band_peak on the [compensation] bands) right after the
  * execute, which computes its search band's cross-spectra only: the peaks of three tones at
  * 1.43, 5.6 and 7.7 Hz in noise, the same as after a decomposition of the whole spectrum, and
- * not a peak of the previous segment's spectrum (a second segment with the tones moved). */
+ * not a peak of the previous segment's spectrum (a second segment with the tones moved); and
+ * with the f2 / f3 lines computed in the execute's own Welch pass (dsp_segment_set_lines, as
+ * the pipeline does) the segment result and f2 / f3 are the same to the bit. */
 static void test_band_peak_after_execute(void **state)
 {
     (void)state;
@@ -541,6 +543,9 @@ static void test_band_peak_after_execute(void **state)
     assert_int_equal(dsp_segment_new(&dp, &dsp), 0);
     size_t lo[2], hi[2];
     assert_true(scd_pipeline_f23_lines(&cfg, dsp, lo, hi));
+    struct dsp_segment *one = NULL; /* the pipeline's: the f2 / f3 lines in the execute's pass */
+    assert_int_equal(dsp_segment_new(&dp, &one), 0);
+    assert_int_equal(dsp_segment_set_lines(one, 2, lo, hi), 0);
     size_t n = dp.n;
     double *x = malloc(sizeof(double) * 3 * n);
     assert_non_null(x);
@@ -571,8 +576,16 @@ static void test_band_peak_after_execute(void **state)
         assert_int_equal(scd_pipeline_band_peak(dsp, lo[0], hi[0], &g2), 0);
         assert_int_equal(scd_pipeline_band_peak(dsp, lo[1], hi[1], &g3), 0);
         assert_true(f2 == g2 && f3 == g3);
+        struct dsp_segment_result r1;
+        double h2 = 0, h3 = 0;
+        assert_int_equal(dsp_segment_execute(one, x, NULL, &r1), 0);
+        assert_memory_equal(&r1, &res, sizeof(res));
+        assert_int_equal(scd_pipeline_band_peak(one, lo[0], hi[0], &h2), 0);
+        assert_int_equal(scd_pipeline_band_peak(one, lo[1], hi[1], &h3), 0);
+        assert_true(f2 == h2 && f3 == h3); /* the same numbers, to the bit */
     }
     free(x);
+    dsp_segment_free(one);
     dsp_segment_free(dsp);
 }
 
