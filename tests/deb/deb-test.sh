@@ -195,3 +195,7 @@ files >"$work/after.txt"
 tap_check "after purge the root holds exactly the files it held before the install" \
     diff "$work/before.txt" "$work/after.txt"
 tap_done
+rc=$?
+# the closing line .ci/run adds up (the package build's own tests are those of make check)
+echo "$((TAP_N - TAP_FAILED)) passed, $TAP_FAILED failed"
+exit $rc
