@@ -182,6 +182,7 @@ struct scd_config {
         double temp_min_c, temp_max_c; /* degC; -100..100; default -50, 80 */
         unsigned stuck_windows;        /* 2..10000; default 22 */
         double stuck_tol_c;            /* degC; 0..1; default 0.005 */
+        double max_leverage_ratio;     /* joint range; 0..1e6; default 3 [study] */
         double f2_band_low_hz, f2_band_high_hz; /* second FDD band (f2), Hz; default 4.6, 6.6 */
         double f3_band_low_hz, f3_band_high_hz; /* third (f3), Hz; default 6.6, 9.0 */
     } compensation;

@@ -296,6 +296,15 @@ const struct scd_config_key scd_config_keys[] = {
     {K_NUM("compensation", "stuck_tol_c", SCD_KT_DOUBLE, compensation.stuck_tol_c, 0, 1),
      .def = "0.005", .unit = "degC", .live = true, .sets = "scd_decision_params.comp.stuck_tol_c",
      .doc = "See stuck_windows (the status frames carry 0.01 degC steps)."},
+    {K_NUM("compensation", "max_leverage_ratio", SCD_KT_DOUBLE, compensation.max_leverage_ratio, 0,
+           1e6),
+     .def = "3", .study = true, .unit = "factor", .live = true,
+     .sets = "scd_decision_params.comp.max_leverage_ratio",
+     .doc = "Joint range check: a window whose covariates are each within their training range "
+            "but whose combination is not (its leverage in the fitted model more than this "
+            "many times the largest leverage of a training window: e.g. a change of the daily "
+            "mean after a training on a repeating daily cycle) gets no verdict "
+            "(outside_training_range). 0 = no joint check."},
     {K_NUM("compensation", "f2_band_low_hz", SCD_KT_DOUBLE, compensation.f2_band_low_hz, 0, 1000),
      .flags = SCD_KF_MIN_EXCL, .def = "4.6", .unit = "Hz", .range = "0 < x < f2_band_high_hz",
      .sets = "the pipeline's f2 peak search",

@@ -35,6 +35,8 @@ int scd_envcomp_params_check(const struct scd_envcomp_params *p)
         return -EINVAL;
     if (p->stuck_windows < 2 || !(p->stuck_tol_c >= 0.0) || !isfinite(p->stuck_tol_c))
         return -EINVAL;
+    if (!(p->max_leverage_ratio >= 0.0) || !isfinite(p->max_leverage_ratio))
+        return -EINVAL;
     return 0;
 }
 
@@ -183,6 +185,19 @@ static double feat_of_row(const struct scd_envcomp_row *r, enum scd_envcomp_mode
 
 /* ---- fitting ---- */
 
+/* h = |R^-T z|^2 (scd_envcomp.h, joint range); rinv [p x p] row-major upper. */
+static double leverage_of(const double *rinv, unsigned p, const double *z)
+{
+    double h = 0.0;
+    for (unsigned k = 0; k < p; k++) {
+        double w = 0.0;
+        for (unsigned i = 0; i <= k; i++)
+            w += rinv[i * p + k] * z[i];
+        h += w * w;
+    }
+    return h;
+}
+
 int scd_envcomp_fit_rows(struct scd_envcomp *e, enum scd_envcomp_mode mode, const int *feat,
                          unsigned nf, struct scd_envcomp_fit *fit)
 {
@@ -264,6 +279,15 @@ int scd_envcomp_fit_rows(struct scd_envcomp *e, enum scd_envcomp_mode mode, cons
         for (int q = 0; q < SCD_ENVCOMP_NY; q++)
             for (unsigned j = 0; j < p; j++)
                 bz[q][j] = e->bm[j + (size_t)q * LDA];
+        for (unsigned i = 0; i < p; i++)
+            for (unsigned j = 0; j < p; j++)
+                f[0].rinv[i * p + j] = j >= i ? rinv[i + j * SCD_ENVCOMP_MAX_X] : 0.0;
+        for (unsigned r = 0; r < n; r++) {
+            double z[SCD_ENVCOMP_MAX_X];
+            for (unsigned j = 0; j < p; j++)
+                z[j] = (feat_of_row(&e->rows[r], mode, f[0].feat[j]) - f[0].xbar[j]) / f[0].xsd[j];
+            f[0].lev_max = fmax(f[0].lev_max, leverage_of(f[0].rinv, p, z));
+        }
     }
     for (int q = 0; q < SCD_ENVCOMP_NY; q++) {
         for (unsigned r = 0; r < n; r++) {
@@ -398,6 +422,14 @@ static void predict(const struct scd_envcomp *e, const struct scd_envcomp_fit *f
         }
         z[j] = (v - f0->xbar[j]) / f0->xsd[j];
     }
+    ret->leverage = leverage_of(f0->rinv, f0->p, z);
+    ret->leverage_max = f0->lev_max;
+    if (e->p.max_leverage_ratio > 0.0 && f0->p > 0 &&
+        ret->leverage > e->p.max_leverage_ratio * f0->lev_max) {
+        ret->status = SCD_ENVCOMP_ST_OUTSIDE_RANGE;
+        ret->outside_feature = SCD_ENVCOMP_FEATURE_JOINT;
+        return;
+    }
     ret->status = SCD_ENVCOMP_ST_COMPENSATED;
     unsigned n = f0->df + f0->p + 1;
     for (int q = 0; q < SCD_ENVCOMP_NY; q++) {
@@ -420,6 +452,8 @@ int scd_envcomp_execute(struct scd_envcomp *e, const struct scd_envcomp_input *i
         return -EINVAL;
     memset(ret, 0, sizeof(*ret));
     ret->outside_feature = -1;
+    ret->leverage = NAN;
+    ret->leverage_max = NAN;
     uint64_t steps = e->have_seq ? in->seq - e->last_seq : 1;
     e->have_seq = true;
     e->last_seq = in->seq;

@@ -27,6 +27,21 @@
  * max + margin] is SCD_ENVCOMP_OUTSIDE_RANGE: no prediction, the caller says so instead of
  * guessing.
  *
+ * Joint range (hidden extrapolation): each feature inside its own range does not make the
+ * window's combination of features one the training saw. 48 h of a repeating daily cycle span
+ * only a sinusoid and a mean, so the three filtered versions of a node's temperature are
+ * collinear in training and the model's response to a change of the daily mean is not
+ * identified (the ridge picks it). The window's leverage in the scaled feature space of the fit,
+ *
+ *   h(x) = z^T (Z^T Z + lambda I)^-1 z = |R^-T z|^2,   z_j = (x_j - xbar_j) / sd_j,
+ *
+ * (R from the fit's ridge-augmented QR, Z the centred scaled training features) is compared with
+ * the largest leverage of the training windows, h_max (the fit's lev_max): a window with
+ * h(x) > max_leverage_ratio * h_max is SCD_ENVCOMP_OUTSIDE_RANGE with outside_feature =
+ * SCD_ENVCOMP_FEATURE_JOINT. Off the training span h grows as 1 / lambda, inside it as 1 / N:
+ * the ratio separates the two. lev_max is recomputed with every fit (and so on a state load,
+ * which refits from the rows).
+ *
  * Bad temperatures: a node whose temperature is NaN (unknown), outside [temp_min_c, temp_max_c]
  * (absurd) or has moved less than stuck_tol_c over stuck_windows consecutive windows (stuck) is
  * not trusted: it is flagged (scd_envcomp_node_flags) and dropped from the model. A node not
@@ -85,7 +100,12 @@ struct scd_envcomp_params {
     double temp_min_c, temp_max_c;     /* degC: plausible air temperatures, min < max */
     unsigned stuck_windows;            /* >= 2 */
     double stuck_tol_c;                /* degC, >= 0 */
+    double max_leverage_ratio;         /* >= 0: joint range check (above); 0 = none */
 };
+
+/* outside_feature of a window whose features are each within range but whose combination is
+ * not (the joint range check) */
+#define SCD_ENVCOMP_FEATURE_JOINT (-2)
 
 /* One window's input. */
 struct scd_envcomp_input {
@@ -105,7 +125,12 @@ struct scd_envcomp_output {
      * (pred[q] = y_q(x) - ybar_q), and its standard error (intercept and coefficients). */
     double pred[SCD_ENVCOMP_NY];
     double pred_se[SCD_ENVCOMP_NY];
-    int outside_feature; /* OUTSIDE_RANGE: the first feature out of range, else -1 */
+    /* OUTSIDE_RANGE: the first feature out of range, or SCD_ENVCOMP_FEATURE_JOINT (each
+     * within range, the combination not); else -1 */
+    int outside_feature;
+    /* the window's leverage h(x) and the fit's lev_max (dimensionless) when all features were
+     * within range (COMPENSATED, or OUTSIDE_RANGE by the joint check), else NaN */
+    double leverage, leverage_max;
 };
 
 /* The fitted model of one quantity, as published (health) and persisted. */
@@ -122,6 +147,9 @@ struct scd_envcomp_fit {
     double b_se[SCD_ENVCOMP_MAX_X]; /* [p] standard errors of b */
     double cov[SCD_ENVCOMP_MAX_X * SCD_ENVCOMP_MAX_X];       /* [p x p] row-major, scaled units */
     double xmin[SCD_ENVCOMP_MAX_X], xmax[SCD_ENVCOMP_MAX_X]; /* [p] training range */
+    /* [p x p] row-major, upper triangular: R^-1 of the fit's QR, R^T R = Z^T Z + lambda I */
+    double rinv[SCD_ENVCOMP_MAX_X * SCD_ENVCOMP_MAX_X];
+    double lev_max; /* largest leverage of a training window (scd_envcomp.h, joint range) */
 };
 
 struct scd_envcomp;

@@ -114,6 +114,7 @@ void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decis
         c->temp_max_c = cfg->compensation.temp_max_c;
         c->stuck_windows = cfg->compensation.stuck_windows;
         c->stuck_tol_c = cfg->compensation.stuck_tol_c;
+        c->max_leverage_ratio = cfg->compensation.max_leverage_ratio;
     }
     ret->n_cal = cfg->calibration.n;
     for (size_t i = 0; i < cfg->calibration.n && i < SCD_DECISION_MAX_CAL; i++) {

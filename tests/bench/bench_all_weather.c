@@ -34,6 +34,9 @@
  *   --full     the study of DETECTION.md: 20 healthy runs of 30 days, 200 detection runs.
  *   --grid     instead of the main tables, candidate operating points (grid_vars) on the same
  *              windows, default weather and drift, SNR 20 (and SNR 10 for the default weather).
+ *   --leverage R1,R2,...  the main tables for off and, at each [compensation]
+ *              max_leverage_ratio R (0 = no joint range check), covariates and output-only
+ *              (at most 7 values).
  */
 /* the detection study's records, workers, noise model and progress line; not all of its
  * helpers are used here */
@@ -71,6 +74,7 @@ struct variant {
     double training_h, tau_h[3], margin_c, margin_rel; /* tau_h[0] < 0: 0 h */
     unsigned current, raise;                           /* P, N */
     double alpha, min_rel_msr;
+    double lev; /* max_leverage_ratio; 0 = the default, < 0 = 0 (no joint check) */
 };
 
 static const struct variant main_vars[NMODE] = {
@@ -101,6 +105,9 @@ static const struct variant grid_vars[] = {
     {.name = "oo P4 N3", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .current = 4, .raise = 3},
     {.name = "oo 96h", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .training_h = 96},
 };
+/* --leverage: covariates and output-only at each max_leverage_ratio of the list */
+static struct variant lev_vars[MAXVAR];
+static char lev_names[MAXVAR][24];
 static const struct variant *vars = main_vars;
 static int nvar = NMODE;
 
@@ -476,6 +483,8 @@ static void variant_config(const struct variant *v, struct scd_config *cfg)
         cfg->decision.alpha = v->alpha;
     if (v->min_rel_msr > 0)
         cfg->decision.min_rel_change_msr = v->min_rel_msr;
+    if (v->lev != 0)
+        cfg->compensation.max_leverage_ratio = fmax(0, v->lev);
 }
 
 static int engines_new(struct scd_decision *d[MAXVAR])
@@ -677,10 +686,33 @@ int main(int argc, char **argv)
             s.jobs = atoi(argv[++i]);
         else if (strcmp(argv[i], "--seed") == 0 && i + 1 < argc)
             s.seed = strtoull(argv[++i], NULL, 10);
-        else {
+        else if (strcmp(argv[i], "--leverage") == 0 && i + 1 < argc) {
+            char *q = argv[++i], *end;
+            nvar = 0;
+            lev_vars[nvar++] = main_vars[0];
+            while (*q && nvar + 2 <= MAXVAR) {
+                double r = strtod(q, &end);
+                if (end == q || !(r >= 0) || (*end && *end != ','))
+                    break;
+                for (int m = 1; m <= 2; m++) {
+                    lev_vars[nvar] = main_vars[m];
+                    lev_vars[nvar].lev = r > 0 ? r : -1;
+                    snprintf(lev_names[nvar], sizeof(lev_names[nvar]), "%s L%g",
+                             m == 1 ? "cov" : "oo", r);
+                    lev_vars[nvar].name = lev_names[nvar];
+                    nvar++;
+                }
+                q = *end ? end + 1 : end;
+            }
+            if (*q) {
+                fprintf(stderr, "bench_all_weather: --leverage: a list of ratios >= 0\n");
+                return 2;
+            }
+            vars = lev_vars;
+        } else {
             fprintf(stderr,
                     "usage: bench_all_weather [--quick | --full] [--grid] [--jobs N] [--seed N] "
-                    "[--progress | --quiet]\n");
+                    "[--progress | --quiet] [--leverage R1,R2,...]\n");
             return 2;
         }
     }

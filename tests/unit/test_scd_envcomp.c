@@ -4,7 +4,8 @@
  * (normal theory: |b - b_true| < 2 SE in 95.4 % of fits); a scour step (f1 -2 %, MSR -5 %) must
  * stand out of the prediction, a temperature swing inside the training range must not; a
  * temperature outside the training range, stuck and absurd temperatures, the output-only mode
- * and the state round trip. */
+ * and the state round trip; the joint range check (hidden extrapolation) against a dense
+ * computation of the leverage. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -12,6 +13,7 @@
 #include <cmocka.h>
 
 #include "daemon/lib/scd_envcomp.h"
+#include "daemon/lib/scd_envcomp_state.h" /* the training rows, for the dense leverage */
 #include "tests/unit/test_alloc_count.h"
 #include "tests/unit/test_scd_decision_rng.h"
 
@@ -217,6 +219,168 @@ static void test_outside_range(void **state)
     scd_envcomp_free(e);
 }
 
+/* The leverage z^T (Z^T Z + lambda I)^-1 z by a second implementation: the training rows'
+ * features of the fit centred and scaled here, the normal matrix formed densely and solved by
+ * Gaussian elimination with partial pivoting. */
+static double dense_leverage(const struct scd_envcomp *e, const double *x)
+{
+    const struct scd_envcomp_fit *f = scd_envcomp_get_fit(e, 0);
+    unsigned p = f->p, n = e->n_rows;
+    double m[SCD_ENVCOMP_MAX_X][SCD_ENVCOMP_MAX_X + 1] = {{0}};
+    double mean[SCD_ENVCOMP_MAX_X], sd[SCD_ENVCOMP_MAX_X], z[SCD_ENVCOMP_MAX_X];
+    for (unsigned j = 0; j < p; j++) {
+        double s = 0.0, ss = 0.0;
+        for (unsigned r = 0; r < n; r++)
+            s += e->rows[r].x[f->feat[j]];
+        mean[j] = s / n;
+        for (unsigned r = 0; r < n; r++)
+            ss += pow(e->rows[r].x[f->feat[j]] - mean[j], 2);
+        sd[j] = sqrt(ss / (n - 1));
+        z[j] = (x[f->feat[j]] - mean[j]) / sd[j];
+    }
+    for (unsigned i = 0; i < p; i++) {
+        for (unsigned j = 0; j < p; j++) {
+            double s = 0.0;
+            for (unsigned r = 0; r < n; r++)
+                s += (e->rows[r].x[f->feat[i]] - mean[i]) / sd[i] *
+                     ((e->rows[r].x[f->feat[j]] - mean[j]) / sd[j]);
+            m[i][j] = s + (i == j ? e->p.ridge * n : 0.0);
+        }
+        m[i][p] = z[i];
+    }
+    for (unsigned c = 0; c < p; c++) {
+        unsigned piv = c;
+        for (unsigned r = c + 1; r < p; r++)
+            if (fabs(m[r][c]) > fabs(m[piv][c]))
+                piv = r;
+        for (unsigned k = 0; k <= p; k++) {
+            double t = m[c][k];
+            m[c][k] = m[piv][k];
+            m[piv][k] = t;
+        }
+        for (unsigned r = c + 1; r < p; r++) {
+            double a = m[r][c] / m[c][c];
+            for (unsigned k = c; k <= p; k++)
+                m[r][k] -= a * m[c][k];
+        }
+    }
+    double u[SCD_ENVCOMP_MAX_X], h = 0.0;
+    for (unsigned c = p; c-- > 0;) {
+        double s = m[c][p];
+        for (unsigned k = c + 1; k < p; k++)
+            s -= m[c][k] * u[k];
+        u[c] = s / m[c][c];
+        h += z[c] * u[c];
+    }
+    return h;
+}
+
+/* One node, filters of 0, 3, 12 h, 48 h of training on a pure daily sinusoid (10 +- A degC,
+ * filters in steady state): the three features are collinear in training (an ellipse in a
+ * plane). A later change of the daily mean by A (the temperature held at 10 + A until the
+ * filters settle) puts every feature within its training range (the margin is A: the raw one
+ * at its maximum, the 3 h and 12 h ones, whose cycles are A / 1.18 and A / 3.30, within the
+ * margin) but the combination (all three equal) off the plane: flagged by the joint check
+ * only. The continued sinusoid, and its mean, are inside the training cloud: not flagged. */
+static void test_joint_range(void **state)
+{
+    (void)state;
+    const double A = 5.0;
+    const unsigned NTR = 173; /* 48 h of 1000 s */
+    struct scd_envcomp_params p;
+    params_default(&p, 1);
+    p.n_tau = 3;
+    p.tau_s[1] = 3 * 3600.0;
+    p.tau_s[2] = 12 * 3600.0;
+    p.train_windows = NTR;
+    p.ridge = 0.01;
+    p.range_margin_c = A;
+    p.stuck_tol_c = 0.0;
+    p.max_leverage_ratio = 30.0;
+    struct scd_envcomp *e;
+    assert_int_equal(scd_envcomp_new(&p, &e), 0);
+    struct trng g;
+    trng_seed(&g, 21);
+    struct scd_envcomp_input in;
+    struct scd_envcomp_output o;
+    double t[1];
+    uint64_t k = 0;
+    for (; k < 5 * 87 + NTR; k++) { /* 5 days to settle the filters, then the training */
+        t[0] = 10.0 + A * sin(2.0 * M_PI * (double)k * DT / DAY);
+        memset(&in, 0, sizeof(in));
+        in.seq = k + 1;
+        in.temp_c = t;
+        in.train = k >= 5 * 87;
+        in.y[0] = log(1.4247) + BF1 * t[0] + SF * trng_normal(&g);
+        in.y[1] = log(0.0949) + BM1 * t[0] + SM * trng_normal(&g);
+        assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+    }
+    assert_true(scd_envcomp_trained(e));
+    const struct scd_envcomp_fit *f = scd_envcomp_get_fit(e, 0);
+    assert_int_equal(f->p, 3);
+    /* the largest training leverage against the dense computation; about 2 / N (a centred
+     * ellipse: the leverages of a ring of N points in a plane sum to 2) */
+    double hmax = 0.0;
+    for (unsigned r = 0; r < e->n_rows; r++)
+        hmax = fmax(hmax, dense_leverage(e, e->rows[r].x));
+    assert_true(fabs(f->lev_max - hmax) <= 1e-9 * hmax);
+    assert_true(hmax > 1.0 / NTR && hmax < 4.0 / NTR);
+    /* the next day of the same cycle: inside the cloud */
+    double hday = 0.0;
+    for (unsigned i = 0; i < 87; i++, k++) {
+        t[0] = 10.0 + A * sin(2.0 * M_PI * (double)k * DT / DAY);
+        memset(&in, 0, sizeof(in));
+        in.seq = k + 1;
+        in.temp_c = t;
+        assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+        assert_int_equal(o.status, SCD_ENVCOMP_ST_COMPENSATED);
+        assert_true(o.leverage_max == f->lev_max);
+        double hd = dense_leverage(e, e->filt[0]);
+        assert_true(fabs(o.leverage - hd) <= 1e-9 * fmax(hd, 1e-3));
+        hday = fmax(hday, o.leverage);
+    }
+    assert_true(hday <= 1.1 * hmax);
+    /* the daily mean moves by A: each feature within its range, the combination not */
+    for (unsigned i = 0; i < 5 * 87; i++, k++) {
+        t[0] = 10.0 + A + ((k & 1) ? 0.001 : -0.001);
+        memset(&in, 0, sizeof(in));
+        in.seq = k + 1;
+        in.temp_c = t;
+        assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+    }
+    for (unsigned j = 0; j < 3; j++) {
+        assert_true(e->filt[0][j] > f->xmin[j] - A && e->filt[0][j] < f->xmax[j] + A);
+        assert_true(fabs(e->filt[0][j] - (10.0 + A)) < 0.01);
+    }
+    assert_true(e->filt[0][2] > f->xmax[2] + 0.5 * A); /* the 12 h one: far off its cycle */
+    assert_int_equal(o.status, SCD_ENVCOMP_ST_OUTSIDE_RANGE);
+    assert_int_equal(o.outside_feature, SCD_ENVCOMP_FEATURE_JOINT);
+    double hd = dense_leverage(e, e->filt[0]);
+    assert_true(fabs(o.leverage - hd) <= 1e-9 * hd);
+    assert_true(o.leverage > 30.0 * hmax);
+    print_message("joint range: training leverage max %.4f (2 / N = %.4f), next day %.4f, mean "
+                  "shifted by %g degC %.3f (x %.0f)\n",
+                  hmax, 2.0 / NTR, hday, A, o.leverage, o.leverage / hmax);
+    /* without the joint check the per-feature check lets it through (the hidden
+     * extrapolation), and the same with the mean of the cycle, which is inside */
+    p.max_leverage_ratio = 0.0;
+    assert_int_equal(scd_envcomp_set_params(e, &p), 0);
+    in.seq = ++k;
+    assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+    assert_int_equal(o.status, SCD_ENVCOMP_ST_COMPENSATED);
+    p.max_leverage_ratio = 30.0;
+    assert_int_equal(scd_envcomp_set_params(e, &p), 0);
+    assert_true(scd_envcomp_trained(e));
+    for (unsigned i = 0; i < 5 * 87; i++, k++) {
+        t[0] = 10.0 + ((k & 1) ? 0.001 : -0.001);
+        in.seq = k + 1;
+        assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+    }
+    assert_int_equal(o.status, SCD_ENVCOMP_ST_COMPENSATED);
+    assert_true(o.leverage < 0.01 * hmax);
+    scd_envcomp_free(e);
+}
+
 static void test_stuck_and_absurd(void **state)
 {
     (void)state;
@@ -391,6 +555,10 @@ static void test_state_round_trip(void **state)
     assert_int_equal(oa.status, SCD_ENVCOMP_ST_COMPENSATED);
     assert_memory_equal(oa.pred, ob.pred, sizeof(oa.pred));
     assert_memory_equal(oa.pred_se, ob.pred_se, sizeof(oa.pred_se));
+    /* the joint check's numbers are refitted from the rows */
+    assert_true(scd_envcomp_get_fit(a, 0)->lev_max > 0.0);
+    assert_true(scd_envcomp_get_fit(a, 0)->lev_max == scd_envcomp_get_fit(b, 0)->lev_max);
+    assert_true(oa.leverage == ob.leverage);
     /* a rebaseline retrains */
     scd_envcomp_reset(b);
     assert_false(scd_envcomp_trained(b));
@@ -458,6 +626,11 @@ static void test_params_check(void **state)
     q.train_windows = SCD_ENVCOMP_MAX_TRAIN + 1;
     assert_int_equal(scd_envcomp_params_check(&q), -EINVAL);
     q = p;
+    q.max_leverage_ratio = -1;
+    assert_int_equal(scd_envcomp_params_check(&q), -EINVAL);
+    q.max_leverage_ratio = INFINITY;
+    assert_int_equal(scd_envcomp_params_check(&q), -EINVAL);
+    q = p;
     q.tau_s[0] = -1;
     assert_int_equal(scd_envcomp_params_check(&q), -EINVAL);
     struct scd_envcomp *e = NULL;
@@ -471,6 +644,7 @@ int main(void)
         cmocka_unit_test(test_coefficients_within_se),
         cmocka_unit_test(test_scour_detected_swing_not),
         cmocka_unit_test(test_outside_range),
+        cmocka_unit_test(test_joint_range),
         cmocka_unit_test(test_stuck_and_absurd),
         cmocka_unit_test(test_no_span_no_model),
         cmocka_unit_test(test_output_only),
