@@ -101,12 +101,12 @@ void sim_bridge_param_set(struct sim_model_params *p, int param, double v)
 
 /* ---- the key table ------------------------------------------------------------------------- */
 
-enum kind { K_REAL, K_INT, K_TIP, K_BOOL, K_DREF, K_FORMAT, K_NAME, K_SOIL_MODEL };
+enum kind { K_REAL, K_INT, K_TIP, K_BOOL, K_DREF, K_SPRINGS, K_FORMAT, K_NAME, K_SOIL_MODEL };
 
 struct key {
     const char *sec, *name;
     enum kind kind;
-    unsigned off;    /* into struct sim_model_params (K_REAL, K_INT, K_TIP, K_BOOL, K_DREF) */
+    unsigned off;    /* into struct sim_model_params (all but K_FORMAT, K_NAME, K_SOIL_MODEL) */
     double lo, hi;   /* range */
     int lo_open;     /* lo itself refused */
     const char *doc; /* comment written above the key */
@@ -148,14 +148,23 @@ static struct key keys[] = {
     {"lhs_piles", "mass_kg_m", K_REAL, P(member[4].mass), 0, 1e7, 1, NULL},
     {"lhs_piles", "ea_n", K_REAL, P(member[4].ea), 0, 1e14, 0, NULL},
     {"lhs_piles", "diameter_m", K_REAL, P(member[4].diameter_m), 0, 10, 1, NULL},
+    {"lhs_piles", "count", K_INT, P(member[4].count), 1, SIM_PILE_COUNT_MAX, 0,
+     "number of piles in the group; springs: group (one spring pair per pile node for the\n"
+     "; lumped group, the paper's) or per_pile (each pile's: the group's times count, no\n"
+     "; group-efficiency reduction)"},
+    {"lhs_piles", "springs", K_SPRINGS, P(member[4].springs), 0, 0, 0, NULL},
     {"pier_piles", "ei_nm2", K_REAL, P(member[5].ei), 0, 1e15, 1, NULL},
     {"pier_piles", "mass_kg_m", K_REAL, P(member[5].mass), 0, 1e7, 1, NULL},
     {"pier_piles", "ea_n", K_REAL, P(member[5].ea), 0, 1e14, 0, NULL},
     {"pier_piles", "diameter_m", K_REAL, P(member[5].diameter_m), 0, 10, 1, NULL},
+    {"pier_piles", "count", K_INT, P(member[5].count), 1, SIM_PILE_COUNT_MAX, 0, NULL},
+    {"pier_piles", "springs", K_SPRINGS, P(member[5].springs), 0, 0, 0, NULL},
     {"rhs_piles", "ei_nm2", K_REAL, P(member[6].ei), 0, 1e15, 1, NULL},
     {"rhs_piles", "mass_kg_m", K_REAL, P(member[6].mass), 0, 1e7, 1, NULL},
     {"rhs_piles", "ea_n", K_REAL, P(member[6].ea), 0, 1e14, 0, NULL},
     {"rhs_piles", "diameter_m", K_REAL, P(member[6].diameter_m), 0, 10, 1, NULL},
+    {"rhs_piles", "count", K_INT, P(member[6].count), 1, SIM_PILE_COUNT_MAX, 0, NULL},
+    {"rhs_piles", "springs", K_SPRINGS, P(member[6].springs), 0, 0, 0, NULL},
     {"soil", "model", K_SOIL_MODEL, 0, 0, 0, 0,
      "api_sand: linear Winkler springs, initial stiffness of the API RP2A curves (the keys\n"
      "; below); layered: a profile of layer lines with direct stiffness"},
@@ -295,6 +304,7 @@ static int parse_bool(const char *v, int *ret)
 
 static const char *const tip_names[] = {"pinned", "fixed", "free"};
 static const char *const dref_names[] = {"healthy", "current"};
+static const char *const springs_names[] = {"group", "per_pile"};
 
 static int parse_enum(const char *v, const char *const *names, int n, int *ret)
 {
@@ -496,12 +506,17 @@ static int handle_key(struct parse *st, size_t k, const char *v)
         return 0;
     }
     case K_TIP:
-    case K_DREF: {
+    case K_DREF:
+    case K_SPRINGS: {
         int i;
-        if (ky->kind == K_TIP ? parse_enum(v, tip_names, 3, &i) < 0
-                              : parse_enum(v, dref_names, 2, &i) < 0)
+        int r = ky->kind == K_TIP    ? parse_enum(v, tip_names, 3, &i)
+                : ky->kind == K_DREF ? parse_enum(v, dref_names, 2, &i)
+                                     : parse_enum(v, springs_names, 2, &i);
+        if (r < 0)
             return failf(st, ln, ky->sec, ky->name, "'%s': expected %s", v,
-                         ky->kind == K_TIP ? "pinned, fixed or free" : "healthy or current");
+                         ky->kind == K_TIP    ? "pinned, fixed or free"
+                         : ky->kind == K_DREF ? "healthy or current"
+                                              : "group or per_pile");
         memcpy(base + ky->off, &i, sizeof(i));
         return 0;
     }
@@ -841,6 +856,10 @@ static int write_locked(FILE *f, const struct sim_bridge *b)
         case K_DREF:
             memcpy(&i, base + ky->off, sizeof(i));
             fprintf(f, "%s = %s\n", ky->name, dref_names[i]);
+            break;
+        case K_SPRINGS:
+            memcpy(&i, base + ky->off, sizeof(i));
+            fprintf(f, "%s = %s\n", ky->name, springs_names[i]);
             break;
         case K_BOOL:
             memcpy(&i, base + ky->off, sizeof(i));

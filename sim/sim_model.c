@@ -65,18 +65,20 @@ void sim_model_params_default(struct sim_model_params *ret)
     ret->column_height_m = 6.0;
     ret->pile_length_m = 15.0;
     /* Table 1 (EI in kN m^2 there, N m^2 here) */
-    ret->member[SIM_MEMBER_DECK] = (struct sim_member_props){0.1032e9 * 1e3, 22.84e3, 0.0, 0.0};
+    ret->member[SIM_MEMBER_DECK] =
+        (struct sim_member_props){0.1032e9 * 1e3, 22.84e3, 0.0, 0.0, 0, SIM_SPRINGS_GROUP};
     ret->member[SIM_MEMBER_LHS_COLUMNS] =
-        (struct sim_member_props){0.8694e6 * 1e3, 4.241e3, 0.0, 0.0};
-    ret->member[SIM_MEMBER_PIER] = (struct sim_member_props){39806550.0 * 1e3, 17325.0, 0.0, 0.0};
+        (struct sim_member_props){0.8694e6 * 1e3, 4.241e3, 0.0, 0.0, 0, SIM_SPRINGS_GROUP};
+    ret->member[SIM_MEMBER_PIER] =
+        (struct sim_member_props){39806550.0 * 1e3, 17325.0, 0.0, 0.0, 0, SIM_SPRINGS_GROUP};
     ret->member[SIM_MEMBER_RHS_COLUMNS] =
-        (struct sim_member_props){1.0626e6 * 1e3, 4.241e3, 0.0, 0.0};
+        (struct sim_member_props){1.0626e6 * 1e3, 4.241e3, 0.0, 0.0, 0, SIM_SPRINGS_GROUP};
     ret->member[SIM_MEMBER_LHS_PILES] =
-        (struct sim_member_props){2.2266e6 * 1e3, 6.7858e3, 0.6, 0.0};
+        (struct sim_member_props){2.2266e6 * 1e3, 6.7858e3, 0.6, 0.0, 10, SIM_SPRINGS_GROUP};
     ret->member[SIM_MEMBER_PIER_PILES] =
-        (struct sim_member_props){4.3488e6 * 1e3, 8.4823e3, 0.75, 0.0};
+        (struct sim_member_props){4.3488e6 * 1e3, 8.4823e3, 0.75, 0.0, 8, SIM_SPRINGS_GROUP};
     ret->member[SIM_MEMBER_RHS_PILES] =
-        (struct sim_member_props){2.2266e6 * 1e3, 6.7858e3, 0.6, 0.0};
+        (struct sim_member_props){2.2266e6 * 1e3, 6.7858e3, 0.6, 0.0, 10, SIM_SPRINGS_GROUP};
     ret->e0_pa = 35e9;
     ret->density = 2400.0;
     ret->soil_k = 16.3e6;
@@ -264,6 +266,11 @@ static int params_valid(const struct sim_model_params *p)
     for (int i = 0; i < SIM_MEMBER_COUNT; i++)
         if (!(p->member[i].ea >= 0.0) || !isfinite(p->member[i].ea))
             return 0;
+    for (int i = SIM_MEMBER_LHS_PILES; i <= SIM_MEMBER_RHS_PILES; i++)
+        if (p->member[i].count < 1 || p->member[i].count > SIM_PILE_COUNT_MAX ||
+            (p->member[i].springs != SIM_SPRINGS_GROUP &&
+             p->member[i].springs != SIM_SPRINGS_PER_PILE))
+            return 0;
     if (p->pile_tip != SIM_TIP_PINNED && p->pile_tip != SIM_TIP_FIXED &&
         p->pile_tip != SIM_TIP_FREE)
         return 0;
@@ -346,7 +353,8 @@ static int build_geometry(struct sim_model *m)
                 double z = zn + p->spring_z_shift_m;
                 if (z < 0.0)
                     z = 0.0;
-                double d = p->member[pile_member(s)].diameter_m;
+                const struct sim_member_props *pm = &p->member[pile_member(s)];
+                double d = pm->diameter_m;
                 /* lateral p-y: k z h; vertical t-z: t_max / z_peak pi D h,
                    t_max = K sigma_v' tan(delta), sigma_v' = gamma' z (API RP2A) */
                 double klat, kver;
@@ -360,10 +368,15 @@ static int build_geometry(struct sim_model *m)
                     double tmax = p->tz_K * p->gamma_sub * z * tan(p->tz_delta_deg * M_PI / 180.0);
                     kver = tmax / p->z_peak_m * M_PI * d * p->spring_h_m;
                 }
-                m->sp[ns++] = (struct spring){id, SIM_DOF_U, klat * p->spring_multiplier,
-                                              s == SUPPORT_PIER, zn};
-                m->sp[ns++] = (struct spring){id, SIM_DOF_V, kver * p->spring_multiplier,
-                                              s == SUPPORT_PIER, zn};
+                klat *= p->spring_multiplier;
+                kver *= p->spring_multiplier;
+                if (pm->springs == SIM_SPRINGS_PER_PILE) {
+                    /* every pile of the group on its own springs, no group efficiency */
+                    klat *= pm->count;
+                    kver *= pm->count;
+                }
+                m->sp[ns++] = (struct spring){id, SIM_DOF_U, klat, s == SUPPORT_PIER, zn};
+                m->sp[ns++] = (struct spring){id, SIM_DOF_V, kver, s == SUPPORT_PIER, zn};
             }
         }
     }
@@ -708,6 +721,21 @@ int sim_model_spring_count(const struct sim_model *m)
     for (int i = 0; i < m->nsp; i++)
         k += spring_active(&m->sp[i], m->state.scour_m);
     return k;
+}
+
+int sim_model_spring(const struct sim_model *m, int i, int *ret_node, enum sim_dof *ret_comp,
+                     double *ret_k)
+{
+    if (i < 0 || i >= m->nsp)
+        return -EINVAL;
+    const struct spring *sp = &m->sp[i];
+    if (ret_node)
+        *ret_node = sp->node;
+    if (ret_comp)
+        *ret_comp = (enum sim_dof)sp->comp;
+    if (ret_k)
+        *ret_k = sp->k;
+    return spring_active(sp, m->state.scour_m);
 }
 
 int sim_model_ndof(const struct sim_model *m)

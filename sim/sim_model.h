@@ -39,11 +39,23 @@ enum sim_member {
     SIM_MEMBER_COUNT
 };
 
+/* How the soil springs of a lumped pile group are built. */
+enum sim_pile_springs {
+    SIM_SPRINGS_GROUP = 0, /* one spring pair per pile node for the whole lumped group, not
+                              multiplied by the pile count (the paper's reference) */
+    SIM_SPRINGS_PER_PILE,  /* each pile's p-y and t-z springs: the group's times count (no
+                              group-efficiency reduction) */
+};
+#define SIM_PILE_COUNT_MAX 1000
+
 struct sim_member_props {
     double ei;         /* bending stiffness at T0, N m^2 (Table 1 gives kN m^2) */
     double mass;       /* mass per length, kg/m */
     double diameter_m; /* pile diameter for the t-z spring, m (piles only; 0 elsewhere) */
     double ea;         /* axial stiffness at T0, N; 0 (default): e0 * mass / density */
+    int count;         /* piles in the group, 1 .. SIM_PILE_COUNT_MAX (piles only: 10, 8, 10;
+                          0 elsewhere) */
+    enum sim_pile_springs springs; /* piles only: SIM_SPRINGS_GROUP (reference) */
 };
 
 enum sim_soil_model {
@@ -213,6 +225,14 @@ enum sim_dof {
 /* Banded (solved-system) index 0 .. n - 1 of a nodal DOF; -ENOENT if that DOF is constrained,
  * -EINVAL for a bad node or component. */
 int sim_model_dof(const struct sim_model *m, int node, enum sim_dof comp);
+
+/* Spring i (0 .. springs built - 1, in the order built: per support LHS, pier, RHS, per pile
+ * node top to bottom, lateral then vertical; the unscoured model has them all active): its
+ * node, component (SIM_DOF_U lateral, SIM_DOF_V vertical) and stiffness k (N/m, as assembled
+ * into K, spring_multiplier and the group's springs mode included). Returns 1 when active,
+ * 0 when removed by the current scour, -EINVAL for i out of range (outputs untouched). */
+int sim_model_spring(const struct sim_model *m, int i, int *ret_node, enum sim_dof *ret_comp,
+                     double *ret_k);
 
 /* Banded index of a sensor DOF (always free), or -EINVAL. With this convention the sway mode
  * has phi(S1)/phi(S2) > 0 (about +0.095) and phi(S3)/phi(S2) < 0 (about -0.093). */

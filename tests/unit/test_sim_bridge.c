@@ -4,7 +4,9 @@
  * of struct sim_model_params bit for bit, and the same eigen results), writing and reading
  * round-trips exactly (text and values, also for a fitted file), and bad files are refused
  * with file, line, section and key. Unequal spans and moved sensors build the model the file
- * says (node positions checked against the file's numbers). */
+ * says (node positions checked against the file's numbers). Pile groups: springs = per_pile
+ * multiplies every soil spring of a group by its count, exactly (count 1: the group's model bit
+ * for bit), and stiffer soil raises f1. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -99,6 +101,8 @@ static void test_round_trip(void **state)
     b.p.damping_ref = SIM_DAMPING_CURRENT;
     b.p.abutment_piles_soil = 0;
     b.p.member[SIM_MEMBER_PIER].ea = 1.234e10;
+    b.p.member[SIM_MEMBER_PIER_PILES].count = 123;
+    b.p.member[SIM_MEMBER_RHS_PILES].springs = SIM_SPRINGS_PER_PILE;
     b.p.soil_model = SIM_SOIL_LAYERED;
     b.p.n_layers = 2;
     b.p.layer[0] = (struct sim_soil_layer){0, 4.5, 1e7 / 3, 2e7};
@@ -205,6 +209,97 @@ static void test_layered_equals_api(void **state)
     sim_model_free(m2);
 }
 
+/* f1 of the model of p and, when ret_m is not NULL, the model itself. */
+static double f1_of(const struct sim_model_params *p, struct sim_model **ret_m)
+{
+    struct sim_model *m;
+    struct sim_eigen *e;
+    struct sim_modes r;
+    assert_int_equal(sim_model_new(p, &m), 0);
+    assert_int_equal(sim_eigen_new(sim_model_n(m), sim_model_kd(m), 6, SIM_EIGEN_DEFAULT, &e), 0);
+    assert_int_equal(sim_eigen_solve(e, m, &r), 0);
+    sim_eigen_free(e);
+    if (ret_m)
+        *ret_m = m;
+    else
+        sim_model_free(m);
+    return r.f_hz[0];
+}
+
+static const char per_pile_1[] =
+    "[bridge]\nformat = 1\n[lhs_piles]\ncount = 1\nsprings = per_pile\n"
+    "[pier_piles]\ncount = 1\nsprings = per_pile\n"
+    "[rhs_piles]\ncount = 1\nsprings = PER_PILE\n";
+
+static void test_per_pile_springs(void **state)
+{
+    (void)state;
+    char err[512];
+    struct sim_bridge g, one, pp;
+    sim_bridge_default(&g); /* springs = group, counts 10, 8, 10 */
+    assert_int_equal(g.p.member[SIM_MEMBER_LHS_PILES].count, 10);
+    assert_int_equal(g.p.member[SIM_MEMBER_PIER_PILES].count, 8);
+    assert_int_equal(g.p.member[SIM_MEMBER_RHS_PILES].count, 10);
+    assert_int_equal(sim_bridge_parse_string(per_pile_1, "one", &one, err, sizeof(err)), 0);
+    assert_int_equal(one.p.member[SIM_MEMBER_RHS_PILES].springs, SIM_SPRINGS_PER_PILE);
+    /* the paper's counts, each group on per-pile springs */
+    const char *t = "[bridge]\nformat = 1\n[lhs_piles]\nsprings = per_pile\n"
+                    "[pier_piles]\nsprings = per_pile\n[rhs_piles]\nsprings = per_pile\n";
+    assert_int_equal(sim_bridge_parse_string(t, "pp", &pp, err, sizeof(err)), 0);
+
+    struct sim_model *mg, *m1, *mp;
+    double fg = f1_of(&g.p, &mg), f1 = f1_of(&one.p, &m1), fp = f1_of(&pp.p, &mp);
+    /* count 1: the group's model, bit for bit (K, M, f1) */
+    int n = sim_model_n(mg), kd = sim_model_kd(mg);
+    size_t len = (size_t)(kd + 1) * (size_t)n * sizeof(double);
+    assert_int_equal(sim_model_n(m1), n);
+    assert_memory_equal(sim_model_k_band(m1), sim_model_k_band(mg), len);
+    assert_memory_equal(sim_model_m_band(m1), sim_model_m_band(mg), len);
+    assert_true(f1 == fg);
+
+    /* count N: every spring N times the group's (the same node and component), 180 springs */
+    assert_int_equal(sim_model_spring_count(mp), 180);
+    int nsp = 0, ntip = 0, node_g, node_p;
+    enum sim_dof cg, cp;
+    double kg, kp;
+    const double *bg = sim_model_k_band(mg), *bp = sim_model_k_band(mp);
+    double *expect = malloc(len);
+    assert_non_null(expect);
+    memcpy(expect, bg, len);
+    for (; sim_model_spring(mg, nsp, &node_g, &cg, &kg) == 1; nsp++) {
+        assert_int_equal(sim_model_spring(mp, nsp, &node_p, &cp, &kp), 1);
+        assert_int_equal(node_p, node_g);
+        assert_int_equal(cp, cg);
+        double x, y;
+        assert_int_equal(sim_model_node_xy(mg, node_g, &x, &y), 0);
+        /* supports at x = 0 (LHS), 25 m (pier), 50 m (RHS): 10, 8, 10 piles */
+        int count = x < 1 ? 10 : x < 26 ? 8 : 10;
+        assert_true(kg > 0.0);
+        assert_true(kp == count * kg);
+        /* and in K: the spring's diagonal entry grows by (count - 1) kg, nothing else moves
+           (a spring on a pinned tip's u or v acts on no free DOF) */
+        int d = sim_model_dof(mg, node_g, cg);
+        if (d == -ENOENT) {
+            ntip++;
+            continue;
+        }
+        assert_true(d >= 0);
+        expect[kd + (size_t)d * (kd + 1)] += (count - 1) * kg;
+    }
+    assert_int_equal(nsp, 180);
+    assert_int_equal(ntip, 6); /* three pinned tips, u and v */
+    assert_int_equal(sim_model_spring(mp, nsp, NULL, NULL, NULL), -EINVAL);
+    for (size_t i = 0; i < len / sizeof(double); i++)
+        if (!(fabs(bp[i] - expect[i]) <= 1e-12 * fabs(expect[i])))
+            fail_msg("K band entry %zu: %.17g, expected %.17g", i, bp[i], expect[i]);
+    /* stiffer soil, stiffer foundation: f1 rises */
+    assert_true(fp > fg * 1.001);
+    free(expect);
+    sim_model_free(mg);
+    sim_model_free(m1);
+    sim_model_free(mp);
+}
+
 struct bad {
     const char *text;
     const char *msg; /* expected message, exactly */
@@ -256,6 +351,15 @@ static void test_refusals(void **state)
          "K_VERTICAL lines"},
         {"[bridge]\nformat = 1\nname = a;b\n",
          "f:3: [bridge] name: 'a;b': ';', '#' and control characters are not allowed"},
+        {"[bridge]\nformat = 1\n[pier_piles]\ncount = 0\n",
+         "f:4: [pier_piles] count: '0': expected a whole number 1 .. 1000"},
+        {"[bridge]\nformat = 1\n[rhs_piles]\ncount = 1001\n",
+         "f:4: [rhs_piles] count: '1001': expected a whole number 1 .. 1000"},
+        {"[bridge]\nformat = 1\n[lhs_piles]\ncount = 2.5\n",
+         "f:4: [lhs_piles] count: '2.5': expected a whole number 1 .. 1000"},
+        {"[bridge]\nformat = 1\n[lhs_piles]\nsprings = each\n",
+         "f:4: [lhs_piles] springs: 'each': expected group or per_pile"},
+        {"[bridge]\nformat = 1\n[deck]\ncount = 3\n", "f:4: [deck] count: unknown key"},
         {"[bridge]\nformat = 1\n[damping]\nmode_a = 2\nmode_b = 2\n",
          "f:5: [damping] mode_b: 2: the two damping modes must differ"},
     };
@@ -279,11 +383,9 @@ static void test_refusals(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_paper_files_are_defaults),
-        cmocka_unit_test(test_round_trip),
-        cmocka_unit_test(test_unequal_spans_geometry),
-        cmocka_unit_test(test_layered_equals_api),
-        cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_paper_files_are_defaults), cmocka_unit_test(test_round_trip),
+        cmocka_unit_test(test_unequal_spans_geometry),   cmocka_unit_test(test_layered_equals_api),
+        cmocka_unit_test(test_per_pile_springs),         cmocka_unit_test(test_refusals),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
