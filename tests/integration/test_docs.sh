@@ -401,7 +401,7 @@ fi
 # expected PREFIX: "MODE PATH" lines of the second code block of the README's "Installation"
 # section, PREFIX substituted, the mosquitto and scenarios lines expanded over their folders.
 expected() {
-    awk '/^## / {sec = /^## Installation/} sec && /^```/ {b++; next} sec && b == 3' README.md |
+    awk '/^## / {sec = /^## Installation from the source tree/} sec && /^```/ {b++; next} sec && b == 3' README.md |
         while read -r mode path; do
             [ -n "$mode" ] || continue
             path=${path//PREFIX/$1}
