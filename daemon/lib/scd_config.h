@@ -169,6 +169,9 @@ struct scd_config {
                                          [study] */
         unsigned min_window_segments; /* valid segments a window needs for a verdict;
                                          2..segments_per_window; default 6 [study] */
+        /* N_w: raise_windows for the warning-severity alerts (indeterminate, refilling);
+         * 1..1000; default 3 [study] */
+        unsigned raise_windows_warning;
     } decision;
     struct {
         enum scd_cfg_comp_mode mode; /* default auto [study] (scd_decision.h "Compensation") */

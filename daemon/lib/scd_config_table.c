@@ -224,7 +224,18 @@ const struct scd_config_key scd_config_keys[] = {
      .sets = "scd_decision_params.min_rel_msr", .doc = "The same for the MSR (0.015 = 1.5 %)."},
     {K_NUM("decision", "raise_windows", SCD_KT_UINT, decision.raise_windows, 1, 1000), .def = "2",
      .unit = "windows", .live = true, .study = true, .sets = "scd_decision_params.raise_windows",
-     .doc = "Consecutive agreeing windows needed to raise an alert."},
+     .doc = "Consecutive agreeing windows needed to raise an alert (the scour alert and the "
+            "info alerts warming and cooling; the warning alerts: raise_windows_warning)."},
+    {K_NUM("decision", "raise_windows_warning", SCD_KT_UINT, decision.raise_windows_warning, 1,
+           1000),
+     .def = "3", .unit = "windows", .live = true, .study = true,
+     .sets = "scd_decision_params.raise_windows_warning",
+     .doc = "Consecutive agreeing windows needed to raise a warning alert (indeterminate, "
+            "refilling). Chosen by the weather study (tests/bench/DETECTION.md): with 2, the "
+            "about 1 % of healthy windows that a test at alpha = 0.01 makes indeterminate "
+            "raise 2.75 warnings a bridge-month with node temperatures (output-only: 3.45 a "
+            "bridge-week); with 3, 0.25 (0.46 a bridge-week), and the scour alert, which keeps "
+            "raise_windows, is not delayed."},
     {K_NUM("decision", "clear_windows", SCD_KT_UINT, decision.clear_windows, 1, 1000), .def = "3",
      .unit = "windows", .live = true, .study = true, .sets = "scd_decision_params.clear_windows",
      .doc = "Consecutive windows of another class needed to clear it."},

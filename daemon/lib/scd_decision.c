@@ -54,7 +54,8 @@ int scd_decision_params_check(const struct scd_decision_params *p)
         !isfinite(p->min_rel_msr))
         return -EINVAL;
     if (p->raise_windows < 1 || p->raise_windows > SCD_DECISION_MAX_PERSIST ||
-        p->clear_windows < 1 || p->clear_windows > SCD_DECISION_MAX_PERSIST)
+        p->raise_windows_warning > SCD_DECISION_MAX_PERSIST || p->clear_windows < 1 ||
+        p->clear_windows > SCD_DECISION_MAX_PERSIST)
         return -EINVAL;
     if (p->min_valid_segments < 2)
         return -EINVAL;
@@ -114,6 +115,14 @@ static enum scd_decision_severity severity_of(enum scd_decision_class cls)
     default:
         return SCD_DECISION_SEV_INFO;
     }
+}
+
+/* Agreeing windows that raise the alert of cls: N_w for the warning severity, N otherwise. */
+static unsigned raise_windows_of(const struct scd_decision_params *p, enum scd_decision_class cls)
+{
+    if (severity_of(cls) == SCD_DECISION_SEV_WARNING && p->raise_windows_warning > 0)
+        return p->raise_windows_warning;
+    return p->raise_windows;
 }
 
 void scd_decision_state_adapt(struct scd_decision_st *s, const struct scd_decision_params *p)
@@ -370,7 +379,7 @@ static void update_alerts(const struct scd_decision_params *p, struct scd_decisi
                 if (sl->windows < UINT32_MAX)
                     sl->windows++;
                 push_event(r, SCD_DECISION_EV_UPDATED, i, sl);
-            } else if (sl->agree_run >= p->raise_windows) {
+            } else if (sl->agree_run >= raise_windows_of(p, slot_classes[i])) {
                 sl->active = true;
                 sl->id = s->next_id++;
                 sl->raised_seq = r->seq;

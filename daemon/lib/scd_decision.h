@@ -62,11 +62,16 @@
  *
  * Alerts: one alert slot per alertable class (scour, warming, refilling, cooling,
  * indeterminate). A class's alert is raised after raise_windows (N) consecutive verdict windows
- * of that class and cleared after clear_windows (M) consecutive verdict windows of any other
- * class. Each raise takes a new id from a monotonically increasing counter (persisted, starts at
- * 1), kept for the alert's lifetime: every message about one alert carries the same id (for
- * de-duplication by the publisher). Events of a step: RAISED (new alert), UPDATED (an active
- * alert's class seen again: fresh evidence and depth, same id), CLEARED. Severity:
+ * of that class (raise_windows_warning (N_w) for the warning-severity classes, indeterminate and
+ * refilling) and cleared after clear_windows (M) consecutive verdict windows of any other
+ * class. N_w is there because under weather a compensated test at alpha = 0.01 makes about 1 %
+ * of healthy windows indeterminate, and two in a row are common enough to raise a warning
+ * a few times a bridge-month; the scour alert keeps N, so that it is not delayed (the weather
+ * study, tests/bench/DETECTION.md, "The study under weather"). Each raise takes a new id from a
+ * monotonically increasing counter (persisted, starts at 1), kept for the alert's lifetime: every
+ * message about one alert carries the same id (for de-duplication by the publisher). Events of
+ * a step: RAISED (new alert), UPDATED (an active alert's class seen again: fresh evidence and
+ * depth, same id), CLEARED. Severity:
  *   scour -> critical; indeterminate, refilling -> warning (indeterminate may be masked scour,
  *   refilling implies an earlier scour hole); warming, cooling -> info (environmental).
  * scd_decision_rebaseline clears every active alert at the next valid window (CLEARED events),
@@ -125,7 +130,7 @@
 #define SCD_DECISION_MAX_CAL            64   /* calibration curve entries */
 #define SCD_DECISION_MAX_POOL           16   /* current windows pooled, P */
 #define SCD_DECISION_MAX_BASELINE       1000 /* baseline windows, B */
-#define SCD_DECISION_MAX_PERSIST        1000 /* raise_windows, clear_windows */
+#define SCD_DECISION_MAX_PERSIST        1000 /* raise_windows(_warning), clear_windows */
 #define SCD_DECISION_STATE_JSON_VERSION 1
 
 enum scd_decision_test {
@@ -173,6 +178,9 @@ struct scd_decision_params {
     double min_rel_f;            /* minimum |relative change| of f, >= 0 (0.005 = 0.5 %) */
     double min_rel_msr;          /* minimum |relative change| of MSR, >= 0 */
     unsigned raise_windows;      /* N: consecutive agreeing windows to raise, 1..MAX_PERSIST */
+    /* N_w: the same for the warning-severity classes (indeterminate, refilling), 1..MAX_PERSIST;
+     * 0 = N (a zeroed field: the engine of before) */
+    unsigned raise_windows_warning;
     unsigned clear_windows;      /* M: consecutive other windows to clear, 1..MAX_PERSIST */
     unsigned min_valid_segments; /* fewer valid segments -> window "invalid"; >= 2 */
     /* Calibration curve (0 entries = no depth estimate, otherwise >= 2): depth below the

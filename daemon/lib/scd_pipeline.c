@@ -89,6 +89,7 @@ void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decis
     ret->min_rel_f = cfg->decision.min_rel_change_f;
     ret->min_rel_msr = cfg->decision.min_rel_change_msr;
     ret->raise_windows = cfg->decision.raise_windows;
+    ret->raise_windows_warning = cfg->decision.raise_windows_warning;
     ret->clear_windows = cfg->decision.clear_windows;
     ret->min_valid_segments = cfg->decision.min_window_segments;
     if (cfg->compensation.mode != SCD_CFG_COMP_OFF) {

@@ -53,7 +53,7 @@
 #define NDEP    4
 #define WLEV    2  /* SNR 20, SNR 10 (bench_all_detection's levels 1, 2) */
 #define NMODE   3  /* the engines of the main tables */
-#define MAXVAR  16 /* engines run on the same windows */
+#define MAXVAR  20 /* engines run on the same windows */
 #define WIN_S   1000.0
 #define DAY_W   86.4
 #define SCOUR_W 87 /* scoured windows per detection run (a day) */
@@ -69,7 +69,7 @@ struct variant {
     const char *name;
     enum scd_cfg_comp_mode mode;
     double training_h, tau_h[3], margin_c, margin_rel; /* tau_h[0] < 0: 0 h */
-    unsigned current, raise;                           /* P, N */
+    unsigned current, raise, raise_w;                  /* P, N (and N_w with it), N_w alone */
     double alpha, min_rel_msr;
 };
 
@@ -78,11 +78,14 @@ static const struct variant main_vars[NMODE] = {
     {.name = "covariates", .mode = SCD_CFG_COMP_COVARIATES},
     {.name = "output-only", .mode = SCD_CFG_COMP_OUTPUT_ONLY},
 };
-/* --grid: candidate operating points (P = current_windows, N = raise_windows). */
+/* --grid: candidate operating points (P = current_windows, N = raise_windows for every class,
+ * Nw = raise_windows_warning alone; the default: N 2, Nw 3; "Nw2" is the engine before that
+ * key, every class raised after 2). */
 static const struct variant grid_vars[] = {
     {.name = "off", .mode = SCD_CFG_COMP_OFF},
     {.name = "off P4 N3", .mode = SCD_CFG_COMP_OFF, .current = 4, .raise = 3},
     {.name = "cov", .mode = SCD_CFG_COMP_COVARIATES},
+    {.name = "cov Nw2", .mode = SCD_CFG_COMP_COVARIATES, .raise_w = 2},
     {.name = "cov P4", .mode = SCD_CFG_COMP_COVARIATES, .current = 4},
     {.name = "cov N3", .mode = SCD_CFG_COMP_COVARIATES, .raise = 3},
     {.name = "cov P3 N3", .mode = SCD_CFG_COMP_COVARIATES, .current = 3, .raise = 3},
@@ -96,11 +99,13 @@ static const struct variant grid_vars[] = {
     {.name = "cov tau1,6,24", .mode = SCD_CFG_COMP_COVARIATES, .tau_h = {1, 6, 24}},
     {.name = "cov 96h", .mode = SCD_CFG_COMP_COVARIATES, .training_h = 96},
     {.name = "oo", .mode = SCD_CFG_COMP_OUTPUT_ONLY},
+    {.name = "oo Nw2", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .raise_w = 2},
     {.name = "oo P4", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .current = 4},
     {.name = "oo N3", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .raise = 3},
     {.name = "oo P4 N3", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .current = 4, .raise = 3},
     {.name = "oo 96h", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .training_h = 96},
 };
+_Static_assert(sizeof(grid_vars) / sizeof(grid_vars[0]) <= MAXVAR, "MAXVAR");
 static const struct variant *vars = main_vars;
 static int nvar = NMODE;
 
@@ -471,7 +476,9 @@ static void variant_config(const struct variant *v, struct scd_config *cfg)
     if (v->current)
         cfg->decision.current_windows = v->current;
     if (v->raise)
-        cfg->decision.raise_windows = v->raise;
+        cfg->decision.raise_windows = cfg->decision.raise_windows_warning = v->raise;
+    if (v->raise_w)
+        cfg->decision.raise_windows_warning = v->raise_w;
     if (v->alpha > 0)
         cfg->decision.alpha = v->alpha;
     if (v->min_rel_msr > 0)

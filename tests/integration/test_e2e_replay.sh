@@ -5,7 +5,10 @@
 # address and the state directory changed) reads it and publishes to a real mosquitto.
 # Expected (independent of the code: from the scenario and Table 8): one window message per
 # 1000 s window (22), the scour alert raised during the scoured windows, a warming alert during
-# the warm spell, a refilling alert as the hole refills, the scour alert cleared at the end.
+# the warm spell, the scour alert cleared at the end and a refilling alert as the hole refills:
+# the refilling windows are the last three but one (19-21), a warning alert needs 3 of them
+# (raise_windows_warning) and the scour alert clears after 3 windows that are not scour against
+# the baseline, so both happen at window 21, the clear first (events in class order).
 source "$(dirname "$0")/../lib/itest.sh"
 source "$(dirname "$0")/../lib/daemon.sh"
 
@@ -24,9 +27,9 @@ rc=$?
 tap_check "scourd exits 0" test $rc -eq 0
 tap_check "22 windows, once each, in order, with the documented fields" \
     $PY "$LIB/mqtt_check.py" "$T/sub.txt" --windows 22
-tap_check "alerts: scour raised, warming raised and cleared, refilling raised, scour cleared" \
+tap_check "alerts: scour raised, warming raised and cleared, scour cleared, refilling raised" \
     $PY "$LIB/mqtt_check.py" "$T/sub.txt" \
-    --raise-clear raised:scour,raised:warming,cleared:warming,raised:refilling,cleared:scour
+    --raise-clear raised:scour,raised:warming,cleared:warming,cleared:scour,raised:refilling
 out=$($PY - "$T/sub.txt" <<'PYEOF'
 import json, sys
 w = [json.loads(l.split(" ", 1)[1]) for l in open(sys.argv[1]) if l.split(" ", 1)[0].endswith("/window")]

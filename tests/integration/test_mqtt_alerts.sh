@@ -9,7 +9,9 @@
 # retained; the retained health says connected, outbox_pending 0; status offline.
 # K (the scenario: scour from window 8, a warm spell 12-17, refilling 18-21):
 #    7  nothing active yet          12  scour           16  scour and warming (both active)
-#   20  scour and refilling (warming cleared while scour is active)      22  refilling
+#   20  scour (warming cleared while scour is active; the refilling windows 19-20 are 2, a
+#       warning alert needs 3: raise_windows_warning)
+#   22  refilling (raised at 21, where the scour alert cleared)
 # Then the K = 16 daemon starts again on the same state with no input: the same document.
 source "$(dirname "$0")/../lib/itest.sh"
 source "$(dirname "$0")/../lib/daemon.sh"
@@ -17,7 +19,7 @@ source "$(dirname "$0")/../lib/daemon.sh"
 std_log "$T/std.log"
 
 KS="7 12 16 20 22"
-declare -A WANT=([7]="" [12]="scour" [16]="scour,warming" [20]="scour,refilling" [22]="refilling")
+declare -A WANT=([7]="" [12]="scour" [16]="scour,warming" [20]="scour" [22]="refilling")
 # lines of the first K windows: frames stamped before the start + K * 1000 s + 2 s (window K
 # closes, the 2 s of window K + 1 are an incomplete window, no verdict); one pass over the log
 declare -A LINES

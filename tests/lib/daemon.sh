@@ -110,7 +110,8 @@ sub_stop() {
 }
 
 # scourd config for the tone logs: 3 segments of 100 s per window, baseline of 2 windows,
-# one window tested, alerts raised at once: a short log exercises every class. STATE_DIR is
+# one window tested, alerts (the warning alerts too) raised at once: a short log exercises
+# every class. STATE_DIR is
 # created (scourd uses a [state] directory only if it exists, as systemd's StateDirectory= would).
 tone_conf() { # FILE STATE_DIR [EXTRA LINES in [decision]]
     local f=$1 st=$2; shift 2
@@ -122,6 +123,7 @@ segments_per_window = 3
 baseline_windows = 2
 current_windows = 1
 raise_windows = 1
+raise_windows_warning = 1
 clear_windows = 1
 min_window_segments = 2
 $(for l in "$@"; do echo "$l"; done)

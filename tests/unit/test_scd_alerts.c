@@ -5,7 +5,9 @@
  * The alert slots come from the real decision engine fed noise-free windows (every segment the
  * same value, P = 1): with zero scatter every nonzero change is significant, so the classes
  * follow from the signs alone and the expectations below are hand-derived from the inputs, as
- * in test_scd_decision.c's test_scour_episode:
+ * in test_scd_decision.c's test_scour_episode. Every class raises after N = 2 here (the
+ * warning alerts too: raise_windows_warning = 2, not the default 3), so that the refilling
+ * alert is listed beside the scour alert for a window (test_clears):
  *   windows 1-5  healthy (F0, MSR0): the baseline
  *   6-7          scour (f -5 %, MSR -14 %): scour alert 1 raised at 7 (N = 2)
  *   8-9          warm spell on the scoured bridge (f -9 %, MSR -8 % against the baseline; against
@@ -68,6 +70,7 @@ static void scen_init(struct scen *s)
                         f[] = {2.0, 1.96, 1.90, 1.80};
     scd_pipeline_decision_defaults(&p);
     p.pool_windows = 1;
+    p.raise_windows_warning = 2; /* see the scenario above */
     p.n_cal = 4;
     for (int i = 0; i < 4; i++) {
         p.cal_depth_m[i] = dep[i];

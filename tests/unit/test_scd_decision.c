@@ -324,6 +324,115 @@ static void test_persistence_raise_clear(void **state)
     scd_decision_free(fd.d);
 }
 
+/* Warning alerts (indeterminate, refilling) wait for raise_windows_warning (N_w) agreeing
+ * windows, the others for raise_windows (N). Noise-free windows, P = 1, the defaults N = 2,
+ * N_w = 3, M = 3, so every count is exact (hand-worked below):
+ *   refilling (f +2 %, MSR +5 %) x3: nothing at the 1st and the 2nd, RAISED (warning, id 1,
+ *     windows 3) at the 3rd;
+ *   indeterminate (f -2 %, MSR flat; masking) x3: refilling's other_run 1, 2, 3 and
+ *     indeterminate's agree_run 1, 2, 3: at the 3rd, refilling CLEARED (id 1) and indeterminate
+ *     RAISED (warning, id 2, windows 3), in class order;
+ *   scour x2: RAISED (critical, id 3, windows 2) at the 2nd; indeterminate's other_run is 2
+ *     then (< M), no clear;
+ *   cooling (f +2 %, MSR -5 %) x2, on a fresh engine: RAISED (info) at the 2nd.
+ * With N_w = 0 (a zeroed field: the engine of before) refilling raises at the 2nd. */
+static void test_warning_raise_windows(void **state)
+{
+    (void)state;
+    struct scd_decision_params p;
+    scd_pipeline_decision_defaults(&p);
+    assert_int_equal(p.raise_windows, 2);
+    assert_int_equal(p.raise_windows_warning, 3);
+    assert_int_equal(p.clear_windows, 3);
+    p.pool_windows = 1;
+    struct feeder fd;
+    feeder_init(&fd, &p, 1, 0, 0);
+    const_baseline(&fd, 5);
+    struct scd_decision_result r;
+    struct scd_decision_alert a;
+
+    for (int i = 0; i < 2; i++) {
+        feed_const(&fd, F0 * 1.02, MSR0 * 1.05, &r);
+        assert_int_equal(r.cls, SCD_DECISION_REFILLING);
+        assert_int_equal(r.n_events, 0); /* not at the 2nd */
+    }
+    assert_int_equal(scd_decision_alert_get(fd.d, SCD_DECISION_REFILLING, &a), 0);
+    assert_false(a.active);
+    assert_int_equal(a.agree_run, 2);
+    feed_const(&fd, F0 * 1.02, MSR0 * 1.05, &r);
+    assert_int_equal(r.n_events, 1);
+    assert_int_equal(r.events[0].type, SCD_DECISION_EV_RAISED);
+    assert_int_equal(r.events[0].cls, SCD_DECISION_REFILLING);
+    assert_int_equal(r.events[0].severity, SCD_DECISION_SEV_WARNING);
+    assert_int_equal(r.events[0].alert_id, 1);
+    assert_int_equal(r.events[0].windows, 3);
+
+    for (int i = 0; i < 2; i++) {
+        feed_const(&fd, F0 * 0.98, MSR0, &r);
+        assert_int_equal(r.cls, SCD_DECISION_INDETERMINATE);
+        assert_true(r.masking);
+        assert_int_equal(r.n_events, 0);
+    }
+    feed_const(&fd, F0 * 0.98, MSR0, &r);
+    assert_int_equal(r.n_events, 2);
+    assert_int_equal(r.events[0].type, SCD_DECISION_EV_CLEARED);
+    assert_int_equal(r.events[0].cls, SCD_DECISION_REFILLING);
+    assert_int_equal(r.events[0].alert_id, 1);
+    assert_int_equal(r.events[1].type, SCD_DECISION_EV_RAISED);
+    assert_int_equal(r.events[1].cls, SCD_DECISION_INDETERMINATE);
+    assert_int_equal(r.events[1].severity, SCD_DECISION_SEV_WARNING);
+    assert_int_equal(r.events[1].alert_id, 2);
+    assert_int_equal(r.events[1].windows, 3);
+
+    feed_const(&fd, SCOUR_F, SCOUR_MSR, &r);
+    assert_int_equal(r.cls, SCD_DECISION_SCOUR);
+    assert_int_equal(r.n_events, 0);
+    feed_const(&fd, SCOUR_F, SCOUR_MSR, &r);
+    assert_int_equal(r.n_events, 1); /* the scour raise; indeterminate not cleared yet */
+    assert_int_equal(r.events[0].type, SCD_DECISION_EV_RAISED);
+    assert_int_equal(r.events[0].cls, SCD_DECISION_SCOUR);
+    assert_int_equal(r.events[0].severity, SCD_DECISION_SEV_CRITICAL);
+    assert_int_equal(r.events[0].alert_id, 3);
+    assert_int_equal(r.events[0].windows, 2);
+    assert_int_equal(scd_decision_alert_get(fd.d, SCD_DECISION_INDETERMINATE, &a), 0);
+    assert_true(a.active);
+    assert_int_equal(a.other_run, 2);
+    scd_decision_free(fd.d);
+
+    /* an info class keeps N */
+    feeder_init(&fd, &p, 1, 0, 0);
+    const_baseline(&fd, 5);
+    feed_const(&fd, F0 * 1.02, MSR0 * 0.95, &r);
+    assert_int_equal(r.cls, SCD_DECISION_COOLING);
+    assert_int_equal(r.n_events, 0);
+    feed_const(&fd, F0 * 1.02, MSR0 * 0.95, &r);
+    assert_int_equal(r.n_events, 1);
+    assert_int_equal(r.events[0].type, SCD_DECISION_EV_RAISED);
+    assert_int_equal(r.events[0].cls, SCD_DECISION_COOLING);
+    assert_int_equal(r.events[0].severity, SCD_DECISION_SEV_INFO);
+    assert_int_equal(r.events[0].windows, 2);
+    scd_decision_free(fd.d);
+
+    /* N_w = 0: every class after N, the engine of before */
+    p.raise_windows_warning = 0;
+    feeder_init(&fd, &p, 1, 0, 0);
+    const_baseline(&fd, 5);
+    feed_const(&fd, F0 * 1.02, MSR0 * 1.05, &r);
+    assert_int_equal(r.n_events, 0);
+    feed_const(&fd, F0 * 1.02, MSR0 * 1.05, &r);
+    assert_int_equal(r.n_events, 1);
+    assert_int_equal(r.events[0].type, SCD_DECISION_EV_RAISED);
+    assert_int_equal(r.events[0].cls, SCD_DECISION_REFILLING);
+    assert_int_equal(r.events[0].windows, 2);
+    scd_decision_free(fd.d);
+
+    /* range: 0..MAX_PERSIST (0 = N) */
+    p.raise_windows_warning = SCD_DECISION_MAX_PERSIST;
+    assert_int_equal(scd_decision_params_check(&p), 0);
+    p.raise_windows_warning = SCD_DECISION_MAX_PERSIST + 1;
+    assert_int_equal(scd_decision_params_check(&p), -EINVAL);
+}
+
 /* Invalid windows are skipped: no verdict, no effect on the baseline count nor on the runs. */
 static void test_invalid_windows_skipped(void **state)
 {
@@ -702,6 +811,7 @@ int main(void)
         cmocka_unit_test(test_indeterminate_and_masking),
         cmocka_unit_test(test_statistics_defined),
         cmocka_unit_test(test_persistence_raise_clear),
+        cmocka_unit_test(test_warning_raise_windows),
         cmocka_unit_test(test_invalid_windows_skipped),
         cmocka_unit_test(test_rebaseline_and_ids),
         cmocka_unit_test(test_depth_interpolation),

@@ -255,12 +255,73 @@ static void test_hand_written_state(void **state)
     scd_decision_free(d);
 }
 
+static void step_const(struct scd_decision *d, uint64_t seq, double f_hz, double msr,
+                       struct scd_decision_result *r)
+{
+    double f[NSEG], m[NSEG];
+    for (int i = 0; i < NSEG; i++)
+        f[i] = f_hz, m[i] = msr;
+    struct scd_decision_window w = {.seq = seq, .f_hz = f, .msr = m, .n_valid = NSEG};
+    assert_int_equal(scd_decision_step(d, &w, r), 0);
+}
+
+/* A state saved under the engine of before raise_windows_warning (every class raised after
+ * N = 2: raise_windows_warning = 0) loads into an engine with the default N_w = 3 and goes on
+ * under the new rule. Noise-free windows, P = 1, M = 3. Before: baseline, refilling x2 (raised,
+ * id 1), indeterminate x1 (its agree_run 1, refilling's other_run 1), saved. After the load:
+ * indeterminate at agree_run 2 raises nothing (the old engine would raise here); at 3 it raises
+ * (id 2) and refilling, 3 windows of another class, clears with its id 1: the active alert and
+ * both runs came through. */
+static void test_state_before_warning_key(void **state)
+{
+    (void)state;
+    struct scd_decision_params p;
+    scd_pipeline_decision_defaults(&p);
+    p.pool_windows = 1;
+    p.raise_windows_warning = 0;
+    struct scd_decision *old, *d;
+    assert_int_equal(scd_decision_new(&p, &old), 0);
+    struct scd_decision_result r;
+    uint64_t seq = 1;
+    for (int i = 0; i < 5; i++)
+        step_const(old, seq++, 1.8, 1.25, &r);
+    step_const(old, seq++, 1.8 * 1.02, 1.25 * 1.05, &r);
+    step_const(old, seq++, 1.8 * 1.02, 1.25 * 1.05, &r);
+    assert_int_equal(r.n_events, 1);
+    assert_int_equal(r.events[0].type, SCD_DECISION_EV_RAISED);
+    assert_int_equal(r.events[0].cls, SCD_DECISION_REFILLING);
+    step_const(old, seq++, 1.8 * 0.98, 1.25, &r);
+    assert_int_equal(r.cls, SCD_DECISION_INDETERMINATE);
+    char *json = scd_decision_state_to_json(old);
+    assert_non_null(json);
+    old = scd_decision_free(old);
+
+    p.raise_windows_warning = 3;
+    assert_int_equal(scd_decision_new(&p, &d), 0);
+    assert_int_equal(scd_decision_state_from_json(d, json), 0);
+    free(json);
+    step_const(d, seq++, 1.8 * 0.98, 1.25, &r);
+    assert_int_equal(r.cls, SCD_DECISION_INDETERMINATE);
+    assert_int_equal(r.n_events, 0);
+    step_const(d, seq++, 1.8 * 0.98, 1.25, &r);
+    assert_int_equal(r.n_events, 2);
+    assert_int_equal(r.events[0].type, SCD_DECISION_EV_CLEARED);
+    assert_int_equal(r.events[0].cls, SCD_DECISION_REFILLING);
+    assert_int_equal(r.events[0].alert_id, 1);
+    assert_int_equal(r.events[1].type, SCD_DECISION_EV_RAISED);
+    assert_int_equal(r.events[1].cls, SCD_DECISION_INDETERMINATE);
+    assert_int_equal(r.events[1].alert_id, 2);
+    assert_int_equal(r.events[1].windows, 3);
+    scd_decision_free(d);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_round_trip_exact),
         cmocka_unit_test(test_corrupt_rejected),
         cmocka_unit_test(test_hand_written_state),
+        cmocka_unit_test(test_state_before_warning_key),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
