@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* drv_cantx: the transmit side of SocketCAN: a CAN_RAW socket bound to one interface that sends
  * frames (classic and, when enabled, CAN FD), paced against CLOCK_MONOTONIC. Used by the
  * simulator to put its frames on a bus; the receive side is the socketcan input driver
@@ -6,8 +8,9 @@
  * Pacing: a frame of time t_s (s after the start of the stream) is sent no earlier than
  * start + t_s / speed, start chosen so that the first frame is due when it is sent (the time
  * spent before it, e.g. the simulator building its model, does not make the first frames late
- * and come in a burst); speed 1: real time; 10: ten times faster; 0: as fast as possible. A full transmit queue (ENOBUFS, EAGAIN) is waited out in
- * 0.5 ms pauses: POLLOUT on CAN_RAW is not a reliable signal of room.
+ * and come in a burst); speed 1: real time; 10: ten times faster; 0: as fast as possible. A full
+ * transmit queue (ENOBUFS, EAGAIN) is waited out in 0.5 ms pauses: POLLOUT on CAN_RAW is not a
+ * reliable signal of room.
  */
 #ifndef DRV_CANTX_H
 #define DRV_CANTX_H

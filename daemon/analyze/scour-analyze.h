@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scour-analyze (program-internal): scourd's analysis offline, on recorded files. There is one
  * analysis path: a CSV record and a candump log both go through scd_pipeline (the CSV's rows
  * at the sample level, scd_pipeline_samples; the log's frames as scourd gets them) with a
@@ -180,7 +182,8 @@ int sa_plot_open(const char *path, const char *geometry);
 int sa_plot(const char *path, const double *sv, size_t nf, size_t nch, double df, double f_max,
             double band_lo, double band_hi, const struct dsp_peak *pk);
 
-/* --windows FILE --plot OUT: f and MSR per window with classes, baseline band and alerts, from
+/* --windows FILE --plot OUT: f and MSR per window with classes, baseline band and alerts (with
+ * compensation also the compensated values and the node temperatures), from
  * window JSON lines or a mosquitto_sub -v capture. 0 or -errno (a message went to diag). */
 int sa_windows_plot(const char *in, const char *out, const struct scd_config *cfg, FILE *diag);
 /* --windows FILE --export OUT: the windows as CSV, one row each (scour-analyze-export.c); FILE

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The monitoring pipeline without the network; see scd_pipeline.h. */
 #include "daemon/lib/scd_pipeline.h"
 
@@ -115,6 +117,7 @@ void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decis
         c->temp_max_c = cfg->compensation.temp_max_c;
         c->stuck_windows = cfg->compensation.stuck_windows;
         c->stuck_tol_c = cfg->compensation.stuck_tol_c;
+        c->max_leverage_ratio = cfg->compensation.max_leverage_ratio;
     }
     ret->n_cal = cfg->calibration.n;
     for (size_t i = 0; i < cfg->calibration.n && i < SCD_DECISION_MAX_CAL; i++) {
@@ -146,7 +149,8 @@ int scd_pipeline_band_peak(struct dsp_segment *dsp, size_t lo, size_t hi, double
         hi = nf;
     if (hi < lo + 3)
         return -EINVAL;
-    /* the segment's analysis computed its band's lines only: these first (a no-op when done) */
+    /* the segment's analysis computed its band's lines only (and those of
+     * dsp_segment_set_lines, as the pipeline's are): these first (a no-op when there) */
     int e = dsp_segment_spectra(dsp, lo, hi);
     if (e < 0)
         return e;
@@ -182,9 +186,7 @@ int scd_pipeline_band_peak(struct dsp_segment *dsp, size_t lo, size_t hi, double
 static void find_f23(struct scd_pipeline *p, struct scd_pipeline_seg *ps)
 {
     double f;
-    /* both bands' lines in one Welch run (the band peaks then compute nothing more) */
-    if (dsp_segment_spectra(p->dsp, p->f23_lo[0], p->f23_hi[1]) < 0)
-        return;
+    /* the execute computed both bands' lines (set_f23): the band peaks compute no spectra */
     if (scd_pipeline_band_peak(p->dsp, p->f23_lo[0], p->f23_hi[0], &f) == 0)
         ps->f2_hz = f;
     if (scd_pipeline_band_peak(p->dsp, p->f23_lo[1], p->f23_hi[1], &f) == 0)
@@ -225,6 +227,10 @@ bool scd_pipeline_f23_lines(const struct scd_config *cfg, const struct dsp_segme
 static void set_f23(struct scd_pipeline *p, const struct scd_config *cfg)
 {
     p->f23 = scd_pipeline_f23_lines(cfg, p->dsp, p->f23_lo, p->f23_hi);
+    /* the f2 / f3 lines from the segment's own Welch pass (the FFTs shared): with the
+     * compensation off, or no f2 / f3, the segment computes its band only. The lines are
+     * valid ones, so this cannot fail (if it did, the band peaks would compute them). */
+    (void)dsp_segment_set_lines(p->dsp, p->f23 ? 2 : 0, p->f23_lo, p->f23_hi);
 }
 
 int scd_pipeline_new(const struct scd_config *cfg, scd_pipeline_window_fn on_window, void *ctx,
@@ -353,8 +359,9 @@ static void finish_window(struct scd_pipeline *p, bool complete)
     w.n_seg = p->nseg;
     w.seg = p->seg;
     size_t nv = 0;
-    double q[5][SCD_PIPELINE_MAX_SEG];
-    size_t nq[5] = {0};
+    /* per analysed segment: SV ratio, prominence, |MSR phase|, zeta, MSR of S3, f2, f3 */
+    double q[7][SCD_PIPELINE_MAX_SEG];
+    size_t nq[7] = {0};
     for (unsigned i = 0; i < p->nseg; i++) {
         const struct dsp_segment_result *r = &p->seg[i].r;
         if (!p->seg[i].analysed || !r->valid || p->seg[i].clipped)
@@ -369,33 +376,28 @@ static void finish_window(struct scd_pipeline *p, bool complete)
             q[3][nq[3]++] = r->zeta;
         if (isfinite(r->msr_s3))
             q[4][nq[4]++] = r->msr_s3;
+        if (isfinite(p->seg[i].f2_hz))
+            q[5][nq[5]++] = p->seg[i].f2_hz;
+        if (isfinite(p->seg[i].f3_hz))
+            q[6][nq[6]++] = p->seg[i].f3_hz;
     }
     w.sv_ratio_mean = mean_of(q[0], nq[0]);
     w.prominence_db_mean = mean_of(q[1], nq[1]);
     w.msr_phase_abs_mean = mean_of(q[2], nq[2]);
     w.zeta_mean = mean_of(q[3], nq[3]);
     w.msr_s3_mean = mean_of(q[4], nq[4]);
+    w.f2_hz_mean = mean_of(q[5], nq[5]);
+    w.f3_hz_mean = mean_of(q[6], nq[6]);
     double ts = 0;
     unsigned nt = 0;
-    for (unsigned i = 0; i < NCH; i++)
+    for (unsigned i = 0; i < NCH; i++) {
+        w.temp_c[i] = p->node[i].temp_c;
         if (isfinite(p->node[i].temp_c)) {
             ts += p->node[i].temp_c;
             nt++;
         }
-    w.temp_c_mean = nt ? ts / nt : NAN;
-    double t23[2][SCD_PIPELINE_MAX_SEG];
-    size_t n23[2] = {0, 0};
-    for (unsigned i = 0; i < p->nseg; i++) {
-        const struct scd_pipeline_seg *sg = &p->seg[i];
-        if (!sg->analysed || !sg->r.valid || sg->clipped)
-            continue;
-        if (isfinite(sg->f2_hz))
-            t23[0][n23[0]++] = sg->f2_hz;
-        if (isfinite(sg->f3_hz))
-            t23[1][n23[1]++] = sg->f3_hz;
     }
-    w.f2_hz_mean = mean_of(t23[0], n23[0]);
-    w.f3_hz_mean = mean_of(t23[1], n23[1]);
+    w.temp_c_mean = nt ? ts / nt : NAN;
     double temps[NCH];
     for (unsigned i = 0; i < NCH; i++)
         temps[i] = p->node[i].temp_c;

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_pipeline: the monitoring pipeline without the network, shared by scourd and
  * scour-analyze --candump so that the two can never disagree:
  *
@@ -91,6 +93,9 @@ struct scd_pipeline_window {
     /* Means over the valid segments of quality figures (NaN when none). */
     double sv_ratio_mean, prominence_db_mean, msr_phase_abs_mean, zeta_mean, msr_s3_mean;
     double temp_c_mean;                    /* mean of the nodes' last temperatures (NaN: none) */
+    double temp_c[SCD_CONFIG_NSENSORS];    /* degC, each node's (S1..S3) last status frame at
+                                              the window's end, what compensation reads (NaN:
+                                              none) */
     double f2_hz_mean, f3_hz_mean;         /* Hz, means over the valid segments (NaN: none) */
     struct scd_pipeline_counters counters; /* cumulative at the end of the window */
 };
@@ -147,7 +152,9 @@ void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_pa
  * singular value, dsp_fdd_peak) of the 7 lines around it: a mode frequency for the
  * compensation without decomposing the whole band (a tenth of the cost). The execute computes
  * the cross-spectra of its search band only: lines [lo, hi) are computed first when missing
- * (dsp_segment_spectra). 0, -ENOENT (no interior peak), -EINVAL. */
+ * (dsp_segment_spectra, a second Welch pass), unless dsp_segment_set_lines had the execute
+ * compute them (the pipeline sets the f2 / f3 lines so). 0, -ENOENT (no interior peak),
+ * -EINVAL. */
 int scd_pipeline_band_peak(struct dsp_segment *dsp, size_t lo, size_t hi, double *ret_hz);
 
 /* The f2 / f3 bands of cfg's [compensation] as spectral lines [lo, hi) of dsp (the segment

@@ -1,3 +1,5 @@
+/* SPDX-License-Identifier: Apache-2.0 */
+/* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* The detection study under weather (issue 11, part 3): healthy bridges for 30 days, scour at a
  * random time of day, and the robustness cases, through the real decision engine for three
  * [compensation] modes on the same windows (off = the engine before compensation, covariates,
@@ -34,6 +36,9 @@
  *   --full     the study of DETECTION.md: 20 healthy runs of 30 days, 200 detection runs.
  *   --grid     instead of the main tables, candidate operating points (grid_vars) on the same
  *              windows, default weather and drift, SNR 20 (and SNR 10 for the default weather).
+ *   --leverage R1,R2,...  the main tables for off and, at each [compensation]
+ *              max_leverage_ratio R (0 = no joint range check), covariates and output-only
+ *              (at most 7 values).
  */
 /* the detection study's records, workers, noise model and progress line; not all of its
  * helpers are used here */
@@ -71,6 +76,7 @@ struct variant {
     double training_h, tau_h[3], margin_c, margin_rel; /* tau_h[0] < 0: 0 h */
     unsigned current, raise, raise_w;                  /* P, N (and N_w with it), N_w alone */
     double alpha, min_rel_msr;
+    double lev; /* max_leverage_ratio; 0 = the default, < 0 = 0 (no joint check) */
 };
 
 static const struct variant main_vars[NMODE] = {
@@ -106,6 +112,9 @@ static const struct variant grid_vars[] = {
     {.name = "oo 96h", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .training_h = 96},
 };
 _Static_assert(sizeof(grid_vars) / sizeof(grid_vars[0]) <= MAXVAR, "MAXVAR");
+/* --leverage: covariates and output-only at each max_leverage_ratio of the list */
+static struct variant lev_vars[MAXVAR];
+static char lev_names[MAXVAR][24];
 static const struct variant *vars = main_vars;
 static int nvar = NMODE;
 
@@ -483,6 +492,8 @@ static void variant_config(const struct variant *v, struct scd_config *cfg)
         cfg->decision.alpha = v->alpha;
     if (v->min_rel_msr > 0)
         cfg->decision.min_rel_change_msr = v->min_rel_msr;
+    if (v->lev != 0)
+        cfg->compensation.max_leverage_ratio = fmax(0, v->lev);
 }
 
 static int engines_new(struct scd_decision *d[MAXVAR])
@@ -684,10 +695,33 @@ int main(int argc, char **argv)
             s.jobs = atoi(argv[++i]);
         else if (strcmp(argv[i], "--seed") == 0 && i + 1 < argc)
             s.seed = strtoull(argv[++i], NULL, 10);
-        else {
+        else if (strcmp(argv[i], "--leverage") == 0 && i + 1 < argc) {
+            char *q = argv[++i], *end;
+            nvar = 0;
+            lev_vars[nvar++] = main_vars[0];
+            while (*q && nvar + 2 <= MAXVAR) {
+                double r = strtod(q, &end);
+                if (end == q || !(r >= 0) || (*end && *end != ','))
+                    break;
+                for (int m = 1; m <= 2; m++) {
+                    lev_vars[nvar] = main_vars[m];
+                    lev_vars[nvar].lev = r > 0 ? r : -1;
+                    snprintf(lev_names[nvar], sizeof(lev_names[nvar]), "%s L%g",
+                             m == 1 ? "cov" : "oo", r);
+                    lev_vars[nvar].name = lev_names[nvar];
+                    nvar++;
+                }
+                q = *end ? end + 1 : end;
+            }
+            if (*q) {
+                fprintf(stderr, "bench_all_weather: --leverage: a list of ratios >= 0\n");
+                return 2;
+            }
+            vars = lev_vars;
+        } else {
             fprintf(stderr,
                     "usage: bench_all_weather [--quick | --full] [--grid] [--jobs N] [--seed N] "
-                    "[--progress | --quiet]\n");
+                    "[--progress | --quiet] [--leverage R1,R2,...]\n");
             return 2;
         }
     }
