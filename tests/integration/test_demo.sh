@@ -3,8 +3,9 @@
 # SPDX-FileCopyrightText: 2026 The scourwatch authors
 # make demo's script, as CI runs it (issue 7): it must finish, show the alerts of the standard
 # scenario in the order the scenario makes them (scour raised, warming raised and cleared, scour
-# cleared and refilling raised by the same window: test_e2e_replay.sh), and leave a valid PNG of the expected size (1200 x 800). It must also clean up:
-# no broker or daemon left running, no temporary directory left behind.
+# cleared and refilling raised by the same window: test_e2e_replay.sh), and leave a valid PNG
+# of the expected size (1200 x 800). It must also clean up: no broker or daemon left running,
+# no temporary directory left behind.
 # The weather scenario (issue 11), against its truth as sim/scenarios/weather-flood.scn states it
 # (tests/demo/scenario.py reads the depth's steps from it; the window length from the messages):
 # all its windows arrive; the compensation is trained before the flood (the last window before
