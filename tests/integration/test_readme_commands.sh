@@ -101,6 +101,7 @@ if ! $PY "$top/tests/lib/readme_sh.py" "$C" \
     --skip '^make check( |$)' "the test suite itself, which runs this test" \
     --skip '^make demo( |$)' "tests/integration/test_demo.sh runs the demo" \
     --skip 'bench_all_detection --full' "the 1.5-minute study in a source checkout; make bench runs the quick one" \
+    --skip '^make (deps|check)-arm64( |$)' "adds an apt architecture and takes tens of minutes under qemu-user: not in CI (README, arm64)" \
     "$top/README.md" "$top/etc/mosquitto/README.md" >"$T/extract.txt" 2>&1; then
     fatal "the READMEs' command blocks extract, only documented placeholders" "$(cat "$T/extract.txt")"
 fi
