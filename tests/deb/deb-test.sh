@@ -129,8 +129,14 @@ done
 mkdir -p "$R/var/lib/private/scourd/can0"
 chmod 700 "$R/var/lib/private" "$R/var/lib/private/scourd/can0"
 ln -s private/scourd "$R/var/lib/scourd"
+# the broker here is a plain anonymous test broker on loopback, so the shipped [mqtt] account
+# of the gateway broker (TLS, user scourd, the credential mqtt-password) is set back to a plain
+# connection; test_mqtt_security.sh runs the shipped [mqtt] against the shipped gateway broker
 sed -i -e "/^\[mqtt\]/,/^\[/ s/^host = .*/host = 127.0.0.1/" \
-    -e "/^\[mqtt\]/,/^\[/ s/^port = .*/port = $port/" "$R/etc/scourd/can0.conf"
+    -e "/^\[mqtt\]/,/^\[/ s/^port = .*/port = $port/" \
+    -e "/^\[mqtt\]/,/^\[/ s/^username = .*/username =/" \
+    -e "/^\[mqtt\]/,/^\[/ s/^password_file = .*/password_file =/" \
+    -e "/^\[mqtt\]/,/^\[/ s/^tls = .*/tls = false/" "$R/etc/scourd/can0.conf"
 t0=$(date +%s)
 tap_check "bridge-sim runs the installed standard scenario into a candump log" \
     in_root bridge-sim run --scenario /usr/share/doc/scourwatch/scenarios/standard.scn \
