@@ -101,12 +101,12 @@ static void add_interval(json_t *o, bool have, double lo, double hi, bool hi_bey
  * reported a temperature. */
 static json_t *node_temps(const struct scd_pipeline_window *w)
 {
-    json_t *o = NULL;
+    bool any = false;
     for (unsigned i = 0; i < SCD_CONFIG_NSENSORS; i++)
-        if (isfinite(w->temp_c[i]))
-            o = json_object();
-    if (!o)
+        any = any || isfinite(w->temp_c[i]);
+    if (!any)
         return json_null();
+    json_t *o = json_object();
     for (unsigned i = 0; i < SCD_CONFIG_NSENSORS; i++) {
         char k[8];
         snprintf(k, sizeof(k), "s%u", i + 1);
