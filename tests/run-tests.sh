@@ -89,12 +89,18 @@ for t in "$BUILD"/tests/test_*; do
     [ -x "$t" ] || continue
     run_one "$(basename "$t")" "$t"
 done
-# SCOURWATCH_INTEGRATION="test_a test_b": only these integration scripts (make check-package)
+# SCOURWATCH_INTEGRATION="test_a test_b": only these integration scripts (make check-package);
+# SCOURWATCH_SKIP="test_c": not these (named in the summary as skipped)
 for t in tests/integration/test_*.sh; do
     [ -f "$t" ] || continue
     if [ -n "${SCOURWATCH_INTEGRATION+set}" ]; then
         case " $SCOURWATCH_INTEGRATION " in *" $(basename "$t" .sh) "*) ;; *) continue ;; esac
     fi
+    case " ${SCOURWATCH_SKIP:-} " in *" $(basename "$t" .sh) "*)
+        echo "$(basename "$t" .sh): not run here (SCOURWATCH_SKIP)"
+        skip=$((skip + 1))
+        continue ;;
+    esac
     run_one "$(basename "$t" .sh)" bash "$t"
 done
 
