@@ -188,6 +188,10 @@ struct scd_config {
         unsigned stuck_windows;        /* 2..10000; default 22 */
         double stuck_tol_c;            /* degC; 0..1; default 0.005 */
         double max_leverage_ratio;     /* joint range; 0..1e6; default 3 [study] */
+        double daily_mean_h;           /* daily-mean range check, h; 0..100; 24 [study] */
+        double learning_h;             /* learning after the first fit, h; 0..2000; 336 */
+        bool learn_new_weather;        /* after it, learn windows outside the range; true */
+        double refit_h;                /* at most one refit per, h; 0.1..2000; 24 */
         double f2_band_low_hz, f2_band_high_hz; /* second FDD band (f2), Hz; default 4.6, 6.6 */
         double f3_band_low_hz, f3_band_high_hz; /* third (f3), Hz; default 6.6, 9.0 */
     } compensation;

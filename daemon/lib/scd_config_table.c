@@ -318,6 +318,30 @@ const struct scd_config_key scd_config_keys[] = {
             "many times the largest leverage of a training window: e.g. a change of the daily "
             "mean after a training on a repeating daily cycle) gets no verdict "
             "(outside_training_range). 0 = no joint check."},
+    {K_NUM("compensation", "daily_mean_h", SCD_KT_DOUBLE, compensation.daily_mean_h, 0, 100),
+     .def = "24", .study = true, .unit = "h", .range = "0..100 (at most 512 windows)",
+     .sets = "scd_decision_params.comp.mean_windows",
+     .doc = "Daily-mean range check: the mean of each input of the model (a node's air "
+            "temperature, or f2 and f3) over this time before the window must lie within the "
+            "training's range of that mean (with range_margin_c, range_margin_rel), else the "
+            "window gets no verdict (outside_training_range): 48 h of training rarely show how "
+            "the bridge answers a change of the daily mean. 0 = no check."},
+    {K_NUM("compensation", "learning_h", SCD_KT_DOUBLE, compensation.learning_h, 0, 2000),
+     .def = "336", .study = true, .unit = "h", .sets = "scd_decision_params.comp.learn_windows",
+     .doc = "After the first fit the model goes on learning for this time from the start of "
+            "training: every window without a sign of scour (no scour verdict, masking flag or "
+            "scour alert, active or building up) joins the training, and the model is refitted "
+            "every refit_h. 0 = the first fit is the model."},
+    {K_BOOL("compensation", "learn_new_weather", compensation.learn_new_weather), .def = "true",
+     .study = true, .sets = "scd_decision_params.comp.learn_outside",
+     .doc = "After learning_h, windows outside the training range (new weather: a season, a "
+            "hot spell) still join the training under the same condition, so that verdicts "
+            "come back after the next refit instead of waiting for a rebaseline. The cost: "
+            "scour that begins while every window is outside the range is learnt as weather."},
+    {K_NUM("compensation", "refit_h", SCD_KT_DOUBLE, compensation.refit_h, 0.1, 2000), .def = "24",
+     .study = true, .unit = "h", .sets = "scd_decision_params.comp.refit_windows",
+     .doc = "At most one refit of the model per this time, when windows joined the training "
+            "since the last one."},
     {K_NUM("compensation", "f2_band_low_hz", SCD_KT_DOUBLE, compensation.f2_band_low_hz, 0, 1000),
      .flags = SCD_KF_MIN_EXCL, .def = "4.6", .unit = "Hz", .range = "0 < x < f2_band_high_hz",
      .sets = "the pipeline's f2 peak search",

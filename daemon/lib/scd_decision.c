@@ -359,6 +359,11 @@ static void push_event(struct scd_decision_result *r, enum scd_decision_event_ty
     }
 }
 
+static bool still_down(const struct scd_decision_change *c)
+{
+    return c->valid && c->passes_test && c->delta < 0.0;
+}
+
 /* Persistence: one verdict window of class cls (normal or an alertable class). */
 static void update_alerts(const struct scd_decision_params *p, struct scd_decision_st *s,
                           struct scd_decision_result *r)
@@ -368,10 +373,10 @@ static void update_alerts(const struct scd_decision_params *p, struct scd_decisi
         /* the scour alert follows the class against the baseline (see "scour episode") */
         enum scd_decision_class c =
             slot_classes[i] == SCD_DECISION_SCOUR ? r->cls_baseline : r->cls;
-        /* compensated: f down with the MSR short of significance (masking) is no evidence that
-         * an active scour is gone (the MSR test has the model's scatter to beat): held */
-        if (slot_classes[i] == SCD_DECISION_SCOUR && sl->active &&
-            r->comp.status == SCD_ENVCOMP_ST_COMPENSATED && r->masking)
+        /* an active scour alert is held while f or the MSR is still significantly down, even by
+         * less than the minimum change (scd_decision.h, "Holding a scour alert") */
+        if (slot_classes[i] == SCD_DECISION_SCOUR && sl->active && c != SCD_DECISION_SCOUR &&
+            (still_down(&r->f_vs_baseline) || still_down(&r->msr_vs_baseline)))
             continue;
         if (slot_classes[i] == c) {
             if (sl->agree_run < UINT32_MAX)
@@ -549,6 +554,8 @@ int scd_decision_step(struct scd_decision *d, const struct scd_decision_window *
 refs:
     if (r->cls == SCD_DECISION_INVALID || r->cls == SCD_DECISION_BASELINE)
         r->cls_baseline = r->cls;
+    if (d->ec)
+        scd_decision_comp_learn(d, win, r);
     r->baseline_windows = s->baseline_count;
     r->baseline_ready = s->baseline_ready;
     if (s->baseline_count > 0) {

@@ -112,7 +112,19 @@
  * alert, so a scour alert does not clear while the scour is there. For the same reason a
  * compensated window with the masking flag (f down, the MSR short of significance against the
  * model's scatter) neither agrees with nor counts against an active scour alert. The episode
- * reference restarts with the compensated pool. A rebaseline retrains.
+ * reference restarts with the compensated pool. A rebaseline retrains. After the first fit the
+ * model goes on learning (scd_envcomp.h, "Learning after the first fit") from the windows that
+ * show no sign of scour: valid, not classed scour against the baseline, no masking flag, and
+ * no scour alert active or building up (its run of agreeing windows at 0); comp.learned and
+ * comp.refitted say what it did with the window.
+ *
+ * Holding a scour alert. A scour alert is evidence of a change that does not go away by itself
+ * (a hole refills over weeks, as refilling windows show). While it is active, a window in which
+ * f or the MSR is still significantly below the baseline (passes_test, down, even if smaller
+ * than the minimum change: 0.5 m of scour moves the MSR by about its minimum change, so that
+ * half its windows fall short of it) neither agrees with it nor counts against it: only windows
+ * in which neither quantity is significantly down count towards clear_windows. The masking
+ * rule above is the case f down of it.
  *
  * Defaults (those of the config table: scd_pipeline_decision_defaults) are the operating point
  * chosen by the detection study (figures, method and the command that reproduces them in
@@ -235,6 +247,10 @@ struct scd_decision_comp {
     double f_raw_rel, msr_raw_rel;
     double f_temp_rel, msr_temp_rel;
     double f_resid_sd, msr_resid_sd; /* the model's residual scatter, ln units */
+    unsigned model_windows;          /* training windows in the model (the rest await a refit) */
+    bool learned;                    /* the window joined the training (learning after the fit) */
+    bool refitted;                   /* ... and the model was refitted with it */
+    char outside[32]; /* outside_training_range: the input out of range (feature name), else "" */
 };
 
 /* Segment statistics of one quantity. std = 0 when n < 2. */

@@ -84,7 +84,26 @@ bool scd_decision_comp_step(struct scd_decision *d, const struct scd_decision_wi
     const struct scd_envcomp_fit *fm = scd_envcomp_get_fit(d->ec, 1);
     r->comp.f_resid_sd = ff ? ff->sigma : 0.0;
     r->comp.msr_resid_sd = fm ? fm->sigma : 0.0;
+    r->comp.model_windows = scd_envcomp_n_fit(d->ec);
+    if (eo->status == SCD_ENVCOMP_ST_OUTSIDE_RANGE && eo->outside_feature != -1)
+        scd_envcomp_feature_name(d->ec, eo->outside_feature, r->comp.outside,
+                                 sizeof(r->comp.outside));
     return was;
+}
+
+/* After the verdict: the window joins the model's training when it shows no sign of scour
+ * (scd_decision.h, "Compensation"). */
+void scd_decision_comp_learn(struct scd_decision *d, const struct scd_decision_window *win,
+                             struct scd_decision_result *r)
+{
+    const struct scd_decision_slot *sl = &d->s.slots[scd_decision_slot_of(SCD_DECISION_SCOUR)];
+    bool healthy = win->n_valid >= d->p.min_valid_segments && !sl->active && sl->agree_run == 0 &&
+                   r->cls_baseline != SCD_DECISION_SCOUR && !r->masking;
+    int lr = scd_envcomp_learn(d->ec, healthy);
+    r->comp.learned = lr >= 1;
+    r->comp.refitted = lr == 2;
+    if (lr == 2)
+        r->comp.model_windows = scd_envcomp_n_fit(d->ec);
 }
 
 /* The pooled current sample, compensated, and its changes against the model. */

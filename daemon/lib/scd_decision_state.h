@@ -76,6 +76,11 @@ bool scd_decision_comp_step(struct scd_decision *d, const struct scd_decision_wi
 void scd_decision_comp_changes(struct scd_decision *d, struct scd_decision_summary *pf,
                                struct scd_decision_summary *pm, struct scd_decision_result *r);
 
+/* After the window's verdict and alerts: offers it to the model's learning (r->comp.learned,
+ * refitted). */
+void scd_decision_comp_learn(struct scd_decision *d, const struct scd_decision_window *win,
+                             struct scd_decision_result *r);
+
 /* Adapt a state to params (trim the pool to P, complete a long-enough baseline). */
 void scd_decision_state_adapt(struct scd_decision_st *s, const struct scd_decision_params *p);
 

@@ -39,6 +39,8 @@ int scd_envcomp_params_check(const struct scd_envcomp_params *p)
         return -EINVAL;
     if (!(p->max_leverage_ratio >= 0.0) || !isfinite(p->max_leverage_ratio))
         return -EINVAL;
+    if (p->mean_windows > SCD_ENVCOMP_MAX_MEAN || p->refit_windows < 1)
+        return -EINVAL;
     return 0;
 }
 
@@ -88,6 +90,8 @@ struct scd_envcomp *scd_envcomp_free(struct scd_envcomp *e)
 void scd_envcomp_reset(struct scd_envcomp *e)
 {
     e->n_rows = 0;
+    e->n_fit = 0;
+    e->have_last = false;
     e->trained = false;
     e->model_mode = SCD_ENVCOMP_OFF;
     e->used = 0;
@@ -101,13 +105,16 @@ int scd_envcomp_set_params(struct scd_envcomp *e, const struct scd_envcomp_param
     if (r < 0)
         return r;
     bool restart = p->mode != e->p.mode || p->n_nodes != e->p.n_nodes || p->n_tau != e->p.n_tau ||
-                   p->dt_s != e->p.dt_s || p->train_windows != e->p.train_windows;
+                   p->dt_s != e->p.dt_s || p->train_windows != e->p.train_windows ||
+                   p->mean_windows != e->p.mean_windows;
     for (unsigned k = 0; k < p->n_tau; k++)
         restart = restart || p->tau_s[k] != e->p.tau_s[k];
     e->p = *p;
     if (restart) {
         scd_envcomp_reset(e);
         memset(e->have_filt, 0, sizeof(e->have_filt));
+        memset(e->have_lfilt, 0, sizeof(e->have_lfilt));
+        memset(e->ring, 0, sizeof(e->ring));
     }
     e->alt_used = 0;
     return 0;
@@ -161,6 +168,53 @@ static void step_nodes(struct scd_envcomp *e, const struct scd_envcomp_input *in
     }
 }
 
+/* The window's raw inputs into the daily-mean ring, and the daily means (scd_envcomp.h) into
+ * dm[NSIG]. */
+static void step_means(struct scd_envcomp *e, const struct scd_envcomp_input *in, const double *lf,
+                       double *dm)
+{
+    const struct scd_envcomp_params *p = &e->p;
+    for (unsigned s = 0; s < SCD_ENVCOMP_NSIG; s++)
+        dm[s] = NAN;
+    unsigned k = p->mean_windows;
+    if (k == 0)
+        return;
+    struct scd_envcomp_ring *slot = &e->ring[in->seq % k];
+    slot->have = true;
+    slot->seq = in->seq;
+    for (unsigned s = 0; s < SCD_ENVCOMP_NSIG; s++)
+        slot->v[s] = NAN;
+    for (unsigned i = 0; i < p->n_nodes; i++) {
+        double t = in->temp_c ? in->temp_c[i] : NAN;
+        if (isfinite(t) && t >= p->temp_min_c && t <= p->temp_max_c)
+            slot->v[i] = t;
+    }
+    slot->v[SCD_ENVCOMP_SIG_F2] = lf[0];
+    slot->v[SCD_ENVCOMP_SIG_F2 + 1] = lf[1];
+    double sum[SCD_ENVCOMP_NSIG] = {0};
+    unsigned n[SCD_ENVCOMP_NSIG] = {0};
+    uint64_t first[SCD_ENVCOMP_NSIG];
+    for (unsigned s = 0; s < SCD_ENVCOMP_NSIG; s++)
+        first[s] = in->seq;
+    for (unsigned j = 0; j < k; j++) {
+        const struct scd_envcomp_ring *w = &e->ring[j];
+        if (!w->have || w->seq > in->seq || in->seq - w->seq >= k)
+            continue; /* empty, or older than the day */
+        for (unsigned s = 0; s < SCD_ENVCOMP_NSIG; s++)
+            if (isfinite(w->v[s])) {
+                sum[s] += w->v[s];
+                n[s]++;
+                if (w->seq < first[s])
+                    first[s] = w->seq;
+            }
+    }
+    /* a mean of the whole span: readings in 3/4 of its windows, from its first eighth on (a
+     * part of a day would carry part of the daily cycle) */
+    for (unsigned s = 0; s < SCD_ENVCOMP_NSIG; s++)
+        if (4 * n[s] >= 3 * k && 8 * (in->seq - first[s]) >= 7 * (k - 1))
+            dm[s] = sum[s] / n[s];
+}
+
 static unsigned trusted_now(const struct scd_envcomp *e)
 {
     unsigned m = 0;
@@ -170,14 +224,32 @@ static unsigned trusted_now(const struct scd_envcomp *e)
     return m;
 }
 
-static void features_of(const struct scd_envcomp *e, const struct scd_envcomp_input *in, double *x,
-                        double *lf)
+/* x[MAX_X]: the nodes' filtered temperatures; raw[2]: ln f2, ln f3 of the window; lf[MAX_LF]:
+ * them filtered (NaN without the window's value), steps the ln f filters. */
+static void features_of(struct scd_envcomp *e, const struct scd_envcomp_input *in, uint64_t steps,
+                        double *x, double *raw, double *lf)
 {
     for (unsigned i = 0; i < e->p.n_nodes; i++)
         for (unsigned k = 0; k < e->p.n_tau; k++)
             x[i * e->p.n_tau + k] = e->have_filt[i] ? e->filt[i][k] : NAN;
-    lf[0] = in->f2_hz > 0.0 && isfinite(in->f2_hz) ? log(in->f2_hz) : NAN;
-    lf[1] = in->f3_hz > 0.0 && isfinite(in->f3_hz) ? log(in->f3_hz) : NAN;
+    raw[0] = in->f2_hz > 0.0 && isfinite(in->f2_hz) ? log(in->f2_hz) : NAN;
+    raw[1] = in->f3_hz > 0.0 && isfinite(in->f3_hz) ? log(in->f3_hz) : NAN;
+    for (unsigned j = 0; j < SCD_ENVCOMP_MAX_LF; j++)
+        lf[j] = NAN;
+    for (unsigned q = 0; q < 2; q++) {
+        if (!isfinite(raw[q]))
+            continue;
+        for (unsigned k = 0; k < e->p.n_tau; k++) {
+            double a =
+                e->p.tau_s[k] > 0.0 ? -expm1(-e->p.dt_s * (double)steps / e->p.tau_s[k]) : 1.0;
+            if (!e->have_lfilt[q])
+                e->lfilt[q][k] = raw[q];
+            else
+                e->lfilt[q][k] += a * (raw[q] - e->lfilt[q][k]);
+            lf[q * e->p.n_tau + k] = e->lfilt[q][k];
+        }
+        e->have_lfilt[q] = true;
+    }
 }
 
 static double feat_of_row(const struct scd_envcomp_row *r, enum scd_envcomp_mode mode, int j)
@@ -200,14 +272,36 @@ static double leverage_of(const double *rinv, unsigned p, const double *z)
     return h;
 }
 
-int scd_envcomp_fit_rows(struct scd_envcomp *e, enum scd_envcomp_mode mode, const int *feat,
-                         unsigned nf, struct scd_envcomp_fit *fit)
+/* Range of the rows' daily means of the model's inputs (fit->mmin, mmax). */
+static void mean_ranges(const struct scd_envcomp *e, enum scd_envcomp_mode mode, const int *feat,
+                        unsigned nf, unsigned n, struct scd_envcomp_fit *fit)
 {
-    unsigned n = e->n_rows;
-    if (nf > SCD_ENVCOMP_MAX_X || n < 2)
+    bool in[SCD_ENVCOMP_NSIG] = {false};
+    if (mode == SCD_ENVCOMP_OUTPUT_ONLY)
+        in[SCD_ENVCOMP_SIG_F2] = in[SCD_ENVCOMP_SIG_F2 + 1] = true;
+    else
+        for (unsigned j = 0; j < nf; j++)
+            in[(unsigned)feat[j] / e->p.n_tau] = true;
+    for (unsigned s = 0; s < SCD_ENVCOMP_NSIG; s++) {
+        double lo = INFINITY, hi = -INFINITY;
+        for (unsigned r = 0; in[s] && r < n; r++)
+            if (isfinite(e->rows[r].dm[s])) {
+                lo = fmin(lo, e->rows[r].dm[s]);
+                hi = fmax(hi, e->rows[r].dm[s]);
+            }
+        fit->mmin[s] = lo <= hi ? lo : NAN;
+        fit->mmax[s] = lo <= hi ? hi : NAN;
+    }
+}
+
+int scd_envcomp_fit_rows(struct scd_envcomp *e, enum scd_envcomp_mode mode, const int *feat,
+                         unsigned nf, unsigned n, struct scd_envcomp_fit *fit)
+{
+    if (nf > SCD_ENVCOMP_MAX_X || n < 2 || n > e->n_rows)
         return -EINVAL;
     struct scd_envcomp_fit f[SCD_ENVCOMP_NY];
     memset(f, 0, sizeof(f));
+    mean_ranges(e, mode, feat, nf, n, &f[0]);
     /* features with spread; their means, scatters and ranges */
     unsigned p = 0;
     for (unsigned j = 0; j < nf; j++) {
@@ -327,14 +421,13 @@ int scd_envcomp_fit_rows(struct scd_envcomp *e, enum scd_envcomp_mode mode, cons
     return 0;
 }
 
-/* Feature list of a mode and node mask. */
-static unsigned feature_list(const struct scd_envcomp *e, enum scd_envcomp_mode mode,
-                             unsigned nodes, int *feat)
+unsigned scd_envcomp_feature_list(const struct scd_envcomp *e, enum scd_envcomp_mode mode,
+                                  unsigned nodes, int *feat)
 {
     unsigned nf = 0;
     if (mode == SCD_ENVCOMP_OUTPUT_ONLY) {
-        feat[nf++] = 0;
-        feat[nf++] = 1;
+        for (unsigned j = 0; j < 2 * e->p.n_tau; j++)
+            feat[nf++] = (int)j;
         return nf;
     }
     for (unsigned i = 0; i < e->p.n_nodes; i++)
@@ -371,8 +464,9 @@ static unsigned covariate_nodes(const struct scd_envcomp *e)
 static bool rows_have_f23(const struct scd_envcomp *e)
 {
     for (unsigned r = 0; r < e->n_rows; r++)
-        if (!isfinite(e->rows[r].lf[0]) || !isfinite(e->rows[r].lf[1]))
-            return false;
+        for (unsigned j = 0; j < 2 * e->p.n_tau; j++)
+            if (!isfinite(e->rows[r].lf[j]))
+                return false;
     return e->n_rows > 0;
 }
 
@@ -383,8 +477,8 @@ static bool try_fit(struct scd_envcomp *e)
     if (want == SCD_ENVCOMP_COVARIATES || want == SCD_ENVCOMP_AUTO) {
         unsigned nodes = covariate_nodes(e);
         if (nodes) {
-            unsigned nf = feature_list(e, SCD_ENVCOMP_COVARIATES, nodes, feat);
-            if (scd_envcomp_fit_rows(e, SCD_ENVCOMP_COVARIATES, feat, nf, e->fit) == 0) {
+            unsigned nf = scd_envcomp_feature_list(e, SCD_ENVCOMP_COVARIATES, nodes, feat);
+            if (scd_envcomp_fit_rows(e, SCD_ENVCOMP_COVARIATES, feat, nf, e->n_rows, e->fit) == 0) {
                 e->model_mode = SCD_ENVCOMP_COVARIATES;
                 e->used = nodes;
                 return true;
@@ -392,8 +486,8 @@ static bool try_fit(struct scd_envcomp *e)
         }
     }
     if ((want == SCD_ENVCOMP_OUTPUT_ONLY || want == SCD_ENVCOMP_AUTO) && rows_have_f23(e)) {
-        unsigned nf = feature_list(e, SCD_ENVCOMP_OUTPUT_ONLY, 0, feat);
-        if (scd_envcomp_fit_rows(e, SCD_ENVCOMP_OUTPUT_ONLY, feat, nf, e->fit) == 0) {
+        unsigned nf = scd_envcomp_feature_list(e, SCD_ENVCOMP_OUTPUT_ONLY, 0, feat);
+        if (scd_envcomp_fit_rows(e, SCD_ENVCOMP_OUTPUT_ONLY, feat, nf, e->n_rows, e->fit) == 0) {
             e->model_mode = SCD_ENVCOMP_OUTPUT_ONLY;
             e->used = 0;
             return true;
@@ -405,7 +499,7 @@ static bool try_fit(struct scd_envcomp *e)
 /* ---- prediction ---- */
 
 static void predict(const struct scd_envcomp *e, const struct scd_envcomp_fit *fit, const double *x,
-                    const double *lf, struct scd_envcomp_output *ret)
+                    const double *lf, const double *dm, struct scd_envcomp_output *ret)
 {
     bool oo = e->model_mode == SCD_ENVCOMP_OUTPUT_ONLY;
     double margin = oo ? e->p.range_margin_rel : e->p.range_margin_c;
@@ -424,6 +518,13 @@ static void predict(const struct scd_envcomp *e, const struct scd_envcomp_fit *f
         }
         z[j] = (v - f0->xbar[j]) / f0->xsd[j];
     }
+    for (unsigned sg = 0; sg < SCD_ENVCOMP_NSIG; sg++)
+        if (isfinite(dm[sg]) && isfinite(f0->mmin[sg]) &&
+            (dm[sg] < f0->mmin[sg] - margin || dm[sg] > f0->mmax[sg] + margin)) {
+            ret->status = SCD_ENVCOMP_ST_OUTSIDE_RANGE;
+            ret->outside_feature = SCD_ENVCOMP_FEATURE_MEAN(sg);
+            return;
+        }
     ret->leverage = leverage_of(f0->rinv, f0->p, z);
     ret->leverage_max = f0->lev_max;
     if (e->p.max_leverage_ratio > 0.0 && f0->p > 0 &&
@@ -460,8 +561,10 @@ int scd_envcomp_execute(struct scd_envcomp *e, const struct scd_envcomp_input *i
     e->have_seq = true;
     e->last_seq = in->seq;
     step_nodes(e, in, steps);
-    double x[SCD_ENVCOMP_MAX_X], lf[2];
-    features_of(e, in, x, lf);
+    double x[SCD_ENVCOMP_MAX_X], raw[2], lf[SCD_ENVCOMP_MAX_LF], dm[SCD_ENVCOMP_NSIG];
+    features_of(e, in, steps, x, raw, lf);
+    step_means(e, in, raw, dm);
+    e->have_last = false;
     if (e->p.mode == SCD_ENVCOMP_OFF) {
         ret->status = SCD_ENVCOMP_ST_OFF;
         return 0;
@@ -478,9 +581,11 @@ int scd_envcomp_execute(struct scd_envcomp *e, const struct scd_envcomp_input *i
             memcpy(r->x, x, sizeof(r->x));
             memcpy(r->lf, lf, sizeof(r->lf));
             memcpy(r->y, in->y, sizeof(r->y));
+            memcpy(r->dm, dm, sizeof(r->dm));
             r->trust = trusted_now(e);
             if (e->n_rows >= e->p.train_windows && try_fit(e)) {
                 e->trained = true;
+                e->n_fit = e->n_rows;
                 e->alt_used = 0;
                 ret->fitted_now = true;
             }
@@ -503,8 +608,9 @@ int scd_envcomp_execute(struct scd_envcomp *e, const struct scd_envcomp_input *i
         } else { /* a node of the model went bad: the model without it */
             if (e->alt_used != avail) {
                 int feat[SCD_ENVCOMP_MAX_X];
-                unsigned nf = feature_list(e, SCD_ENVCOMP_COVARIATES, avail, feat);
-                if (scd_envcomp_fit_rows(e, SCD_ENVCOMP_COVARIATES, feat, nf, e->alt) < 0) {
+                unsigned nf = scd_envcomp_feature_list(e, SCD_ENVCOMP_COVARIATES, avail, feat);
+                if (scd_envcomp_fit_rows(e, SCD_ENVCOMP_COVARIATES, feat, nf, e->n_fit, e->alt) <
+                    0) {
                     ret->status = SCD_ENVCOMP_ST_NO_INPUT;
                     return 0;
                 }
@@ -514,8 +620,56 @@ int scd_envcomp_execute(struct scd_envcomp *e, const struct scd_envcomp_input *i
             fit = e->alt;
         }
     }
-    predict(e, fit, x, lf, ret);
+    predict(e, fit, x, lf, dm, ret);
+    /* the window, for scd_envcomp_learn: with every input of the model (all its nodes trusted) */
+    bool all_in = e->model_mode == SCD_ENVCOMP_COVARIATES ? fit == e->fit
+                                                          : isfinite(raw[0]) && isfinite(raw[1]);
+    if (!ret->fitted_now && in->train && isfinite(in->y[0]) && isfinite(in->y[1]) && all_in &&
+        (ret->status == SCD_ENVCOMP_ST_COMPENSATED ||
+         ret->status == SCD_ENVCOMP_ST_OUTSIDE_RANGE)) {
+        struct scd_envcomp_row *r = &e->last;
+        r->seq = in->seq;
+        memcpy(r->x, x, sizeof(r->x));
+        memcpy(r->lf, lf, sizeof(r->lf));
+        memcpy(r->y, in->y, sizeof(r->y));
+        memcpy(r->dm, dm, sizeof(r->dm));
+        r->trust = trusted_now(e);
+        e->have_last = true;
+        e->last_status = ret->status;
+    }
     return 0;
+}
+
+int scd_envcomp_learn(struct scd_envcomp *e, bool healthy)
+{
+    if (!e)
+        return -EINVAL;
+    bool have = e->have_last;
+    e->have_last = false;
+    if (!have || !healthy || !e->trained || e->n_rows >= SCD_ENVCOMP_MAX_TRAIN || e->n_fit < 1)
+        return 0;
+    const struct scd_envcomp_row *w = &e->last;
+    bool learning = w->seq - e->rows[0].seq < e->p.learn_windows;
+    bool outside = e->last_status == SCD_ENVCOMP_ST_OUTSIDE_RANGE;
+    if (!learning && !(outside && e->p.learn_outside))
+        return 0;
+    e->rows[e->n_rows++] = *w;
+    if (w->seq - e->rows[e->n_fit - 1].seq < e->p.refit_windows)
+        return 1;
+    int feat[SCD_ENVCOMP_MAX_X];
+    unsigned nf = scd_envcomp_feature_list(e, e->model_mode, e->used, feat);
+    struct scd_envcomp_fit fit[SCD_ENVCOMP_NY];
+    if (scd_envcomp_fit_rows(e, e->model_mode, feat, nf, e->n_rows, fit) < 0)
+        return 1; /* the old model stays; the rows wait for the next refit */
+    memcpy(e->fit, fit, sizeof(fit));
+    e->n_fit = e->n_rows;
+    e->alt_used = 0;
+    return 2;
+}
+
+unsigned scd_envcomp_n_fit(const struct scd_envcomp *e)
+{
+    return e->trained ? e->n_fit : 0;
 }
 
 bool scd_envcomp_trained(const struct scd_envcomp *e)
@@ -559,11 +713,27 @@ bool scd_envcomp_node_used(const struct scd_envcomp *e, unsigned node)
 
 void scd_envcomp_feature_name(const struct scd_envcomp *e, int feat, char *buf, size_t len)
 {
-    if (e->model_mode == SCD_ENVCOMP_OUTPUT_ONLY || !e->p.n_tau) {
-        snprintf(buf, len, "%s", feat == 0 ? "ln_f2" : "ln_f3");
+    if (feat == SCD_ENVCOMP_FEATURE_JOINT) {
+        snprintf(buf, len, "joint");
+        return;
+    }
+    if (feat <= SCD_ENVCOMP_FEATURE_MEAN(0) && feat > SCD_ENVCOMP_FEATURE_MEAN(SCD_ENVCOMP_NSIG)) {
+        unsigned sg = (unsigned)(SCD_ENVCOMP_FEATURE_MEAN(0) - feat);
+        double h = round(e->p.mean_windows * e->p.dt_s / 360.0) / 10.0; /* 0.1 h */
+        if (sg >= SCD_ENVCOMP_SIG_F2)
+            snprintf(buf, len, "ln_f%u_mean%gh", sg - SCD_ENVCOMP_SIG_F2 + 2, h);
+        else
+            snprintf(buf, len, "s%u_mean%gh", sg + 1, h);
         return;
     }
     unsigned i = (unsigned)feat / e->p.n_tau, k = (unsigned)feat % e->p.n_tau;
+    if (e->model_mode == SCD_ENVCOMP_OUTPUT_ONLY) {
+        if (e->p.tau_s[k] > 0.0)
+            snprintf(buf, len, "ln_f%u_tau%gh", i + 2, e->p.tau_s[k] / 3600.0);
+        else
+            snprintf(buf, len, "ln_f%u", i + 2);
+        return;
+    }
     snprintf(buf, len, "s%u_tau%gh", i + 1, e->p.tau_s[k] / 3600.0);
 }
 

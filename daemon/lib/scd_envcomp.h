@@ -14,7 +14,9 @@
  *     the regression finds the deck's and the pier's lags: feature j = node * n_tau + t;
  *   SCD_ENVCOMP_OUTPUT_ONLY: ln f2 and ln f3 of the window (the deck's vertical modes, a
  *     thermometer of the deck that scour hardly touches; bridges whose nodes report no
- *     temperature): features 0, 1;
+ *     temperature) through the same filters (a lagged deck thermometer stands in for the
+ *     slower pier): feature j = q * n_tau + t, q = 0 (f2), 1 (f3); a window without f2 or f3
+ *     has none of them (the filters hold);
  *   SCD_ENVCOMP_AUTO: covariates when at least one trusted node spans min_span_c during training,
  *     else output-only when every training window has f2 and f3, else it keeps training.
  *
@@ -44,6 +46,31 @@
  * the ratio separates the two. lev_max is recomputed with every fit (and so on a state load,
  * which refits from the rows).
  *
+ * Daily mean (hidden extrapolation in time): the model's response to a change of the daily mean
+ * is identified only by training data whose daily mean changed. Each window also gets the mean
+ * of each input over the last mean_windows windows (a boxcar, so that a daily cycle averages
+ * out; NaN unless 3/4 of those windows have a reading and the readings reach back to the first
+ * eighth of the span): the air temperature of each node, or
+ * ln f2 and ln f3. The fit keeps the range of the training windows' daily means of its inputs,
+ * and a window whose daily mean lies more than the margin (range_margin_c, range_margin_rel)
+ * outside it is SCD_ENVCOMP_OUTSIDE_RANGE with outside_feature = SCD_ENVCOMP_FEATURE_MEAN(sig).
+ * This bounds what an unidentified response to the daily mean can cost (margin x the error of
+ * that response) where the joint check does not see it (the mean's change lies mostly inside
+ * the span of the daily cycle's features).
+ *
+ * Learning after the first fit (scd_envcomp_learn, called by the decision engine once the
+ * window's verdict is known). The first fit needs only train_windows windows (2 days by
+ * default); the weather of those days is rarely all the bridge will see. So the last executed
+ * window joins the training rows, when the caller says it shows no sign of scour and its
+ * inputs are all trusted, (a) during the learning period (learn_windows windows from the first
+ * training row), or (b) after it, when it was outside the training range and learn_outside is
+ * set (new weather; a window inside the range adds nothing the model lacks). The model is
+ * refitted, with the same mode and inputs, at most once every refit_windows windows, when rows
+ * were added since the last fit (n_fit rows in the model). The cost: scour that starts while
+ * every window is outside the range, and lasts into the next refit, is learnt as weather; the
+ * caller keeps the windows of an active or rising scour alert out. Rows stop at
+ * SCD_ENVCOMP_MAX_TRAIN (then the model stays as it is until a rebaseline).
+ *
  * Bad temperatures: a node whose temperature is NaN (unknown), outside [temp_min_c, temp_max_c]
  * (absurd) or has moved less than stuck_tol_c over stuck_windows consecutive windows (stuck) is
  * not trusted: it is flagged (scd_envcomp_node_flags) and dropped from the model. A node not
@@ -64,8 +91,13 @@
 #define SCD_ENVCOMP_MAX_NODES 3
 #define SCD_ENVCOMP_MAX_TAU   4
 #define SCD_ENVCOMP_MAX_X     12   /* features: MAX_NODES * MAX_TAU */
+#define SCD_ENVCOMP_MAX_LF    8    /* output-only features: 2 * MAX_TAU */
 #define SCD_ENVCOMP_MAX_TRAIN 2000 /* training windows kept */
 #define SCD_ENVCOMP_NY        2    /* y: 0 = ln f1, 1 = ln |MSR| */
+#define SCD_ENVCOMP_MAX_MEAN  512  /* windows in the daily mean */
+/* inputs of the daily mean: the nodes' temperatures 0..MAX_NODES-1, then ln f2, ln f3 */
+#define SCD_ENVCOMP_NSIG   (SCD_ENVCOMP_MAX_NODES + 2)
+#define SCD_ENVCOMP_SIG_F2 SCD_ENVCOMP_MAX_NODES
 
 enum scd_envcomp_mode {
     SCD_ENVCOMP_OFF = 0,         /* "off" */
@@ -103,11 +135,17 @@ struct scd_envcomp_params {
     unsigned stuck_windows;            /* >= 2 */
     double stuck_tol_c;                /* degC, >= 0 */
     double max_leverage_ratio;         /* >= 0: joint range check (above); 0 = none */
+    unsigned mean_windows;             /* 0..MAX_MEAN: windows in the daily mean; 0 = none */
+    unsigned learn_windows;            /* learning period after the first training row */
+    bool learn_outside;                /* after it, learn the windows outside the range */
+    unsigned refit_windows;            /* >= 1: at most one refit per this many windows */
 };
 
 /* outside_feature of a window whose features are each within range but whose combination is
  * not (the joint range check) */
 #define SCD_ENVCOMP_FEATURE_JOINT (-2)
+/* outside_feature of a window whose daily mean of input sig (0..NSIG-1) is out of range */
+#define SCD_ENVCOMP_FEATURE_MEAN(sig) (-10 - (int)(sig))
 
 /* One window's input. */
 struct scd_envcomp_input {
@@ -152,6 +190,9 @@ struct scd_envcomp_fit {
     /* [p x p] row-major, upper triangular: R^-1 of the fit's QR, R^T R = Z^T Z + lambda I */
     double rinv[SCD_ENVCOMP_MAX_X * SCD_ENVCOMP_MAX_X];
     double lev_max; /* largest leverage of a training window (scd_envcomp.h, joint range) */
+    /* [NSIG] range of the training windows' daily means of the model's inputs (degC, or ln f2,
+     * ln f3); NaN: not an input, or no training window had a daily mean */
+    double mmin[SCD_ENVCOMP_NSIG], mmax[SCD_ENVCOMP_NSIG];
 };
 
 struct scd_envcomp;
@@ -170,6 +211,15 @@ int scd_envcomp_set_params(struct scd_envcomp *e, const struct scd_envcomp_param
 int scd_envcomp_execute(struct scd_envcomp *e, const struct scd_envcomp_input *in,
                         struct scd_envcomp_output *ret);
 
+/* After scd_envcomp_execute, once the window's verdict is known: healthy = the window shows no
+ * sign of scour (the caller's judgement). Adds the window to the training rows when the rules
+ * of "Learning after the first fit" allow it and refits when due. Returns 0 (not added), 1
+ * (added), 2 (added and the model refitted), -EINVAL (NULL). Only the window of the latest
+ * execute can be learnt, once. No allocation. */
+int scd_envcomp_learn(struct scd_envcomp *e, bool healthy);
+/* Rows in the model (the rest joined after its fit and wait for the next refit). */
+unsigned scd_envcomp_n_fit(const struct scd_envcomp *e);
+
 /* Forget the model and the training rows (a rebaseline): training starts again; filters and
  * node checks carry on. */
 void scd_envcomp_reset(struct scd_envcomp *e);
@@ -183,7 +233,8 @@ unsigned scd_envcomp_train_needed(const struct scd_envcomp *e);
 const struct scd_envcomp_fit *scd_envcomp_get_fit(const struct scd_envcomp *e, int q);
 unsigned scd_envcomp_node_flags(const struct scd_envcomp *e, unsigned node);
 bool scd_envcomp_node_used(const struct scd_envcomp *e, unsigned node);
-/* Feature name into buf ("s<node+1>_tau<h>h" or "ln_f2", "ln_f3"). */
+/* Feature name into buf ("s<node+1>_tau<h>h" or "ln_f2", "ln_f3"; a daily mean:
+ * "s<node+1>_mean<h>h", "ln_f2_mean<h>h"; the joint check: "joint"). */
 void scd_envcomp_feature_name(const struct scd_envcomp *e, int feat, char *buf, size_t len);
 
 /* State (jansson; scd_envcomp_json.c). to_json: malloc'ed compact JSON (caller frees), NULL on

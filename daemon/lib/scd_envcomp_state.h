@@ -10,10 +10,18 @@
 /* One training window. */
 struct scd_envcomp_row {
     uint64_t seq;
-    double x[SCD_ENVCOMP_MAX_X]; /* filtered temperatures, degC (NaN: node never seen) */
-    double lf[2];                /* ln f2, ln f3 (NaN: not measured) */
-    double y[SCD_ENVCOMP_NY];    /* ln f1, ln |MSR| */
-    unsigned trust;              /* bit i: node i trusted in this window */
+    double x[SCD_ENVCOMP_MAX_X];   /* filtered temperatures, degC (NaN: node never seen) */
+    double lf[SCD_ENVCOMP_MAX_LF]; /* filtered ln f2, ln f3 [2 x n_tau] (NaN: not measured) */
+    double y[SCD_ENVCOMP_NY];      /* ln f1, ln |MSR| */
+    double dm[SCD_ENVCOMP_NSIG];   /* daily means (scd_envcomp.h), NaN: none */
+    unsigned trust;                /* bit i: node i trusted in this window */
+};
+
+/* One window's inputs in the daily-mean ring (slot seq % mean_windows). */
+struct scd_envcomp_ring {
+    bool have;
+    uint64_t seq;
+    double v[SCD_ENVCOMP_NSIG]; /* raw inputs, NaN: none */
 };
 
 struct scd_envcomp {
@@ -23,12 +31,20 @@ struct scd_envcomp {
     uint64_t last_seq;
     bool have_filt[SCD_ENVCOMP_MAX_NODES];
     double filt[SCD_ENVCOMP_MAX_NODES][SCD_ENVCOMP_MAX_TAU]; /* degC */
+    bool have_lfilt[2];
+    double lfilt[2][SCD_ENVCOMP_MAX_TAU]; /* ln f2, ln f3 filtered */
     bool have_ref[SCD_ENVCOMP_MAX_NODES];
     double stuck_ref[SCD_ENVCOMP_MAX_NODES]; /* degC, start of the current still run */
     unsigned stuck_run[SCD_ENVCOMP_MAX_NODES];
     unsigned flags[SCD_ENVCOMP_MAX_NODES];
+    struct scd_envcomp_ring ring[SCD_ENVCOMP_MAX_MEAN]; /* daily means (carry on too) */
+    /* the latest executed window, for scd_envcomp_learn (not persisted) */
+    bool have_last;
+    enum scd_envcomp_status last_status;
+    struct scd_envcomp_row last;
     /* training rows, [n_rows] oldest first, capacity SCD_ENVCOMP_MAX_TRAIN */
     unsigned n_rows;
+    unsigned n_fit; /* rows[0..n_fit-1] are the model's (trained) */
     struct scd_envcomp_row *rows;
     struct scd_envcomp_row *rows_tmp; /* same capacity: scd_envcomp_from_json parses into it */
     /* the model: fitted on `used` nodes (bit mask; covariates) or on ln f2, ln f3 */
@@ -46,10 +62,13 @@ struct scd_envcomp {
     int lwork;
 };
 
-/* Fit both quantities on the rows with the features feat[0..nf-1] (columns with no spread are
- * dropped) into fit[NY]. 0, -EDOM (too few rows for the features: the overfitting guard, or
+/* Fit both quantities on rows[0..n-1] with the features feat[0..nf-1] (columns with no spread
+ * are dropped) into fit[NY]. 0, -EDOM (too few rows for the features: the overfitting guard, or
  * LAPACK refused a rank-deficient system), -EINVAL. */
 int scd_envcomp_fit_rows(struct scd_envcomp *e, enum scd_envcomp_mode mode, const int *feat,
-                         unsigned nf, struct scd_envcomp_fit *fit);
+                         unsigned nf, unsigned n, struct scd_envcomp_fit *fit);
+/* Feature list of a mode and node mask into feat[MAX_X]; returns its length. */
+unsigned scd_envcomp_feature_list(const struct scd_envcomp *e, enum scd_envcomp_mode mode,
+                                  unsigned nodes, int *feat);
 
 #endif

@@ -79,6 +79,13 @@ void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_pa
         ret->clip_level_ch[i] = DRV_PROTO_RAW_MAX * cfg->sensors[i].scale;
 }
 
+/* Whole windows of win_s s in h hours (rounded up), at least lo. */
+static unsigned windows_of(double h, double win_s, unsigned lo)
+{
+    double n = ceil(h * 3600.0 / win_s - 1e-9);
+    return n < lo ? lo : n > 1e9 ? 1000000000u : (unsigned)n;
+}
+
 void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decision_params *ret)
 {
     memset(ret, 0, sizeof(*ret));
@@ -118,6 +125,12 @@ void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decis
         c->stuck_windows = cfg->compensation.stuck_windows;
         c->stuck_tol_c = cfg->compensation.stuck_tol_c;
         c->max_leverage_ratio = cfg->compensation.max_leverage_ratio;
+        c->mean_windows = windows_of(cfg->compensation.daily_mean_h, win_s, 0);
+        if (c->mean_windows > SCD_ENVCOMP_MAX_MEAN) /* short windows: the longest mean kept */
+            c->mean_windows = SCD_ENVCOMP_MAX_MEAN;
+        c->learn_windows = windows_of(cfg->compensation.learning_h, win_s, 0);
+        c->learn_outside = cfg->compensation.learn_new_weather;
+        c->refit_windows = windows_of(cfg->compensation.refit_h, win_s, 1);
     }
     ret->n_cal = cfg->calibration.n;
     for (size_t i = 0; i < cfg->calibration.n && i < SCD_DECISION_MAX_CAL; i++) {

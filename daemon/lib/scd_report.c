@@ -185,6 +185,11 @@ json_t *scd_report_window(const struct scd_pipeline_window *w, int with_segments
                       "msr_raw_rel", num(on ? c->msr_raw_rel : NAN), "f_resid_sd",
                       num(on ? c->f_resid_sd : NAN), "msr_resid_sd",
                       num(on ? c->msr_resid_sd : NAN)));
+        json_t *co = json_object_get(o, "compensation");
+        json_object_set_new(co, "model_windows", json_integer((json_int_t)c->model_windows));
+        json_object_set_new(co, "learned", json_boolean(c->learned));
+        json_object_set_new(co, "refitted", json_boolean(c->refitted));
+        json_object_set_new(co, "outside", c->outside[0] ? json_string(c->outside) : json_null());
     }
     if (with_segments)
         json_object_set_new(o, "segments", segments(w));

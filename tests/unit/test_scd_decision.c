@@ -514,28 +514,52 @@ static void test_rebaseline_and_ids(void **state)
     feed_const(&fd, SCOUR_F, SCOUR_MSR, &r);
     assert_int_equal(r.events[0].type, SCD_DECISION_EV_RAISED);
     assert_int_equal(r.events[0].alert_id, 1);
-    /* warming (MSR up, f down) twice: scour clears (M = 2) and warming raises (N = 2) in the
-     * same step, id 2, events in class order (scour before warming) */
+    /* warming (MSR up, f down) twice: warming raises (N = 2), id 2; the scour alert is held,
+     * neither agreeing nor counting against it, as f is still significantly down (a warm day
+     * on a scoured bridge reads warming: scd_decision.h, "Holding a scour alert") */
     feed_const(&fd, F0 * 0.98, MSR0 * 1.05, &r);
     assert_int_equal(r.cls, SCD_DECISION_WARMING);
     assert_int_equal(r.n_events, 0);
     feed_const(&fd, F0 * 0.98, MSR0 * 1.05, &r);
+    assert_int_equal(r.n_events, 1);
+    assert_int_equal(r.events[0].type, SCD_DECISION_EV_RAISED);
+    assert_int_equal(r.events[0].cls, SCD_DECISION_WARMING);
+    assert_int_equal(r.events[0].alert_id, 2);
+    assert_int_equal(r.events[0].severity, SCD_DECISION_SEV_INFO);
+    struct scd_decision_alert al;
+    assert_int_equal(scd_decision_alert_get(fd.d, SCD_DECISION_SCOUR, &al), 0);
+    assert_true(al.active);
+    assert_int_equal(al.other_run, 0);
+    /* the MSR down by less than its minimum change but significantly (f flat): held too */
+    feed_const(&fd, F0, MSR0 * 0.99, &r);
+    assert_int_equal(r.cls_baseline, SCD_DECISION_NORMAL); /* refilling against the episode */
+    assert_int_equal(r.n_events, 0);
+    assert_int_equal(scd_decision_alert_get(fd.d, SCD_DECISION_SCOUR, &al), 0);
+    assert_int_equal(al.other_run, 0);
+    /* back to normal: warming clears first (M = 2: the window above counted against it) */
+    feed_const(&fd, F0, MSR0, &r);
+    assert_int_equal(r.n_events, 1);
+    assert_int_equal(r.events[0].type, SCD_DECISION_EV_CLEARED);
+    assert_int_equal(r.events[0].alert_id, 2);
+    /* then scour (the held window did not count); against the episode reference these three
+     * windows read refilling (both up from the scoured state): the third raises it (N_w = 3),
+     * id 3 */
+    feed_const(&fd, F0, MSR0, &r);
     assert_int_equal(r.n_events, 2);
     assert_int_equal(r.events[0].type, SCD_DECISION_EV_CLEARED);
     assert_int_equal(r.events[0].alert_id, 1);
     assert_int_equal(r.events[1].type, SCD_DECISION_EV_RAISED);
-    assert_int_equal(r.events[1].cls, SCD_DECISION_WARMING);
-    assert_int_equal(r.events[1].alert_id, 2);
-    assert_int_equal(r.events[1].severity, SCD_DECISION_SEV_INFO);
-    /* scour again: a new alert, id 3 (not 1: ids are never reused) */
+    assert_int_equal(r.events[1].cls, SCD_DECISION_REFILLING);
+    assert_int_equal(r.events[1].alert_id, 3);
+    /* scour again: a new alert, id 4 (not 1: ids are never reused); refilling clears */
     feed_const(&fd, SCOUR_F, SCOUR_MSR, &r);
     feed_const(&fd, SCOUR_F, SCOUR_MSR, &r);
     assert_int_equal(r.n_events, 2);
     assert_int_equal(r.events[0].type, SCD_DECISION_EV_RAISED);
-    assert_int_equal(r.events[0].alert_id, 3);
+    assert_int_equal(r.events[0].alert_id, 4);
     assert_int_equal(r.events[1].type, SCD_DECISION_EV_CLEARED);
-    assert_int_equal(r.events[1].alert_id, 2);
-    assert_int_equal(scd_decision_next_alert_id(fd.d), 4);
+    assert_int_equal(r.events[1].alert_id, 3);
+    assert_int_equal(scd_decision_next_alert_id(fd.d), 5);
 
     /* rebaseline on the scoured bridge: the next window clears the scour alert and starts the
      * new baseline */
@@ -546,7 +570,7 @@ static void test_rebaseline_and_ids(void **state)
     assert_int_equal(r.baseline_windows, 1);
     assert_int_equal(r.n_events, 1);
     assert_int_equal(r.events[0].type, SCD_DECISION_EV_CLEARED);
-    assert_int_equal(r.events[0].alert_id, 3);
+    assert_int_equal(r.events[0].alert_id, 4);
     for (int i = 0; i < 4; i++) {
         feed_const(&fd, SCOUR_F, SCOUR_MSR, &r);
         assert_int_equal(r.cls, SCD_DECISION_BASELINE);
@@ -557,12 +581,12 @@ static void test_rebaseline_and_ids(void **state)
     /* the scoured state is the new normal */
     feed_const(&fd, SCOUR_F, SCOUR_MSR, &r);
     assert_int_equal(r.cls, SCD_DECISION_NORMAL);
-    /* deeper scour against the new baseline: id 4 */
+    /* deeper scour against the new baseline: id 5 */
     feed_const(&fd, SCOUR_F * 0.98, SCOUR_MSR * 0.95, &r);
     feed_const(&fd, SCOUR_F * 0.98, SCOUR_MSR * 0.95, &r);
     assert_int_equal(r.cls, SCD_DECISION_SCOUR);
     assert_int_equal(r.events[0].type, SCD_DECISION_EV_RAISED);
-    assert_int_equal(r.events[0].alert_id, 4);
+    assert_int_equal(r.events[0].alert_id, 5);
     scd_decision_free(fd.d);
 }
 

@@ -55,15 +55,18 @@ static void params_default(struct scd_envcomp_params *p, unsigned n_nodes)
     p->temp_max_c = 80.0;
     p->stuck_windows = 12;
     p->stuck_tol_c = 0.005;
+    p->refit_windows = 1; /* no daily mean, no learning after the fit: the first model */
 }
 
 /* Deck and pier air temperature at window k: the deck swings 6 degC a day, the pier 3 degC
  * three hours later, plus a little independent scatter (the sensors). */
+static double shift_c; /* degC added to the daily mean (test_daily_mean_and_learning) */
+
 static void temps_at(struct trng *g, uint64_t k, double *t)
 {
     double ph = 2.0 * M_PI * (double)k * DT / DAY;
-    t[0] = 10.0 + 6.0 * sin(ph) + 0.3 * trng_normal(g);
-    t[1] = 10.0 + 3.0 * sin(ph - 2.0 * M_PI * 3.0 / 24.0) + 0.3 * trng_normal(g);
+    t[0] = 10.0 + shift_c + 6.0 * sin(ph) + 0.3 * trng_normal(g);
+    t[1] = 10.0 + shift_c + 3.0 * sin(ph - 2.0 * M_PI * 3.0 / 24.0) + 0.3 * trng_normal(g);
     t[2] = t[0] + 0.2 * trng_normal(g);
 }
 
@@ -539,8 +542,9 @@ static void test_state_round_trip(void **state)
         free(jb);
         /* corrupt documents leave b as it was */
         char *bad = strdup(ja);
-        char *v = strstr(bad, "\"version\":1");
-        v[10] = '2';
+        char *v = strstr(bad, "\"version\":2");
+        assert_non_null(v);
+        v[10] = '3';
         assert_int_equal(scd_envcomp_from_json(b, bad), -EINVAL);
         assert_int_equal(scd_envcomp_from_json(b, "{}"), -EINVAL);
         assert_int_equal(scd_envcomp_from_json(b, "[1,2"), -EINVAL);
@@ -638,6 +642,148 @@ static void test_params_check(void **state)
     assert_null(e);
 }
 
+/* Daily-mean range check and learning after the first fit. The law is linear in the
+ * temperatures (the response to the daily mean is the cycle's), trained on one day at a mean
+ * of 10 degC; then the daily mean steps to 15 degC for three days.
+ * - A: daily mean checked, no learning: once a day at the new mean has been seen, every
+ *   window is outside the range, by the daily mean where its own temperatures are inside;
+ * - B: the same data with no daily-mean check: those windows are compensated (the check is
+ *   what refuses them);
+ * - C: learning of the windows outside the range, healthy: after a refit (one a day) the
+ *   windows are compensated again, and the law being linear the prediction holds (|z| < 4.5,
+ *   the largest of ~170 normal deviates stays below 4.5 with probability 0.999);
+ * - D: the same but the caller says "not healthy": nothing is learnt;
+ * - C's state round-trips with rows waiting for the refit. */
+static void test_daily_mean_and_learning(void **state)
+{
+    (void)state;
+    struct scd_envcomp_params p;
+    params_default(&p, 2);
+    p.mean_windows = 87;
+    p.refit_windows = 87;
+    struct scd_envcomp_params pb = p, pc = p;
+    pb.mean_windows = 0;
+    pc.learn_outside = true;
+    struct trng ga, gb, gc, gd;
+    struct scd_envcomp *a = model_new(&p, &ga, 5), *b = model_new(&pb, &gb, 5);
+    struct scd_envcomp *c = model_new(&pc, &gc, 5), *d = model_new(&pc, &gd, 5);
+    uint64_t ka = 0, kb = 0, kc = 0, kd = 0;
+    shift_c = 0.0;
+    train(a, &ga, &ka);
+    train(b, &gb, &kb);
+    train(c, &gc, &kc);
+    train(d, &gd, &kd);
+    const struct scd_envcomp_fit *fa = scd_envcomp_get_fit(a, 0);
+    assert_true(isfinite(fa->mmin[0]) && fa->mmin[0] > 9.0 && fa->mmax[0] < 11.0);
+    assert_true(isnan(fa->mmin[SCD_ENVCOMP_SIG_F2]));
+    assert_true(isnan(scd_envcomp_get_fit(b, 0)->mmin[0]));
+    unsigned mean_out = 0, b_comp = 0, refits = 0, c_late_comp = 0, late = 0;
+    bool rt_done = false;
+    double zmax = 0.0;
+    shift_c = 5.0;
+    for (unsigned i = 0; i < 3 * 87; i++) {
+        struct scd_envcomp_input in[4];
+        struct scd_envcomp_output o[4];
+        double t[4][3];
+        window_in(&ga, ka++, t[0], 0, 0, true, &in[0]);
+        window_in(&gb, kb++, t[1], 0, 0, true, &in[1]);
+        window_in(&gc, kc++, t[2], 0, 0, true, &in[2]);
+        window_in(&gd, kd++, t[3], 0, 0, true, &in[3]);
+        assert_int_equal(scd_envcomp_execute(a, &in[0], &o[0]), 0);
+        assert_int_equal(scd_envcomp_execute(b, &in[1], &o[1]), 0);
+        assert_int_equal(scd_envcomp_execute(c, &in[2], &o[2]), 0);
+        assert_int_equal(scd_envcomp_execute(d, &in[3], &o[3]), 0);
+        assert_int_equal(scd_envcomp_learn(a, true), 0); /* learn_outside off, no period */
+        int lc = scd_envcomp_learn(c, true);
+        assert_int_equal(scd_envcomp_learn(d, false), 0);
+        refits += lc == 2;
+        if (i >= 87) { /* a day at the new mean seen */
+            assert_int_equal(o[0].status, SCD_ENVCOMP_ST_OUTSIDE_RANGE);
+            if (o[0].outside_feature <= SCD_ENVCOMP_FEATURE_MEAN(0)) {
+                mean_out++;
+                b_comp += o[1].status == SCD_ENVCOMP_ST_COMPENSATED;
+            }
+            assert_int_equal(o[3].status, SCD_ENVCOMP_ST_OUTSIDE_RANGE);
+        }
+        if (i >= 2 * 87) {
+            late++;
+            if (o[2].status == SCD_ENVCOMP_ST_COMPENSATED) {
+                c_late_comp++;
+                double z[2];
+                z_of(c, &in[2], &o[2], z);
+                zmax = fmax(zmax, fmax(fabs(z[0]), fabs(z[1])));
+            }
+        }
+        if (!rt_done && i >= 40 && scd_envcomp_n_fit(c) < scd_envcomp_n_train(c)) {
+            /* C's state, rows waiting for the refit, round-trips */
+            rt_done = true;
+            char *j1 = scd_envcomp_to_json(c);
+            struct scd_envcomp *c2;
+            assert_int_equal(scd_envcomp_new(&pc, &c2), 0);
+            assert_int_equal(scd_envcomp_from_json(c2, j1), 0);
+            char *j2 = scd_envcomp_to_json(c2);
+            assert_string_equal(j1, j2);
+            assert_int_equal(scd_envcomp_n_fit(c2), scd_envcomp_n_fit(c));
+            free(j1);
+            free(j2);
+            scd_envcomp_free(c2);
+        }
+    }
+    char name[32];
+    scd_envcomp_feature_name(a, SCD_ENVCOMP_FEATURE_MEAN(1), name, sizeof(name));
+    print_message("daily mean: %u of %u windows refused by it (name %s), all compensated "
+                  "without the check: %u; learning: %u refits, last day %u / %u compensated, "
+                  "|z| max %.2f; rows %u (model %u), not learnt %u\n",
+                  mean_out, 2 * 87, name, b_comp, refits, c_late_comp, late, zmax,
+                  scd_envcomp_n_train(c), scd_envcomp_n_fit(c), scd_envcomp_n_train(d));
+    assert_string_equal(name, "s2_mean24.2h");
+    assert_true(rt_done);
+    assert_true(mean_out >= 40);
+    assert_int_equal(b_comp, mean_out);
+    assert_true(refits >= 1);
+    assert_int_equal(c_late_comp, late);
+    assert_true(zmax < 4.5);
+    assert_int_equal(scd_envcomp_n_train(d), 87);
+    assert_true(scd_envcomp_n_train(c) > 87);
+    shift_c = 0.0;
+    scd_envcomp_free(a);
+    scd_envcomp_free(b);
+    scd_envcomp_free(c);
+    scd_envcomp_free(d);
+}
+
+/* The learning period: windows inside the range are learnt while it lasts, not after. */
+static void test_learning_period(void **state)
+{
+    (void)state;
+    struct scd_envcomp_params p;
+    params_default(&p, 2);
+    p.learn_windows = 87 + 40;
+    p.refit_windows = 20;
+    struct trng g;
+    struct scd_envcomp *e = model_new(&p, &g, 8);
+    uint64_t k = 0;
+    train(e, &g, &k);
+    unsigned added = 0, refits = 0;
+    for (unsigned i = 0; i < 87; i++) {
+        struct scd_envcomp_input in;
+        struct scd_envcomp_output o;
+        double t[3];
+        window_in(&g, k++, t, 0, 0, true, &in);
+        assert_int_equal(scd_envcomp_execute(e, &in, &o), 0);
+        int r = scd_envcomp_learn(e, true);
+        assert_int_equal(scd_envcomp_learn(e, true), 0); /* once per execute */
+        added += r >= 1;
+        refits += r == 2;
+        assert_int_equal(r >= 1, in.seq - 1 < 87 + 40);
+    }
+    assert_int_equal(added, 40);
+    assert_int_equal(refits, 2);
+    assert_int_equal(scd_envcomp_n_train(e), 127);
+    assert_int_equal(scd_envcomp_n_fit(e), 87 + 40);
+    scd_envcomp_free(e);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -649,6 +795,8 @@ int main(void)
         cmocka_unit_test(test_no_span_no_model),
         cmocka_unit_test(test_output_only),
         cmocka_unit_test(test_state_round_trip),
+        cmocka_unit_test(test_daily_mean_and_learning),
+        cmocka_unit_test(test_learning_period),
         cmocka_unit_test(test_params_check),
         cmocka_unit_test(test_no_allocation),
     };
