@@ -361,7 +361,7 @@ static void push_event(struct scd_decision_result *r, enum scd_decision_event_ty
 
 static bool still_down(const struct scd_decision_change *c)
 {
-    return c->valid && c->passes_test && c->delta < 0.0;
+    return c->valid && c->delta < 0.0 && c->p < 2.0 * SCD_DECISION_HOLD_P;
 }
 
 /* Persistence: one verdict window of class cls (normal or an alertable class). */

@@ -120,11 +120,13 @@
  *
  * Holding a scour alert. A scour alert is evidence of a change that does not go away by itself
  * (a hole refills over weeks, as refilling windows show). While it is active, a window in which
- * f or the MSR is still significantly below the baseline (passes_test, down, even if smaller
- * than the minimum change: 0.5 m of scour moves the MSR by about its minimum change, so that
- * half its windows fall short of it) neither agrees with it nor counts against it: only windows
- * in which neither quantity is significantly down count towards clear_windows. The masking
- * rule above is the case f down of it.
+ * f or the MSR is still below the baseline at the one-sided level SCD_DECISION_HOLD_P (down,
+ * with the test's two-sided p < 2 x that, even if smaller than the minimum change: 0.5 m of
+ * scour moves the MSR by about its minimum change and f by 3.5 standard errors of a 2-window
+ * pool, so that a window in five falls short of alpha) neither agrees with it nor counts against
+ * it: only windows that give no such sign count towards clear_windows. On a healthy bridge after
+ * a false alert 90 % of the windows count, so it still clears within a few windows. The masking
+ * rule above is a case of it.
  *
  * Defaults (those of the config table: scd_pipeline_decision_defaults) are the operating point
  * chosen by the detection study (figures, method and the command that reproduces them in
@@ -145,6 +147,7 @@
 #define SCD_DECISION_MAX_POOL           16   /* current windows pooled, P */
 #define SCD_DECISION_MAX_BASELINE       1000 /* baseline windows, B */
 #define SCD_DECISION_MAX_PERSIST        1000 /* raise_windows(_warning), clear_windows */
+#define SCD_DECISION_HOLD_P             0.1  /* one-sided level that holds a scour alert */
 #define SCD_DECISION_STATE_JSON_VERSION 1
 
 enum scd_decision_test {

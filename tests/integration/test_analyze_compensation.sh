@@ -5,9 +5,8 @@
 # bridge-sim log; issue 11, part 2):
 #  - f2 and f3 of every window against bridge-sim's own eigen solution (`bridge-sim modes
 #    --json`, an independent computation) within 1 % (window means at SNR 20 scatter 0.23 %);
-#  - output-only with a short training (training_h = 4: 15 windows, the overfitting guard's 5
-#    per coefficient for 2 covariates and the intercept): the window message says "training"
-#    and keeps the uncompensated class until the model is fitted, then "compensated" with the
+#  - output-only with a short training (training_h = 4: 15 windows; see the loop): the window
+#    message says "training" and keeps the uncompensated class until the model is fitted, then "compensated" with the
 #    changes and the temperature part; the warm state Tk (deck and pier warmer: f2 -9 %) lies
 #    outside the training range of f2 and f3, and those windows say
 #    "outside_training_range" with class invalid instead of guessing;
@@ -28,7 +27,14 @@ printf 'seed 5\nhealthy 20000 s\ntemperature Tk ramp 1000 s\nrun 3000 s\n' >"$tm
 tap_check "bridge-sim wrote a 24-window log" \
     "$SIM" run --scenario "$tmp/t.scn" --method modal --snr 20 --candump "$tmp/t.log"
 for m in off covariates output-only; do
+    # output-only, 4 h of training: 2 windows per coefficient (ln f2, ln f3 through 3 filters
+    # and the intercept: 14 <= 15) and no joint check (4 h of one state leave the slow filters'
+    # combinations unexplored; the joint check has its unit test)
+    oo=()
+    [ $m = output-only ] && oo=(--set compensation.min_windows_per_param=2
+        --set compensation.max_leverage_ratio=0)
     "$SA" --candump "$tmp/t.log" --set compensation.mode=$m --set compensation.training_h=4 \
+        "${oo[@]}" \
         --json >"$tmp/$m.jsonl" 2>"$tmp/$m.err"
     tap_check "scour-analyze --candump with mode $m" test -s "$tmp/$m.jsonl"
 done

@@ -29,9 +29,11 @@ rc=$?
 tap_check "scourd exits 0" test $rc -eq 0
 tap_check "22 windows, once each, in order, with the documented fields" \
     $PY "$LIB/mqtt_check.py" "$T/sub.txt" --windows 22
-tap_check "alerts: scour raised, warming raised and cleared, scour cleared, refilling raised" \
+# the scour alert is held while f or the MSR is still down (scd_decision.h, "Holding a scour
+# alert"): as the hole refills, refilling is raised before the scour alert clears
+tap_check "alerts: scour raised, warming raised and cleared, refilling raised, scour cleared" \
     $PY "$LIB/mqtt_check.py" "$T/sub.txt" \
-    --raise-clear raised:scour,raised:warming,cleared:warming,cleared:scour,raised:refilling
+    --raise-clear raised:scour,raised:warming,cleared:warming,raised:refilling,cleared:scour
 out=$($PY - "$T/sub.txt" <<'PYEOF'
 import json, sys
 w = [json.loads(l.split(" ", 1)[1]) for l in open(sys.argv[1]) if l.split(" ", 1)[0].endswith("/window")]

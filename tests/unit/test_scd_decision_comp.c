@@ -115,8 +115,9 @@ static void test_pier_warmer_than_deck(void **state)
                     temp_part_min = fmin(temp_part_min, r.comp.msr_temp_rel);
             }
             for (size_t e = 0; e < r.n_events; e++)
-                if (mode == 1 && r.events[e].cls == SCD_DECISION_SCOUR && k >= 87)
-                    scour_alerts++;
+                if (mode == 1 && r.events[e].cls == SCD_DECISION_SCOUR && k >= 87 &&
+                    r.events[e].type == SCD_DECISION_EV_RAISED)
+                    scour_alerts++; /* raised (one of the training day may clear now) */
         }
         scd_decision_free(d);
     }
