@@ -24,8 +24,9 @@ dt=$(($(date +%s) - t0))
 tap_check "demo.sh exits 0 (in ${dt} s)" test $rc -eq 0
 seq=$(grep -o 'ALERT \(RAISED\|CLEARED\) #[0-9]* \[[a-z]*\] [a-z]*:' "$out" | awk '{print $2 ":" $5}' | tr '\n' ' ')
 echo "# alerts shown: $seq"
-tap_check "alerts in scenario order: scour, warming raised; warming cleared; scour cleared; refilling raised" \
-    test "$seq" = "RAISED:scour: RAISED:warming: CLEARED:warming: CLEARED:scour: RAISED:refilling: "
+# the scour alert is held while f or the MSR is still down: refilling comes before its clear
+tap_check "alerts in scenario order: scour, warming raised; warming cleared; refilling raised; scour cleared" \
+    test "$seq" = "RAISED:scour: RAISED:warming: CLEARED:warming: RAISED:refilling: CLEARED:scour: "
 tap_check "one line per window (22) from the subscriber" \
     test "$(grep -cE '^[0-9]+ +20[0-9-]+ ' "$out")" -eq 22
 png=$SCOURWATCH_TOP/$BUILD/demo/scourwatch-demo.png
