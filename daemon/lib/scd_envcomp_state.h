@@ -67,6 +67,13 @@ struct scd_envcomp {
  * LAPACK refused a rank-deficient system), -EINVAL. */
 int scd_envcomp_fit_rows(struct scd_envcomp *e, enum scd_envcomp_mode mode, const int *feat,
                          unsigned nf, unsigned n, struct scd_envcomp_fit *fit);
+/* scd_envcomp_learn.c: the window's raw inputs (ln f2, ln f3 in lf[2]) into the daily-mean ring
+ * and the daily means into dm[NSIG]; the range of rows[0..n-1]'s daily means of the inputs of
+ * the features feat[0..nf-1] into fit->mmin, mmax. */
+void scd_envcomp_step_means(struct scd_envcomp *e, const struct scd_envcomp_input *in,
+                            const double *lf, double *dm);
+void scd_envcomp_mean_ranges(const struct scd_envcomp *e, enum scd_envcomp_mode mode,
+                             const int *feat, unsigned nf, unsigned n, struct scd_envcomp_fit *fit);
 /* Feature list of a mode and node mask into feat[MAX_X]; returns its length. */
 unsigned scd_envcomp_feature_list(const struct scd_envcomp *e, enum scd_envcomp_mode mode,
                                   unsigned nodes, int *feat);
