@@ -58,6 +58,12 @@ enum scd_cfg_msr {
     SCD_CFG_MSR_CROSSREF, /* G13/G23 around the peak: S3 as the reference channel */
 };
 
+/* [analysis] msr_nodes: the MSR the decision engine tests */
+enum scd_cfg_msr_nodes {
+    SCD_CFG_MSR_NODES_S1,   /* S1/S2 (the paper's) */
+    SCD_CFG_MSR_NODES_S1S3, /* sign(S1/S2) sqrt(|S1/S2| |S3/S2|): both mid-spans */
+};
+
 enum scd_cfg_test {
     SCD_CFG_TEST_KSIGMA, /* the paper's rule: |change| > k standard deviations */
     SCD_CFG_TEST_TTEST,  /* two-sample (Welch) t-test at level alpha */
@@ -142,6 +148,7 @@ struct scd_config {
         unsigned decimation;          /* 1 = off; 1..64; default 1 (anti-alias filter in dsp) */
         enum scd_cfg_msr msr_estimator;  /* default cross (noise-robust; the detection study,
                                             tests/bench/DETECTION.md) */
+        enum scd_cfg_msr_nodes msr_nodes; /* default s1 */
         unsigned max_gap_interp_samples; /* longest gap interpolated, samples; 0 = never;
                                             0..1000; default 4 (the loss study) */
         double min_valid_fraction;       /* a segment with fewer valid (received or interpolated)

@@ -22,6 +22,8 @@ static const char *const window_names[] = {"hann", "hamming", "rect", NULL};
 static const int window_vals[] = {SCD_CFG_WINDOW_HANN, SCD_CFG_WINDOW_HAMMING, SCD_CFG_WINDOW_RECT};
 static const char *const msr_names[] = {"svd", "cross", "crossref", NULL};
 static const int msr_vals[] = {SCD_CFG_MSR_SVD, SCD_CFG_MSR_CROSS, SCD_CFG_MSR_CROSSREF};
+static const char *const msr_nodes_names[] = {"s1", "s1s3", NULL};
+static const int msr_nodes_vals[] = {SCD_CFG_MSR_NODES_S1, SCD_CFG_MSR_NODES_S1S3};
 static const char *const test_names[] = {"ksigma", "ttest", NULL};
 static const int test_vals[] = {SCD_CFG_TEST_KSIGMA, SCD_CFG_TEST_TTEST};
 static const char *const comp_names[] = {"off", "covariates", "output-only", "auto", NULL};
@@ -177,6 +179,15 @@ const struct scd_config_key scd_config_keys[] = {
             "paper's), cross (from the cross-spectra G12/G22 around the peak, robust to "
             "uncorrelated sensor noise) or crossref (G13/G23, S3 as the reference; smallest "
             "bias at low noise, more scatter as noise grows)."},
+    {K_ENUM("analysis", "msr_nodes", analysis.msr_nodes, msr_nodes_names, msr_nodes_vals),
+     .def = "s1", .study = true, .sets = "scd_pipeline msr_valid",
+     .doc = "The MSR that the decision tests (the window's msr_mean, its changes, the "
+            "baseline, the compensation model, the calibration curve): s1 = S1/S2, the paper's; "
+            "s1s3 = the geometric mean of |S1/S2| and |S3/S2| with the sign of S1/S2. The two "
+            "mid-spans measure the same mode shape ratio with nearly independent noise (on the "
+            "paper's bridge at SNR 20: segment scatter 2.7 % against 3.5 %; scour moves both "
+            "alike), but a segment without S3's MSR is then not used, and a [calibration] "
+            "curve must be of the same quantity. A change needs a rebaseline."},
     {K_NUM("analysis", "max_gap_interp_samples", SCD_KT_UINT, analysis.max_gap_interp_samples, 0,
            1000),
      .def = "4", .unit = "samples", .sets = "scd_align max_interp",

@@ -359,6 +359,11 @@ static double mean_of(const double *x, size_t n)
     return s / (double)n;
 }
 
+double scd_pipeline_msr_pair(double msr, double msr_s3)
+{
+    return copysign(sqrt(fabs(msr) * fabs(msr_s3)), msr);
+}
+
 static void finish_window(struct scd_pipeline *p, bool complete)
 {
     struct scd_pipeline_window w;
@@ -377,10 +382,12 @@ static void finish_window(struct scd_pipeline *p, bool complete)
     size_t nq[7] = {0};
     for (unsigned i = 0; i < p->nseg; i++) {
         const struct dsp_segment_result *r = &p->seg[i].r;
-        if (!p->seg[i].analysed || !r->valid || p->seg[i].clipped)
+        bool pair = p->cfg.analysis.msr_nodes == SCD_CFG_MSR_NODES_S1S3;
+        if (!p->seg[i].analysed || !r->valid || p->seg[i].clipped ||
+            (pair && !(isfinite(r->msr_s3) && r->msr_s3 != 0.0)))
             continue;
         p->f_valid[nv] = r->f_hz;
-        p->msr_valid[nv] = r->msr;
+        p->msr_valid[nv] = pair ? scd_pipeline_msr_pair(r->msr, r->msr_s3) : r->msr;
         nv++;
         q[0][nq[0]++] = r->sv_ratio;
         q[1][nq[1]++] = r->prominence_db;

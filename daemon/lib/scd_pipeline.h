@@ -157,6 +157,10 @@ void scd_pipeline_dsp_params(const struct scd_config *cfg, struct dsp_segment_pa
  * -EINVAL. */
 int scd_pipeline_band_peak(struct dsp_segment *dsp, size_t lo, size_t hi, double *ret_hz);
 
+/* The MSR of both mid-spans ([analysis] msr_nodes = s1s3): sign(msr) sqrt(|msr| |msr_s3|), msr =
+ * S1/S2 and msr_s3 = S3/S2 of one segment (dimensionless). In ln units the mean of the two. */
+double scd_pipeline_msr_pair(double msr, double msr_s3);
+
 /* The f2 / f3 bands of cfg's [compensation] as spectral lines [lo, hi) of dsp (the segment
  * analysis made from cfg), for scd_pipeline_band_peak: index 0 f2, 1 f3. Returns true when the
  * pipeline searches them (compensation on and both bands below Nyquist with >= 3 lines). */

@@ -53,12 +53,12 @@
 #include "sim/sim_thermo.h"
 #include "sim/sim_weather.h"
 
-#define NQ      4 /* ln f1, ln MSR, ln f2, ln f3 */
+#define NQ      5 /* ln f1, ln MSR, ln f2, ln f3, ln |MSR of S3| */
 #define NTERM   20
 #define NDEP    4
 #define WLEV    2  /* SNR 20, SNR 10 (bench_all_detection's levels 1, 2) */
 #define NMODE   3  /* the engines of the main tables */
-#define MAXVAR  20 /* engines run on the same windows */
+#define MAXVAR  24 /* engines run on the same windows */
 #define WIN_S   1000.0
 #define DAY_W   86.4
 #define SCOUR_W 87 /* scoured windows per detection run (a day) */
@@ -68,7 +68,7 @@
 static long K0 = 180;
 
 static const double dep_m[NDEP] = {0.0, 0.5, 1.0, 2.0};
-static const char *const q_name[NQ] = {"f1", "msr", "f2", "f3"};
+static const char *const q_name[NQ] = {"f1", "msr", "f2", "f3", "msr_s3"};
 /* An engine: the default config with [compensation] mode and, where not 0, other values. */
 struct variant {
     const char *name;
@@ -77,6 +77,10 @@ struct variant {
     unsigned current, raise, raise_w;                  /* P, N (and N_w with it), N_w alone */
     double alpha, min_rel_msr;
     double lev; /* max_leverage_ratio; 0 = the default, < 0 = 0 (no joint check) */
+    bool nolearn;   /* learning_h 0 and learn_new_weather false: the first fit is the model */
+    double mean_h;  /* daily_mean_h; 0 = the default, < 0 = 0 (no daily-mean check) */
+    double refit_h; /* refit_h; 0 = the default */
+    bool pair;      /* [analysis] msr_nodes = s1s3 */
 };
 
 static const struct variant main_vars[NMODE] = {
@@ -91,25 +95,26 @@ static const struct variant grid_vars[] = {
     {.name = "off", .mode = SCD_CFG_COMP_OFF},
     {.name = "off P4 N3", .mode = SCD_CFG_COMP_OFF, .current = 4, .raise = 3},
     {.name = "cov", .mode = SCD_CFG_COMP_COVARIATES},
-    {.name = "cov Nw2", .mode = SCD_CFG_COMP_COVARIATES, .raise_w = 2},
+    {.name = "cov nolearn", .mode = SCD_CFG_COMP_COVARIATES, .nolearn = true},
+    {.name = "cov nomean", .mode = SCD_CFG_COMP_COVARIATES, .mean_h = -1},
+    {.name = "cov P3", .mode = SCD_CFG_COMP_COVARIATES, .current = 3},
+    {.name = "off s1s3", .mode = SCD_CFG_COMP_OFF, .pair = true},
+    {.name = "cov s1s3", .mode = SCD_CFG_COMP_COVARIATES, .pair = true},
+    {.name = "oo s1s3", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .pair = true},
+    {.name = "cov s1s3 m1%", .mode = SCD_CFG_COMP_COVARIATES, .pair = true, .min_rel_msr = 0.01},
+    {.name = "cov s1s3 P3", .mode = SCD_CFG_COMP_COVARIATES, .pair = true, .current = 3},
+    {.name = "cov s1s3 a.02", .mode = SCD_CFG_COMP_COVARIATES, .pair = true, .alpha = 0.02},
+    {.name = "cov s1s3 a.05", .mode = SCD_CFG_COMP_COVARIATES, .pair = true, .alpha = 0.05},
+    {.name = "oo s1s3 a.02", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .pair = true, .alpha = 0.02},
+    {.name = "cov m1%", .mode = SCD_CFG_COMP_COVARIATES, .min_rel_msr = 0.01},
     {.name = "cov P4", .mode = SCD_CFG_COMP_COVARIATES, .current = 4},
-    {.name = "cov N3", .mode = SCD_CFG_COMP_COVARIATES, .raise = 3},
-    {.name = "cov P3 N3", .mode = SCD_CFG_COMP_COVARIATES, .current = 3, .raise = 3},
-    {.name = "cov P4 N3", .mode = SCD_CFG_COMP_COVARIATES, .current = 4, .raise = 3},
     {.name = "cov a.005", .mode = SCD_CFG_COMP_COVARIATES, .alpha = 0.005},
-    {.name = "cov P4 N3 m1%",
-     .mode = SCD_CFG_COMP_COVARIATES,
-     .current = 4,
-     .raise = 3,
-     .min_rel_msr = 0.01},
     {.name = "cov tau1,6,24", .mode = SCD_CFG_COMP_COVARIATES, .tau_h = {1, 6, 24}},
     {.name = "cov 96h", .mode = SCD_CFG_COMP_COVARIATES, .training_h = 96},
     {.name = "oo", .mode = SCD_CFG_COMP_OUTPUT_ONLY},
-    {.name = "oo Nw2", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .raise_w = 2},
+    {.name = "oo nolearn", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .nolearn = true},
+    {.name = "oo nomean", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .mean_h = -1},
     {.name = "oo P4", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .current = 4},
-    {.name = "oo N3", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .raise = 3},
-    {.name = "oo P4 N3", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .current = 4, .raise = 3},
-    {.name = "oo 96h", .mode = SCD_CFG_COMP_OUTPUT_ONLY, .training_h = 96},
 };
 _Static_assert(sizeof(grid_vars) / sizeof(grid_vars[0]) <= MAXVAR, "MAXVAR");
 /* --leverage: covariates and output-only at each max_leverage_ratio of the list */
@@ -168,6 +173,7 @@ static int direct(struct solver *s, double d, const double t[3], double q[NQ])
     q[1] = log(fabs(md.msr));
     q[2] = log(md.f_hz[k[0]]);
     q[3] = log(md.f_hz[k[1]]);
+    q[4] = log(fabs(md.msr_s3));
     return 0;
 }
 
@@ -265,7 +271,7 @@ static int surface_build(struct surface *sf, int g, int nval, double worst[NQ], 
 /* ---- b. the estimation scatter (segment pools) ------------------------------------------- */
 
 struct wseg {
-    float r[NQ];      /* ln estimate - ln model value; f2 / f3 NaN when not found */
+    float r[NQ];      /* ln estimate - ln model value; f2, f3, MSR of S3 NaN when not found */
     unsigned char ok; /* dsp_segment valid (f1 and MSR) */
 };
 
@@ -298,6 +304,9 @@ static void weather_segment(void *ctx, const struct study *s, int state, int seg
                 f = NAN;
             w->r[2 + i] = (float)(log(f) - state_q[state][2 + i]);
         }
+        w->r[4] = isfinite(r.msr_s3) && r.msr_s3 != 0
+                      ? (float)(log(fabs(r.msr_s3)) - state_q[state][4])
+                      : NAN;
     }
 }
 
@@ -356,6 +365,9 @@ struct gen {
     double stuck[3];
     double f[SEG_PER_W], msr[SEG_PER_W], temp[3], f2, f3;
     size_t nv;
+    /* [analysis] msr_nodes = s1s3: the segments with S3's MSR, and the MSR of both mid-spans */
+    double f_p[SEG_PER_W], msr_p[SEG_PER_W];
+    size_t nv_p;
 };
 
 static void gen_free(struct gen *g)
@@ -409,6 +421,7 @@ static int gen_window(struct gen *g, long k, int di)
     double s2 = 0, s3 = 0;
     int n2 = 0, n3 = 0;
     g->nv = 0;
+    g->nv_p = 0;
     for (int i = 0; i < SEG_PER_W; i++) {
         struct sim_weather_out o;
         int rc = gen_weather(g, k * WIN_S + (i + 0.5) * (WIN_S / SEG_PER_W), &o);
@@ -426,6 +439,11 @@ static int gen_window(struct gen *g, long k, int di)
         g->f[g->nv] = exp(q[0] + w->r[0]);
         g->msr[g->nv] = exp(q[1] + w->r[1]);
         g->nv++;
+        if (isfinite(w->r[4])) { /* scd_pipeline_msr_pair, in ln units */
+            g->f_p[g->nv_p] = g->f[g->nv - 1];
+            g->msr_p[g->nv_p] = exp(0.5 * (q[1] + w->r[1] + q[4] + w->r[4]));
+            g->nv_p++;
+        }
         if (isfinite(w->r[2]))
             s2 += exp(q[2] + w->r[2]), n2++;
         if (isfinite(w->r[3]))
@@ -451,14 +469,15 @@ static int gen_window(struct gen *g, long k, int di)
     return rc;
 }
 
-static int step(struct scd_decision *d, const struct gen *g, long k, struct scd_decision_result *r)
+static int step(struct scd_decision *d, const struct gen *g, long k, bool pair,
+                struct scd_decision_result *r)
 {
     struct scd_decision_window w = {
         .seq = (uint64_t)k + 1,
-        .f_hz = g->f,
-        .msr = g->msr,
-        .n_valid = g->nv,
-        .n_invalid = SEG_PER_W - g->nv,
+        .f_hz = pair ? g->f_p : g->f,
+        .msr = pair ? g->msr_p : g->msr,
+        .n_valid = pair ? g->nv_p : g->nv,
+        .n_invalid = SEG_PER_W - (pair ? g->nv_p : g->nv),
         .temp_c = g->temp,
         .n_temp = 3,
         .f2_hz = g->f2,
@@ -494,6 +513,16 @@ static void variant_config(const struct variant *v, struct scd_config *cfg)
         cfg->decision.min_rel_change_msr = v->min_rel_msr;
     if (v->lev != 0)
         cfg->compensation.max_leverage_ratio = fmax(0, v->lev);
+    if (v->nolearn) {
+        cfg->compensation.learning_h = 0;
+        cfg->compensation.learn_new_weather = false;
+    }
+    if (v->mean_h != 0)
+        cfg->compensation.daily_mean_h = fmax(0, v->mean_h);
+    if (v->refit_h > 0)
+        cfg->compensation.refit_h = v->refit_h;
+    if (v->pair)
+        cfg->analysis.msr_nodes = SCD_CFG_MSR_NODES_S1S3;
 }
 
 static int engines_new(struct scd_decision *d[MAXVAR])
@@ -536,7 +565,7 @@ static int run_healthy(const struct study *s, const struct surface *sf, const st
             rc = gen_window(&g, k, -1);
             for (int m = 0; m < nvar && rc == 0; m++) {
                 struct scd_decision_result r;
-                if ((rc = step(d[m], &g, k, &r)) < 0 || k < K0)
+                if ((rc = step(d[m], &g, k, vars[m].pair, &r)) < 0 || k < K0)
                     continue;
                 struct hres *h = &res[m];
                 h->windows++;
@@ -587,7 +616,7 @@ static int run_detection(const struct study *s, const struct surface *sf, const 
             rc = gen_window(&g, k, sc ? di : -1);
             for (int m = 0; m < nvar && rc == 0; m++) {
                 struct scd_decision_result r;
-                if ((rc = step(d[m], &g, k, &r)) < 0)
+                if ((rc = step(d[m], &g, k, vars[m].pair, &r)) < 0)
                     break;
                 struct scd_decision_alert a;
                 scd_decision_alert_get(d[m], SCD_DECISION_SCOUR, &a);
@@ -742,9 +771,11 @@ int main(int argc, char **argv)
         "# surface check: full cubic in (deck, pier, abutment) per depth (0, 0.5, 1, 2 m), fitted "
         "to %d^3 direct solves on deck %g..%g, pier and abutments %g..%g degC (%.1f ms per "
         "solve); worst error at %d random states per depth: f1 %.1e, MSR %.1e, f2 %.1e, f3 "
-        "%.1e (relative; limit 1e-3 of MSR, 2e-4 of f)\n",
-        grid, t_lo[0], t_hi[0], t_lo[1], t_hi[1], ms, nval, worst[0], worst[1], worst[2], worst[3]);
-    int ok = worst[0] < 2e-4 && worst[1] < 1e-3 && worst[2] < 2e-4 && worst[3] < 2e-4;
+        "%.1e, MSR of S3 %.1e (relative; limit 1e-3 of MSR, 2e-4 of f)\n",
+        grid, t_lo[0], t_hi[0], t_lo[1], t_hi[1], ms, nval, worst[0], worst[1], worst[2], worst[3],
+        worst[4]);
+    int ok = worst[0] < 2e-4 && worst[1] < 1e-3 && worst[2] < 2e-4 && worst[3] < 2e-4 &&
+             worst[4] < 1e-3;
     printf("surface check: %s (%.1f s)\n", ok ? "ok" : "FAIL", now_s() - t0);
     if (!quick && !full)
         return ok ? 0 : 1;

@@ -67,11 +67,11 @@ static const char *CONF = "[analysis]\n"
                           "clear_windows = 1\n"
                           "min_window_segments = 2\n";
 
-static struct scd_pipeline *mk(struct collect *c)
+static struct scd_pipeline *mk_conf(struct collect *c, const char *conf)
 {
     struct scd_config cfg;
     char err[256];
-    int r = scd_config_parse_string(CONF, "test.conf", &cfg, err, sizeof(err));
+    int r = scd_config_parse_string(conf, "test.conf", &cfg, err, sizeof(err));
     if (r < 0)
         fail_msg("config: %s", err);
     struct scd_pipeline *p = NULL;
@@ -79,6 +79,11 @@ static struct scd_pipeline *mk(struct collect *c)
     if (r < 0)
         fail_msg("pipeline: %s", err);
     return p;
+}
+
+static struct scd_pipeline *mk(struct collect *c)
+{
+    return mk_conf(c, CONF);
 }
 
 static uint64_t rng = 88172645463325252ull;
@@ -591,10 +596,41 @@ static void test_band_peak_after_execute(void **state)
     dsp_segment_free(dsp);
 }
 
+/* [analysis] msr_nodes = s1s3: the decision's MSR of each segment is sign(S1/S2) sqrt(|S1/S2|
+ * |S3/S2|), recomputed here from the same segments' msr and msr_s3 (to 1e-12), and near the
+ * tone's sqrt(0.1 x 0.09) = 0.09487 (1 %, the noise's share at 40 dB as above). */
+static void test_msr_pair(void **state)
+{
+    (void)state;
+    static struct collect c;
+    memset(&c, 0, sizeof(c));
+    char conf[512];
+    snprintf(conf, sizeof(conf), "%s", CONF);
+    char *a = strstr(conf, "[decision]");
+    assert_non_null(a);
+    memmove(a + strlen("msr_nodes = s1s3\n"), a, strlen(a) + 1);
+    memcpy(a, "msr_nodes = s1s3\n", strlen("msr_nodes = s1s3\n"));
+    struct scd_pipeline *p = mk_conf(&c, conf);
+    const double amp[3] = {1e-3, 1e-2, -0.9e-3};
+    send(p, 0, 30000, 1.40, amp, -1, 0, 0);
+    assert_int_equal(c.n, 1);
+    assert_int_equal(c.w[0].dec.msr.n, 3);
+    double sum = 0;
+    for (unsigned i = 0; i < 3; i++) {
+        const struct dsp_segment_result *r = &c.seg[0][i].r;
+        sum += copysign(sqrt(fabs(r->msr) * fabs(r->msr_s3)), r->msr);
+    }
+    assert_true(fabs(c.w[0].dec.msr.mean - sum / 3) < 1e-12);
+    assert_true(fabs(c.w[0].dec.msr.mean / sqrt(0.1 * 0.09) - 1) < 1e-2);
+    assert_true(fabs(scd_pipeline_msr_pair(-0.1, 0.4) + 0.2) < 1e-15);
+    p = scd_pipeline_free(p);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_tone_and_classes),
+        cmocka_unit_test(test_msr_pair),
         cmocka_unit_test(test_gap_and_bad_frames),
         cmocka_unit_test(test_node_silent_window_invalid),
         cmocka_unit_test(test_loss_ladder),
