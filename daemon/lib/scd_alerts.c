@@ -24,6 +24,7 @@ struct member {
 static const struct member evidence[] = {
     {"seq", T(JSON_INTEGER) | T(JSON_NULL)},
     {"against", T(JSON_STRING) | T(JSON_NULL)},
+    {"compensation", T(JSON_STRING) | T(JSON_NULL)},
     {"f_change", T(JSON_OBJECT) | T(JSON_NULL)},
     {"msr_change", T(JSON_OBJECT) | T(JSON_NULL)},
     {"f_vs_baseline", T(JSON_OBJECT) | T(JSON_NULL)},

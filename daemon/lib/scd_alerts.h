@@ -25,8 +25,9 @@
  * Document (members in this order):
  *   {"type":"alerts","count":N,"max_severity":"critical"|"warning"|"info"|"none",
  *    "active":[{"alert_id":1,"class":"scour","severity":"critical","raised_seq":9,"windows":8,
- *               "seq":16,"against":"baseline","f_change":{..},"msr_change":{..},
- *               "f_vs_baseline":{..},"msr_vs_baseline":{..},"depth_m":2.09,"depth_source":"msr",
+ *               "seq":16,"against":"baseline","compensation":"compensated",
+ *               "f_change":{..},"msr_change":{..},"f_vs_baseline":{..},"msr_vs_baseline":{..},
+ *               "depth_m":2.09,"depth_source":"msr",
  *               "depth_beyond":false,"depth_seq":12,"message":"...",
  *               "window_start_utc":"...","window_end_utc":"..."}, ...]}
  * alert_id, class, severity, raised_seq, windows: from the slot. seq .. window_end_utc: the

@@ -345,7 +345,7 @@ static void push_event(struct scd_decision_result *r, enum scd_decision_event_ty
     e->f_vs_baseline = r->f_vs_baseline;
     e->msr_vs_baseline = r->msr_vs_baseline;
     e->against_episode = r->episode && e->cls != SCD_DECISION_SCOUR && e->cls == r->cls;
-    e->compensated = r->comp.status == SCD_ENVCOMP_ST_COMPENSATED;
+    e->comp_status = r->comp.status;
     e->f_change = e->against_episode ? r->f_vs_episode : r->f_vs_baseline;
     e->msr_change = e->against_episode ? r->msr_vs_episode : r->msr_vs_baseline;
     if (type != SCD_DECISION_EV_CLEARED) {

@@ -292,7 +292,9 @@ struct scd_decision_event {
     struct scd_decision_change f_vs_baseline;
     struct scd_decision_change msr_vs_baseline;
     bool against_episode;
-    bool compensated; /* the changes are temperature-compensated (comp.status compensated) */
+    /* the window's comp.status: SCD_ENVCOMP_ST_COMPENSATED = the changes are against the
+     * temperature model; OFF = compensation off; TRAINING = uncompensated, model not fitted */
+    enum scd_envcomp_status comp_status;
     struct scd_decision_change f_change, msr_change;
     enum scd_decision_depth_source depth_source;
     double depth_m;

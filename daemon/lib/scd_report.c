@@ -237,8 +237,9 @@ int scd_report_alert_text(const struct scd_decision_event *ev, char *buf, size_t
                     ev->f_change.valid ? 100.0 * ev->f_change.rel : NAN,
                     ev->msr_change.valid ? 100.0 * ev->msr_change.rel : NAN,
                     ev->against_episode ? "the scoured state"
-                    : ev->compensated   ? "the baseline, compensated for temperature"
-                                        : "the baseline",
+                    : ev->comp_status == SCD_ENVCOMP_ST_COMPENSATED
+                        ? "the baseline, compensated for temperature"
+                        : "the baseline",
                     ev->windows, ev->windows == 1 ? "" : "s", depth);
 }
 
@@ -247,17 +248,21 @@ json_t *scd_report_alert(const struct scd_decision_event *ev, const struct scd_p
     char text[400];
     scd_report_alert_text(ev, text, sizeof(text));
     bool has_depth = ev->depth_source != SCD_DECISION_DEPTH_NONE;
+    /* what the changes were judged against: the temperature model or not (null: off) */
+    json_t *comp = ev->comp_status == SCD_ENVCOMP_ST_OFF
+                       ? json_null()
+                       : json_string(scd_envcomp_status_name(ev->comp_status));
     json_t *o = json_pack(
-        "{s:s, s:I, s:s, s:s, s:s, s:b, s:I, s:I, s:i, s:o, s:o, s:s, s:o, s:o, s:o, s:s, s:b, "
-        "s:s, s:o, s:o}",
+        "{s:s, s:I, s:s, s:s, s:s, s:b, s:I, s:I, s:i, s:o, s:o, s:s, s:o, s:o, s:o, s:o, s:s, "
+        "s:b, s:s, s:o, s:o}",
         "type", "alert", "alert_id", (json_int_t)ev->alert_id, "event",
         scd_decision_event_name(ev->type), "class", scd_decision_class_name(ev->cls), "severity",
         scd_decision_severity_name(ev->severity), "active", ev->type != SCD_DECISION_EV_CLEARED,
         "raised_seq", (json_int_t)ev->raised_seq, "seq", (json_int_t)ev->seq, "windows",
         (int)ev->windows, "f_vs_baseline", change(&ev->f_vs_baseline), "msr_vs_baseline",
         change(&ev->msr_vs_baseline), "against", ev->against_episode ? "scoured_state" : "baseline",
-        "f_change", change(&ev->f_change), "msr_change", change(&ev->msr_change), "depth_m",
-        num(has_depth ? ev->depth_m : NAN), "depth_source",
+        "compensation", comp, "f_change", change(&ev->f_change), "msr_change",
+        change(&ev->msr_change), "depth_m", num(has_depth ? ev->depth_m : NAN), "depth_source",
         scd_decision_depth_source_name(ev->depth_source), "depth_beyond", ev->depth_beyond,
         "message", text, "window_start_utc", utc(w ? w->start_ns : 0), "window_end_utc",
         utc(w ? w->end_ns : 0));

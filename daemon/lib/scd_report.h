@@ -18,7 +18,8 @@
 json_t *scd_report_window(const struct scd_pipeline_window *w, int with_segments);
 
 /* "alert": one event of a window (raised / updated / cleared) with evidence and a sentence for
- * a human reader. */
+ * a human reader; "compensation" is the window's compensation status (scd_envcomp_status_name:
+ * "compensated" when the changes are against the temperature model), null when it is off. */
 json_t *scd_report_alert(const struct scd_decision_event *ev, const struct scd_pipeline_window *w);
 
 /* "health": CAN input state, frame and error counters, per-node status. can_state is a short

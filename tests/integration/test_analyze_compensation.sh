@@ -12,7 +12,10 @@
 #    "outside_training_range" with class invalid instead of guessing;
 #  - covariates on a log whose nodes report no temperature (bridge-sim sends "unknown"): never
 #    trained, every window "training", the classes those of mode off;
-#  - mode off: no compensation member, the classes of before.
+#  - mode off: no compensation member, the classes of before;
+#  - the alert messages (the warm state raises a warming alert at window 23 in modes off and
+#    covariates) carry "compensation": null with mode off, else the status of their window
+#    ("training" for covariates without temperatures).
 # The simulator's weather directive (node temperatures that move) is not used here: a test of
 # the covariates mode on simulated weather is left for when it is in the simulator.
 source "$(dirname "$0")/../lib/tap.sh"
@@ -80,6 +83,21 @@ check("output-only: the warm state Tk is outside the training range, no verdict"
 check("covariates without node temperatures: never trained, the classes of mode off",
       all(w["compensation"]["status"] == "training" for w in cov)
       and [w["class"] for w in cov] == [w["class"] for w in off])
+def alerts(m):
+    return [l for l in map(json.loads, open(f"{d}/{m}.jsonl")) if l.get("type") == "alert"]
+a_off, a_cov = alerts("off"), alerts("covariates")
+check("alert messages: warming raised at window 23 in modes off and covariates",
+      [(a["seq"], a["event"], a["class"]) for a in a_off][:1] == [(23, "raised", "warming")]
+      and [(a["seq"], a["event"], a["class"]) for a in a_cov] ==
+      [(a["seq"], a["event"], a["class"]) for a in a_off],
+      str([(a["seq"], a["event"], a["class"]) for a in a_off + a_cov]))
+check("alert messages: compensation null with mode off (the member present)",
+      all("compensation" in a and a["compensation"] is None for a in a_off),
+      str([a.get("compensation", "absent") for a in a_off]))
+st_cov = {w["seq"]: w["compensation"]["status"] for w in cov}
+check("alert messages: compensation \"training\" with covariates, their window's status",
+      a_cov and all(a["compensation"] == "training" == st_cov[a["seq"]] for a in a_cov),
+      str([(a["seq"], a.get("compensation")) for a in a_cov]))
 print(f"1..{n + 4}")
 sys.exit(1 if failed else 0)
 PY

@@ -109,8 +109,8 @@ if got != exp_ids:
 if doc["count"] != len(got) or doc["max_severity"] != (got[0][2] if got else "none"):
     fail("count %s / max_severity %s for %s" % (doc["count"], doc["max_severity"], got))
 for e, x in zip(doc["active"], exp):
-    for f in ("raised_seq", "windows", "seq", "against", "f_change", "msr_change", "message",
-              "window_end_utc"):
+    for f in ("raised_seq", "windows", "seq", "against", "compensation", "f_change", "msr_change",
+              "message", "window_end_utc"):
         if e[f] != x[f]:
             fail("alert %d: %s %r, its latest event says %r" % (e["alert_id"], f, e[f], x[f]))
 if docs and json.loads(ret["alerts"][0]) != docs[-1]:

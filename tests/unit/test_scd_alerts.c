@@ -21,7 +21,11 @@
  *   16-18        healthy, episode over: normal; refilling cleared at 18
  * Depth: the hand-computed curve of test_scd_decision.c (MSR {1.0, 0.95, 0.88, 0.70} at {0, 1,
  * 2, 4} m): MSR -14 % -> 2 + (14 - 12) / (30 - 12) * 2 = 2.2222 m. Tolerances: 1e-9 on
- * relative changes and depths computed from noise-free means (rounding ~1e-16). */
+ * relative changes and depths computed from noise-free means (rounding ~1e-16).
+ * Compensation: the config table's default, mode auto with 48 h of training (173 windows), so
+ * that all 18 windows are training windows and every alert says "compensation": "training";
+ * test_comp_training runs the scenario with mode off too: the same alerts (until the model is
+ * fitted the engine works as without it), each with "compensation": null. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -34,6 +38,7 @@
 #include <string.h>
 
 #include "daemon/lib/scd_alerts.h"
+#include "daemon/lib/scd_report.h"
 
 #define F0   1.80 /* Hz, healthy first natural frequency */
 #define MSR0 1.25 /* healthy MSR */
@@ -65,12 +70,17 @@ static void scen_window(uint64_t seq, double *rf, double *rm)
     }
 }
 
-static void scen_init(struct scen *s)
+/* comp_off: [compensation] mode off instead of the default. */
+static void scen_init_with(struct scen *s, bool comp_off)
 {
     struct scd_decision_params p;
     static const double dep[] = {0, 1, 2, 4}, msr[] = {1.0, 0.95, 0.88, 0.70},
                         f[] = {2.0, 1.96, 1.90, 1.80};
     scd_pipeline_decision_defaults(&p);
+    assert_int_equal(p.comp.mode, SCD_ENVCOMP_AUTO);
+    assert_int_equal(p.comp.train_windows, 173); /* 48 h of 1000 s windows > 18 */
+    if (comp_off)
+        p.comp.mode = SCD_ENVCOMP_OFF;
     p.pool_windows = 1;
     p.raise_windows_warning = 2; /* see the scenario above */
     p.n_cal = 4;
@@ -81,6 +91,11 @@ static void scen_init(struct scen *s)
     }
     memset(s, 0, sizeof(*s));
     assert_int_equal(scd_decision_new(&p, &s->d), 0);
+}
+
+static void scen_init(struct scen *s)
+{
+    scen_init_with(s, false);
 }
 
 static void scen_free(struct scen *s)
@@ -131,6 +146,36 @@ static bool has_event(const struct scen *s, enum scd_decision_event_type t,
         if (s->w.dec.events[i].type == t && s->w.dec.events[i].cls == c)
             return true;
     return false;
+}
+
+/* "compensation" of every alert message (scd_report_alert) of the last window and of every
+ * entry of the document: the string want, or JSON null when want is NULL. Returns the number
+ * of messages and entries checked. */
+static int assert_comp(const struct scen *s, const char *want)
+{
+    int n = 0;
+    for (size_t i = 0; i < s->w.dec.n_events; i++, n++) {
+        json_t *a = scd_report_alert(&s->w.dec.events[i], &s->w);
+        assert_non_null(a);
+        const json_t *v = json_object_get(a, "compensation");
+        if (want)
+            assert_string_equal(json_string_value(v), want);
+        else
+            assert_true(json_is_null(v));
+        json_decref(a);
+    }
+    size_t i;
+    json_t *e;
+    json_array_foreach(json_object_get(s->doc, "active"), i, e)
+    {
+        const json_t *v = json_object_get(e, "compensation");
+        if (want)
+            assert_string_equal(json_string_value(v), want);
+        else
+            assert_true(json_is_null(v));
+        n++;
+    }
+    return n;
 }
 
 static char *dumps(const json_t *j)
@@ -234,6 +279,7 @@ static void test_scour_and_warming(void **state)
     assert_string_equal(str_of(e, "depth_source"), "msr");
     assert_int_equal(int_of(e, "depth_seq"), 7);
     assert_string_equal(str_of(e, "window_end_utc"), "2026-01-01T01:56:40.000Z"); /* 7000 s */
+    assert_string_equal(str_of(e, "compensation"), "training");
 
     scen_run(&s, 8); /* warm: scour updated (against the baseline), no depth estimate */
     assert_int_equal(s.w.dec.cls, SCD_DECISION_WARMING);
@@ -344,6 +390,39 @@ static void test_restart_same_document(void **state)
     scen_free(&r);
 }
 
+/* The compensation status in the alert messages and the document (see the top): "training"
+ * with the default (auto, not yet fitted), null with mode off, in the same alerts; also when an
+ * entry's evidence is carried over from the previous document. */
+static void test_comp_training(void **state)
+{
+    (void)state;
+    struct scen s, off;
+    scen_init(&s);
+    scen_init_with(&off, true);
+    int n = 0;
+    for (uint64_t k = 1; k <= 18; k++) {
+        scen_run(&s, k);
+        scen_run(&off, k);
+        assert_int_equal(s.w.dec.comp.status, SCD_ENVCOMP_ST_TRAINING);
+        assert_int_equal(s.w.dec.comp.training_needed, 173);
+        assert_int_equal(off.w.dec.comp.status, SCD_ENVCOMP_ST_OFF);
+        assert_int_equal(s.w.dec.n_events, off.w.dec.n_events);
+        for (size_t i = 0; i < s.w.dec.n_events; i++)
+            assert_int_equal(s.w.dec.events[i].type, off.w.dec.events[i].type);
+        assert_int_equal(json_array_size(json_object_get(s.doc, "active")),
+                         json_array_size(json_object_get(off.doc, "active")));
+        n += assert_comp(&s, "training");
+        assert_comp(&off, NULL);
+        if (k == 14) { /* scour's evidence carried from window 12 (no event in 13, 14) */
+            assert_listed(off.doc, "1:scour:critical,3:refilling:warning");
+            assert_int_equal(int_of(entry_at(off.doc, 0), "seq"), 12);
+        }
+    }
+    assert_true(n >= 20); /* events and entries of 3 alerts over 12 windows were checked */
+    scen_free(&s);
+    scen_free(&off);
+}
+
 /* Order: severity (critical, warning, info), then alert_id; inactive slots and slots of a class
  * that has no alert are left out. */
 static void test_order(void **state)
@@ -420,9 +499,10 @@ static void test_prev_untrusted(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_none_active), cmocka_unit_test(test_scour_and_warming),
-        cmocka_unit_test(test_clears),      cmocka_unit_test(test_restart_same_document),
-        cmocka_unit_test(test_order),       cmocka_unit_test(test_prev_untrusted),
+        cmocka_unit_test(test_none_active),   cmocka_unit_test(test_scour_and_warming),
+        cmocka_unit_test(test_clears),        cmocka_unit_test(test_restart_same_document),
+        cmocka_unit_test(test_order),         cmocka_unit_test(test_prev_untrusted),
+        cmocka_unit_test(test_comp_training),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -200,6 +200,12 @@ static void test_scour_under_cycles(void **state)
                     scd_report_alert_text(&r.events[e], text, sizeof(text));
                     assert_non_null(strstr(text, "against the baseline, compensated for "
                                                  "temperature"));
+                    /* the alert message says so in a field of its own */
+                    json_t *a = scd_report_alert(&r.events[e], NULL);
+                    assert_non_null(a);
+                    assert_string_equal(json_string_value(json_object_get(a, "compensation")),
+                                        "compensated");
+                    json_decref(a);
                 }
                 cleared += r.events[e].type == SCD_DECISION_EV_CLEARED;
             }
