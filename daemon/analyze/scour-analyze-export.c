@@ -38,6 +38,9 @@ static const char *const COLS[][2] = {
     {"msr_p_baseline", "change.msr_vs_baseline.p"},
     {"depth_m", "depth_m"},
     {"temperature_c", "temperature_c"},
+    {"temp_s1_c", "temp_c.s1"}, /* degC, each node's (temp_c null or a node's null: empty) */
+    {"temp_s2_c", "temp_c.s2"},
+    {"temp_s3_c", "temp_c.s3"},
     {"msg_id", "msg_id"},
 };
 #define NCOLS (sizeof(COLS) / sizeof(COLS[0]))

@@ -17,8 +17,10 @@
 #    the real last window and alerts document give the window's class and max_severity;
 #  - Node-RED (not in Debian): the flow's topics match what scourd publishes, its switch reads
 #    a field the alerts document has;
-#  - scour-analyze --windows F --export OUT.csv: 22 rows, seq 1..22, f_mean, msr_mean and
-#    class as in the window messages (Python's csv module, as pandas.read_csv reads it).
+#  - scour-analyze --windows F --export OUT.csv: 22 rows, seq 1..22, f_mean, msr_mean, class
+#    and the nodes' temperatures (temp_s1_c .. temp_s3_c = temp_c.s1 .. s3) as in the window
+#    messages (Python's csv module, as pandas.read_csv reads it); on hand-written windows, a
+#    null temp_c, a null node and an absent temp_c give empty cells.
 source "$(dirname "$0")/../lib/tap.sh"
 source "$(dirname "$0")/../lib/daemon.sh"
 T=$(mktemp -d)
@@ -170,7 +172,7 @@ PYEOF
 # ---- pandas export -----------------------------------------------------------------------------
 "$BIN/scour-analyze" --windows "$T/all.txt" --export "$T/windows.csv" 2>"$T/export.txt"
 tap_check "scour-analyze --windows (mosquitto_sub -v lines) --export OUT.csv exits 0" test $? -eq 0
-tap_check "the CSV: 22 rows, seq 1..22, f_mean, msr_mean, class as published" \
+tap_check "the CSV: 22 rows, seq 1..22, f_mean, msr_mean, class, temp_s*_c as published" \
     $PY - "$T/windows.csv" "$T/all.txt" <<'PYEOF'
 import csv, json, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
@@ -186,8 +188,27 @@ for r in rows:
     for k in ("f_mean", "msr_mean"):
         assert abs(float(r[k]) - o[k]) <= 1e-9 * abs(o[k]), (k, r[k], o[k])
     assert r["end_utc"] == o["end_utc"]
+    t = o["temp_c"] or {}
+    for n in ("s1", "s2", "s3"):
+        c = r["temp_%s_c" % n]
+        if t.get(n) is None:
+            assert c == "", (r["seq"], n, c)
+        else:
+            assert abs(float(c) - t[n]) <= 1e-9 * max(1.0, abs(t[n])), (r["seq"], n, c, t[n])
+# bridge-sim's nodes report their temperatures (10 degC and each sensor's offset)
+assert all(r["temp_s1_c"] and r["temp_s2_c"] and r["temp_s3_c"] for r in rows)
 assert rows[8]["f_rel_baseline"] and float(rows[8]["f_rel_baseline"]) < 0
 PYEOF
+cat >"$T/temps.jsonl" <<'EOF'
+{"type":"window","seq":1,"complete":true,"temp_c":{"s1":-2.25,"s2":null,"s3":18.5}}
+{"type":"window","seq":2,"complete":true,"temp_c":null}
+{"type":"window","seq":3,"complete":true}
+EOF
+printf '%s\n' seq,temperature_c,temp_s1_c,temp_s2_c,temp_s3_c,msg_id 1,,-2.25,,18.5, 2,,,,, \
+    3,,,,, >"$T/temps.want"
+tap_check "--export: temp_s1_c .. temp_s3_c of hand-written windows, null and absent empty" \
+    sh -c "'$BIN/scour-analyze' --windows '$T/temps.jsonl' --export - 2>/dev/null |
+        cut -d, -f1,21-25 | diff '$T/temps.want' -"
 tap_check "--export without --windows is a usage error (64)" \
     sh -c "'$BIN/scour-analyze' --candump '$T/std.log' --export '$T/x.csv' 2>/dev/null; [ \$? -eq 64 ]"
 tap_done
