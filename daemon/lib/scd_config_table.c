@@ -248,7 +248,7 @@ const struct scd_config_key scd_config_keys[] = {
 
     /* [compensation] */
     {K_ENUM("compensation", "mode", compensation.mode, comp_names, comp_vals), .def = "auto",
-     .sets = "scd_decision_params.comp.mode",
+     .live = true, .sets = "scd_decision_params.comp.mode",
      .doc = "off: the verdict compares every window with the commissioning baseline as it is. "
             "covariates: a model of f1 and the MSR on the nodes' air temperatures (smoothed "
             "with the three time constants below) is learnt during commissioning and the "
@@ -256,21 +256,25 @@ const struct scd_config_key scd_config_keys[] = {
             "the deck (bands below) in place of temperatures, for nodes that report none. auto: "
             "covariates when the trusted node temperatures span min_span_c during training, "
             "else output-only. Until the model is trained the verdict is that of off, and the "
-            "window message says training."},
+            "window message says training. A change of this key, training_h or a time constant "
+            "on SIGHUP restarts the training from the next window (logged): the verdicts are "
+            "uncompensated until it is retrained, and the new model's reference is the bridge "
+            "as it is then."},
     {K_NUM("compensation", "training_h", SCD_KT_DOUBLE, compensation.training_h, 1, 500),
-     .def = "48", .study = true, .unit = "h", .sets = "scd_decision_params.comp.train_windows",
+     .def = "48", .study = true, .unit = "h", .live = true,
+     .sets = "scd_decision_params.comp.train_windows",
      .doc = "Commissioning time that trains the model (whole windows, rounded up); it must span "
             "the temperatures the bridge will see: a window outside the training range gets no "
             "verdict (outside_training_range) until a rebaseline retrains over a wider range."},
     {K_NUM("compensation", "tau_fast_h", SCD_KT_DOUBLE, compensation.tau_fast_h, 0, 240),
-     .def = "0", .unit = "h", .sets = "scd_decision_params.comp.tau_s[0]",
+     .def = "0", .unit = "h", .live = true, .sets = "scd_decision_params.comp.tau_s[0]",
      .doc = "Time constant of the first low-pass filter of each node's temperature (0 = the "
             "temperature itself)."},
     {K_NUM("compensation", "tau_mid_h", SCD_KT_DOUBLE, compensation.tau_mid_h, 0, 240), .def = "3",
-     .unit = "h", .sets = "scd_decision_params.comp.tau_s[1]",
+     .unit = "h", .live = true, .sets = "scd_decision_params.comp.tau_s[1]",
      .doc = "The second filter (the deck's lag behind the air)."},
     {K_NUM("compensation", "tau_slow_h", SCD_KT_DOUBLE, compensation.tau_slow_h, 0, 240),
-     .def = "12", .unit = "h", .sets = "scd_decision_params.comp.tau_s[2]",
+     .def = "12", .unit = "h", .live = true, .sets = "scd_decision_params.comp.tau_s[2]",
      .doc = "The third filter (the pier's lag)."},
     {K_NUM("compensation", "min_windows_per_param", SCD_KT_UINT, compensation.min_windows_per_param,
            1, 100),

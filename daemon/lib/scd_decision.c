@@ -127,6 +127,13 @@ static unsigned raise_windows_of(const struct scd_decision_params *p, enum scd_d
     return p->raise_windows;
 }
 
+void scd_decision_comp_leave(struct scd_decision_st *s)
+{
+    s->comp_pool = false;
+    s->n_pool = 0;
+    s->have_episode = false; /* a compensated reference: taken again at the next scour */
+}
+
 void scd_decision_state_adapt(struct scd_decision_st *s, const struct scd_decision_params *p)
 {
     if (s->n_pool > p->pool_windows) {
@@ -181,22 +188,23 @@ int scd_decision_set_params(struct scd_decision *d, const struct scd_decision_pa
     int r = scd_decision_params_check(params);
     if (r < 0)
         return r;
+    int fresh = 0; /* a model starts training */
     if (params->comp.mode == SCD_ENVCOMP_OFF) {
         d->ec = scd_envcomp_free(d->ec);
-        d->s.comp_pool = false;
     } else if (!d->ec) {
         if ((r = scd_envcomp_new(&params->comp, &d->ec)) < 0)
             return r;
+        fresh = 1;
     } else if ((r = scd_envcomp_set_params(d->ec, &params->comp)) < 0) {
         return r;
+    } else {
+        fresh = r;
     }
-    if (d->ec && !scd_envcomp_trained(d->ec) && d->s.comp_pool) {
-        d->s.comp_pool = false; /* retraining: back to the raw pool */
-        d->s.n_pool = 0;
-    }
+    if ((!d->ec || !scd_envcomp_trained(d->ec)) && d->s.comp_pool)
+        scd_decision_comp_leave(&d->s); /* off, or retraining */
     d->p = *params;
     scd_decision_state_adapt(&d->s, &d->p);
-    return 0;
+    return fresh;
 }
 
 void scd_decision_rebaseline(struct scd_decision *d)

@@ -365,7 +365,14 @@ struct scd_decision *scd_decision_free(struct scd_decision *d);
 /* Replace the parameters (config reload) keeping the state. Changing B while the baseline is
  * being collected applies to that collection (it is complete at once if it already holds B
  * windows); a smaller P drops the oldest pooled windows; the persistence counters are kept.
- * 0 or -EINVAL (engine unchanged). */
+ * Compensation: turned on, a model is made that trains on the next comp.train_windows valid
+ * windows; turned off, the model is dropped; a change that scd_envcomp_set_params restarts the
+ * training with (mode, time constants, training length) forgets the fit. Until a model is
+ * trained again the verdicts are uncompensated, as in training; a compensated current pool and
+ * scour episode reference are dropped with the model they were made against, so that raw and
+ * compensated values are never compared. The retrained model's reference is the training mean,
+ * i.e. the bridge as it is while it retrains. 0, 1 when a compensation model starts training
+ * (made, or its training restarted), or -EINVAL, -ENOMEM (engine unchanged). */
 int scd_decision_set_params(struct scd_decision *d, const struct scd_decision_params *params);
 
 /* One window. Fills *ret (always fully written on success). -EINVAL (engine and *ret unchanged)

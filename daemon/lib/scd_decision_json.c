@@ -245,8 +245,11 @@ static int comp_from(json_t *c, struct scd_decision_st *s, struct scd_envcomp *e
         }
     }
     s->comp_pool = comp_pool;
-    if (!ec)
-        return 0; /* compensation off now: the saved model is dropped */
+    if (!ec) { /* compensation off now: the saved model is dropped */
+        if (s->comp_pool)
+            scd_decision_comp_leave(s);
+        return 0;
+    }
     /* the model has seen the windows the engine has, no later one */
     json_t *ls = json_object_get(model, "last_seq");
     if (!json_is_integer(ls) || json_integer_value(ls) < 0 ||
@@ -257,10 +260,8 @@ static int comp_from(json_t *c, struct scd_decision_st *s, struct scd_envcomp *e
         return -ENOMEM;
     int r = scd_envcomp_from_json(ec, m);
     free(m);
-    if (r == 0 && s->comp_pool && !scd_envcomp_trained(ec)) {
-        s->comp_pool = false; /* the model was dropped (another mode now): retraining */
-        s->n_pool = 0;
-    }
+    if (r == 0 && s->comp_pool && !scd_envcomp_trained(ec))
+        scd_decision_comp_leave(s); /* the model was dropped (another mode now): retraining */
     return r;
 }
 

@@ -81,6 +81,10 @@ void scd_decision_comp_changes(struct scd_decision *d, struct scd_decision_summa
 void scd_decision_comp_learn(struct scd_decision *d, const struct scd_decision_window *win,
                              struct scd_decision_result *r);
 
+/* The compensated pool's model is gone (compensation off, or retraining): the pool and the
+ * scour episode reference, made against it, are dropped; verdicts are raw again. */
+void scd_decision_comp_leave(struct scd_decision_st *s);
+
 /* Adapt a state to params (trim the pool to P, complete a long-enough baseline). */
 void scd_decision_state_adapt(struct scd_decision_st *s, const struct scd_decision_params *p);
 

@@ -117,7 +117,7 @@ int scd_envcomp_set_params(struct scd_envcomp *e, const struct scd_envcomp_param
         memset(e->ring, 0, sizeof(e->ring));
     }
     e->alt_used = 0;
-    return 0;
+    return restart ? 1 : 0;
 }
 
 /* Training rows kept while no fit is possible yet (the newest): enough for the training and

@@ -203,7 +203,8 @@ int scd_envcomp_params_check(const struct scd_envcomp_params *p);
 int scd_envcomp_new(const struct scd_envcomp_params *p, struct scd_envcomp **ret);
 struct scd_envcomp *scd_envcomp_free(struct scd_envcomp *e);
 /* New parameters; a change of the mode, nodes, time constants or training length restarts
- * training (scd_envcomp_reset); other changes apply to the next window. 0 or -EINVAL. */
+ * training (scd_envcomp_reset); other changes apply to the next window. 0, 1 when the training
+ * restarted, or -EINVAL (model unchanged). */
 int scd_envcomp_set_params(struct scd_envcomp *e, const struct scd_envcomp_params *p);
 
 /* One window: steps the filters, checks the nodes, trains or predicts. Fills *ret. 0, or

@@ -642,18 +642,18 @@ int scd_pipeline_reconfigure(struct scd_pipeline *p, const struct scd_config *cf
     }
     struct scd_decision_params decp;
     scd_pipeline_decision_params(cfg, &decp);
-    r = scd_decision_set_params(p->dec, &decp);
-    if (r < 0) {
+    int fresh = scd_decision_set_params(p->dec, &decp);
+    if (fresh < 0) {
         dsp_segment_free(nd);
         snprintf(err, errlen, "[decision]: the decision engine rejects these parameters");
-        return r;
+        return fresh;
     }
     dsp_segment_free(p->dsp);
     p->dsp = nd;
     set_f23(p, cfg);
     p->cfg = *cfg;
     set_node_layout(p); /* scales and signs may change */
-    return 0;
+    return fresh;
 }
 
 struct scd_decision *scd_pipeline_decision(struct scd_pipeline *p)

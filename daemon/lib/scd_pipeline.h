@@ -125,7 +125,8 @@ void scd_pipeline_flush(struct scd_pipeline *p);
 
 /* Apply a reloaded config. Analysis and decision parameters take effect at once (the decision
  * state is kept); a change of the segment/window geometry or of the node layout is refused with
- * -EBUSY (restart the daemon for it). */
+ * -EBUSY (restart the daemon for it). 0, 1 when the compensation model starts training afresh
+ * (turned on, or its training restarted: scd_decision_set_params), or -errno. */
 int scd_pipeline_reconfigure(struct scd_pipeline *p, const struct scd_config *cfg, char *err,
                              size_t errlen);
 

@@ -1013,6 +1013,30 @@ static void on_reload_change(void *ctx, const char *section, const char *key, co
                    section, key, old_value, new_value, old_value);
 }
 
+/* After a reload: what a change of [compensation] did to the model, which the key lines alone
+ * do not say. fresh: scd_pipeline_reconfigure's 1 (a model starts training: made, or its
+ * training restarted by mode, training_h or a time constant); was_on: compensation was on. */
+static void log_comp_reload(struct loop *l, const struct scd_config *c, bool was_on, bool fresh)
+{
+    const struct scd_envcomp *ec = scd_decision_envcomp(scd_pipeline_decision(l->pl));
+    if (!ec && was_on) {
+        scourd_log(LOG_WARNING, "reload: compensation off: the model is dropped, the verdicts "
+                                "are uncompensated from the next window");
+        return;
+    }
+    if (!ec || !fresh)
+        return;
+    struct scd_decision_params dp;
+    scd_pipeline_decision_params(c, &dp);
+    unsigned n = scd_envcomp_train_needed(ec);
+    scourd_log(LOG_WARNING,
+               "reload: compensation (%s): the model's training %s: %u windows (%.4g h) from the "
+               "next one; until then the verdicts are uncompensated (as with mode off), and the "
+               "model's reference is the bridge as it is while it trains",
+               scd_envcomp_mode_name(dp.comp.mode), was_on ? "restarts" : "starts", n,
+               n * dp.comp.dt_s / 3600.0);
+}
+
 /* SIGHUP: every key the file changed is logged; live keys apply at once, the others keep their
  * running value until a restart (the key table says which is which). */
 static int on_hup(sd_event_source *s, const struct signalfd_siginfo *si, void *ud)
@@ -1028,10 +1052,12 @@ static int on_hup(sd_event_source *s, const struct signalfd_siginfo *si, void *u
         scourd_log(LOG_ERR, "reload: %s; keeping the running configuration", err);
     } else {
         int n = scd_config_reload_merge(&l->file_cfg, &nc, l->cfg, &merged, on_reload_change, l);
+        bool comp_was_on = scd_decision_envcomp(scd_pipeline_decision(l->pl)) != NULL;
         r = scd_pipeline_reconfigure(l->pl, &merged, err, sizeof(err));
         if (r < 0) {
             scourd_log(LOG_ERR, "reload: %s; keeping the running configuration", err);
         } else {
+            log_comp_reload(l, &merged, comp_was_on, r == 1);
             l->file_cfg = nc;
             *l->cfg = merged;
             scourd_set_log_level((int)merged.log.level);

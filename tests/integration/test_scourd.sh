@@ -106,18 +106,21 @@ tap_check "sd_notify WATCHDOG=1 while samples arrive" grep -q "WATCHDOG=1" "$T/n
 tap_check "SIGTERM: exit status 0" test $rc -eq 0
 
 # 6. SIGHUP with a changed threshold takes effect: MSR changes must now exceed 50 %, so the
-# scour windows become indeterminate (only f significant)
+# scour windows become indeterminate (only f significant); [compensation] training_h 48 -> 1
+# (a live key) restarts the model's training: logged, and the windows after the reload train
+# towards 12 windows (1 h of 300 s windows) from 1 again, where 1 and 2 trained towards 576
 tone_conf "$T/s6.conf" "$T/state6"
 rm -f "$T/sub6.txt"; mqtt_sub "$T/sub6.txt"
 "$SCOURD" -c "$T/s6.conf" --replay "$T/tone.log" --speed 200 --exit-on-eof 2>"$T/log6.txt" &
 D=$!
 wait_for grep -q "window 2:" "$T/log6.txt"
-# one live key (applied) and one restart-only key (logged, not applied)
-tone_conf "$T/s6.conf" "$T/state6" "min_rel_change_msr = 0.5" "[can]" "rcvbuf_bytes = 4096"
+# two live keys (applied) and one restart-only key (logged, not applied)
+tone_conf "$T/s6.conf" "$T/state6" "min_rel_change_msr = 0.5" "[can]" "rcvbuf_bytes = 4096" \
+    "[compensation]" "training_h = 1"
 kill -HUP $D
 wait $D; rc=$?
 sub_stop "$T/sub6.txt" "status offline"
-tap_check "SIGHUP: each changed key logged, 2 in all" grep -q "reload: .*s6.conf: 2 key(s) changed" "$T/log6.txt"
+tap_check "SIGHUP: each changed key logged, 3 in all" grep -q "reload: .*s6.conf: 3 key(s) changed" "$T/log6.txt"
 tap_check "SIGHUP: a live key is logged as applied" \
     grep -qx "scourd: notice: reload: \[decision\] min_rel_change_msr: 0.015 -> 0.5" "$T/log6.txt"
 tap_check "SIGHUP: a restart-only key is logged as not applied" \
@@ -125,6 +128,28 @@ tap_check "SIGHUP: a restart-only key is logged as not applied" \
 tap_check "SIGHUP: the new threshold decides windows 4 and 5 (indeterminate, not scour)" \
     $PY "$LIB/mqtt_check.py" "$T/sub6.txt" --windows 5 \
     --classes baseline,baseline,normal,indeterminate,indeterminate
+tap_check "SIGHUP: training_h logged as applied, and that the model's training restarts" \
+    bash -c "grep -qx 'scourd: notice: reload: \[compensation\] training_h: 48 -> 1' '$T/log6.txt' &&
+        grep -q 'reload: compensation (auto): the model.s training restarts: 12 windows (1 h) from the next one; until then the verdicts are uncompensated' '$T/log6.txt'"
+tap_check "SIGHUP: the windows after it train from 1 towards 12, those before towards 576" \
+    $PY - "$T/sub6.txt" <<'PY'
+import json, sys
+w = {}
+for line in open(sys.argv[1]):
+    topic, _, p = line.rstrip("\n").partition(" ")
+    if topic.endswith("/window"):
+        o = json.loads(p)
+        w.setdefault(o["seq"], o["compensation"])
+c = [(w[s]["status"], w[s]["training_windows"], w[s]["training_needed"]) for s in sorted(w)]
+print(c)
+assert sorted(w) == [1, 2, 3, 4, 5], sorted(w)
+assert c[0] == ("training", 1, 576) and c[1] == ("training", 2, 576), c
+# the reload lands after window 2 (and before window 4: the classes above); window 3 is either
+first = 3 if c[2][2] == 12 else 4
+assert all(x[0] == "training" and x[2] == 12 and x[1] == s - first + 1
+           for s, x in zip(range(first, 6), c[first - 1:])), (first, c)
+assert first == 3 or c[2] == ("training", 3, 576), c
+PY
 
 # 7. SIGTERM publishes offline (status sequence online, offline) and exits 0
 tone_conf "$T/s7.conf" "$T/state7"

@@ -226,6 +226,104 @@ static void test_scour_under_cycles(void **state)
     scd_decision_free(d2);
 }
 
+/* A trained copy of d (its state through JSON into a new engine with params p, as a restart
+ * does; test_scour_under_cycles shows the copy decides as the original). */
+static struct scd_decision *trained_copy(const struct scd_decision *d,
+                                         const struct scd_decision_params *p)
+{
+    char *js = scd_decision_state_to_json(d);
+    assert_non_null(js);
+    struct scd_decision *c;
+    assert_int_equal(scd_decision_new(p, &c), 0);
+    assert_int_equal(scd_decision_state_from_json(c, js), 0);
+    free(js);
+    assert_true(scd_envcomp_trained(scd_decision_envcomp(c)));
+    return c;
+}
+
+/* A config reload (scd_decision_set_params) of the compensation: the structural keys (mode,
+ * training_h, a time constant) restart the training (return 1; the next window is training
+ * window 1 of the new length, with the pool restarted), as scd_envcomp.h says; other keys and
+ * unchanged parameters keep the trained model: the window after is decided exactly as by a copy of
+ * the engine that had no reload. Off drops the model and the compensated pool; on again starts a
+ * model that trains from the next window. */
+static void test_reload(void **state)
+{
+    (void)state;
+    struct scd_decision_params p;
+    params(&p, true);
+    struct scd_decision *d;
+    assert_int_equal(scd_decision_new(&p, &d), 0);
+    struct trng g;
+    trng_seed(&g, 11);
+    struct scd_decision_result r, r2;
+    struct bridge b = {0};
+    uint64_t seq = 1;
+    int k = 0;
+    for (; k < 100; k++, seq++) {
+        cycle(k, &b);
+        feed(d, &g, seq, &b, &r);
+    }
+    assert_true(scd_envcomp_trained(scd_decision_envcomp(d)));
+    assert_int_equal(r.comp.status, SCD_ENVCOMP_ST_COMPENSATED);
+    cycle(k, &b);
+
+    /* unchanged parameters, and a key that does not touch the training: the same decision */
+    struct scd_decision_params same = p, margin = p;
+    margin.comp.range_margin_c = 1.5;
+    const struct scd_decision_params *keep[] = {&same, &margin};
+    for (int i = 0; i < 2; i++) {
+        struct scd_decision *c = trained_copy(d, &p), *twin = trained_copy(d, keep[i]);
+        assert_int_equal(scd_decision_set_params(c, keep[i]), 0);
+        assert_true(scd_envcomp_trained(scd_decision_envcomp(c)));
+        struct trng g1 = g, g2 = g;
+        feed(c, &g1, seq, &b, &r);
+        feed(twin, &g2, seq, &b, &r2);
+        assert_int_equal(r.comp.status, SCD_ENVCOMP_ST_COMPENSATED);
+        assert_true(r.comp.training_windows >= 87);
+        assert_memory_equal(&r, &r2, sizeof(r));
+        scd_decision_free(c);
+        scd_decision_free(twin);
+    }
+
+    /* the structural keys: mode, training_h (87 -> 100 windows), tau_mid_h (3 -> 6 h) */
+    struct scd_decision_params mode = p, train = p, tau = p;
+    mode.comp.mode = SCD_ENVCOMP_OUTPUT_ONLY;
+    train.comp.train_windows = 100;
+    tau.comp.tau_s[1] = 6 * 3600.0;
+    const struct scd_decision_params *restart[] = {&mode, &train, &tau};
+    for (int i = 0; i < 3; i++) {
+        struct scd_decision *c = trained_copy(d, &p);
+        assert_int_equal(scd_decision_set_params(c, restart[i]), 1);
+        assert_false(scd_envcomp_trained(scd_decision_envcomp(c)));
+        struct trng g1 = g;
+        feed(c, &g1, seq, &b, &r);
+        assert_int_equal(r.comp.status, SCD_ENVCOMP_ST_TRAINING);
+        assert_int_equal(r.comp.training_windows, 1);
+        assert_int_equal(r.comp.training_needed, restart[i]->comp.train_windows);
+        assert_int_equal(r.current_windows, 1); /* the compensated pool dropped */
+        assert_int_not_equal(r.cls, SCD_DECISION_INVALID);
+        scd_decision_free(c);
+    }
+
+    /* off: no model, the compensated pool dropped; on again: a model training from scratch */
+    struct scd_decision_params off = p;
+    off.comp.mode = SCD_ENVCOMP_OFF;
+    assert_int_equal(scd_decision_set_params(d, &off), 0);
+    assert_null(scd_decision_envcomp(d));
+    feed(d, &g, seq++, &b, &r);
+    assert_int_equal(r.comp.status, SCD_ENVCOMP_ST_OFF);
+    assert_int_equal(r.current_windows, 1);
+    cycle(++k, &b);
+    assert_int_equal(scd_decision_set_params(d, &p), 1);
+    assert_non_null(scd_decision_envcomp(d));
+    feed(d, &g, seq++, &b, &r);
+    assert_int_equal(r.comp.status, SCD_ENVCOMP_ST_TRAINING);
+    assert_int_equal(r.comp.training_windows, 1);
+    assert_int_equal(r.current_windows, 2); /* the raw pool goes on (P = 2) */
+    scd_decision_free(d);
+}
+
 static void test_off_is_untouched(void **state)
 {
     (void)state;
@@ -268,6 +366,7 @@ int main(void)
         cmocka_unit_test(test_pier_warmer_than_deck),
         cmocka_unit_test(test_scour_under_cycles),
         cmocka_unit_test(test_off_is_untouched),
+        cmocka_unit_test(test_reload),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
