@@ -146,16 +146,16 @@ struct scd_config {
         enum scd_cfg_window window;   /* welch_window; default hann */
         bool welch_detrend;           /* subtract each Welch block's mean; default true */
         unsigned decimation;          /* 1 = off; 1..64; default 1 (anti-alias filter in dsp) */
-        enum scd_cfg_msr msr_estimator;  /* default cross (noise-robust; the detection study,
-                                            tests/bench/DETECTION.md) */
+        enum scd_cfg_msr msr_estimator;   /* default cross (noise-robust; the detection study,
+                                             tests/bench/DETECTION.md) */
         enum scd_cfg_msr_nodes msr_nodes; /* default s1 */
-        unsigned max_gap_interp_samples; /* longest gap interpolated, samples; 0 = never;
-                                            0..1000; default 4 (the loss study) */
-        double min_valid_fraction;       /* a segment with fewer valid (received or interpolated)
-                                            samples is not analysed; 0 < x <= 1; default 0.5 */
-        unsigned late_horizon_samples;   /* a frame overtaken by later ones is still placed
-                                            when at most this far behind, samples; 0..1000;
-                                            default 200 */
+        unsigned max_gap_interp_samples;  /* longest gap interpolated, samples; 0 = never;
+                                             0..1000; default 4 (the loss study) */
+        double min_valid_fraction;        /* a segment with fewer valid (received or interpolated)
+                                             samples is not analysed; 0 < x <= 1; default 0.5 */
+        unsigned late_horizon_samples;    /* a frame overtaken by later ones is still placed
+                                             when at most this far behind, samples; 0..1000;
+                                             default 200 */
     } analysis;
     struct {
         unsigned baseline_windows;    /* B: windows pooled into the commissioning baseline;

@@ -76,7 +76,7 @@ struct variant {
     double training_h, tau_h[3], margin_c, margin_rel; /* tau_h[0] < 0: 0 h */
     unsigned current, raise, raise_w;                  /* P, N (and N_w with it), N_w alone */
     double alpha, min_rel_msr;
-    double lev; /* max_leverage_ratio; 0 = the default, < 0 = 0 (no joint check) */
+    double lev;     /* max_leverage_ratio; 0 = the default, < 0 = 0 (no joint check) */
     bool nolearn;   /* learning_h 0 and learn_new_weather false: the first fit is the model */
     double mean_h;  /* daily_mean_h; 0 = the default, < 0 = 0 (no daily-mean check) */
     double refit_h; /* refit_h; 0 = the default */
@@ -774,8 +774,8 @@ int main(int argc, char **argv)
         "%.1e, MSR of S3 %.1e (relative; limit 1e-3 of MSR, 2e-4 of f)\n",
         grid, t_lo[0], t_hi[0], t_lo[1], t_hi[1], ms, nval, worst[0], worst[1], worst[2], worst[3],
         worst[4]);
-    int ok = worst[0] < 2e-4 && worst[1] < 1e-3 && worst[2] < 2e-4 && worst[3] < 2e-4 &&
-             worst[4] < 1e-3;
+    int ok =
+        worst[0] < 2e-4 && worst[1] < 1e-3 && worst[2] < 2e-4 && worst[3] < 2e-4 && worst[4] < 1e-3;
     printf("surface check: %s (%.1f s)\n", ok ? "ok" : "FAIL", now_s() - t0);
     if (!quick && !full)
         return ok ? 0 : 1;
