@@ -314,6 +314,8 @@ int scd_envcomp_from_json(struct scd_envcomp *e, const char *json)
         if (g < 0)
             goto out;
         struct scd_envcomp_ring *w = &t.ring[u % e->p.mean_windows];
+        if (w->have && w->seq > u)
+            continue; /* a daily mean of another length before: the newer reading stays */
         w->have = true;
         w->seq = u;
         memcpy(w->v, v, sizeof(w->v));
