@@ -2,7 +2,6 @@
 /* SPDX-FileCopyrightText: 2026 The scourwatch authors */
 /* scd_decision: the decision engine (see scd_decision.h for the rules). */
 #include "daemon/lib/scd_decision.h"
-#include "daemon/lib/scd_depth.h"
 #include "daemon/lib/scd_decision_state.h"
 #include "daemon/lib/scd_decision_stats.h"
 
@@ -11,10 +10,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-static const char *const class_names[SCD_DECISION_N_CLASSES] = {
-    "normal", "scour", "warming", "refilling", "cooling", "indeterminate", "invalid", "baseline",
-};
 
 static const enum scd_decision_class slot_classes[SCD_DECISION_N_SLOTS] = {
     SCD_DECISION_SCOUR,   SCD_DECISION_WARMING,       SCD_DECISION_REFILLING,
@@ -33,11 +28,6 @@ static bool column_monotone(const double *v, size_t n)
         sgn = s;
     }
     return true;
-}
-
-static bool f_curve_present(const struct scd_decision_params *p)
-{
-    return p->n_cal >= 2 && p->cal_f_hz[0] != 0.0;
 }
 
 int scd_decision_params_check(const struct scd_decision_params *p)
@@ -79,7 +69,7 @@ int scd_decision_params_check(const struct scd_decision_params *p)
     }
     if (!column_monotone(p->cal_msr, p->n_cal))
         return -EINVAL;
-    if (f_curve_present(p)) {
+    if (scd_decision_f_curve_present(p)) {
         for (size_t i = 0; i < p->n_cal; i++)
             if (!(p->cal_f_hz[i] > 0.0))
                 return -EINVAL;
@@ -270,71 +260,6 @@ static enum scd_decision_class classify(int dmsr, int df, bool *ret_masking)
     if (dmsr < 0)
         return df < 0 ? SCD_DECISION_SCOUR : SCD_DECISION_COOLING;
     return df < 0 ? SCD_DECISION_WARMING : SCD_DECISION_REFILLING;
-}
-
-/* Depth from a measured relative change against one calibration column (piecewise linear in
- * the relative change, which is strictly monotone in depth). */
-static double depth_from(const struct scd_decision_params *p, const double *col, double rel,
-                         bool *ret_beyond)
-{
-    size_t n = p->n_cal;
-    /* u_i = sgn * (col_i / col_0 - 1) increases with depth */
-    double sgn = col[n - 1] / col[0] - 1.0 > 0.0 ? 1.0 : -1.0;
-    double u = sgn * rel;
-    *ret_beyond = false;
-    if (u <= 0.0)
-        return p->cal_depth_m[0];
-    double u_prev = 0.0;
-    for (size_t i = 1; i < n; i++) {
-        double ui = sgn * (col[i] / col[0] - 1.0);
-        if (u <= ui) {
-            double w = (u - u_prev) / (ui - u_prev);
-            return p->cal_depth_m[i - 1] + w * (p->cal_depth_m[i] - p->cal_depth_m[i - 1]);
-        }
-        u_prev = ui;
-    }
-    *ret_beyond = true;
-    return p->cal_depth_m[n - 1];
-}
-
-/* The depth's 95 % interval when the curve has a band (scd_depth.h). */
-static void depth_interval(const struct scd_decision_params *p, struct scd_decision_result *r)
-{
-    r->depth_interval = false;
-    r->depth_lo_m = r->depth_hi_m = 0.0;
-    r->depth_hi_beyond = false;
-    if (!p->cal_band || r->depth_source == SCD_DECISION_DEPTH_NONE)
-        return;
-    bool msr = r->depth_source == SCD_DECISION_DEPTH_MSR;
-    const struct scd_decision_change *c = msr ? &r->msr_vs_baseline : &r->f_vs_baseline;
-    double s = scd_depth_rel_sd(c->rel, c->stat);
-    struct scd_depth_interval iv;
-    if (!isfinite(s) ||
-        scd_depth_interval(p->cal_depth_m, msr ? p->cal_msr : p->cal_f_hz,
-                           msr ? p->cal_sd_rel_msr : p->cal_sd_rel_f, p->n_cal, c->rel, s, &iv) < 0)
-        return;
-    r->depth_interval = true;
-    r->depth_lo_m = iv.lo_m;
-    r->depth_hi_m = iv.hi_m;
-    r->depth_hi_beyond = iv.hi_beyond;
-}
-
-static void estimate_depth(const struct scd_decision_params *p, struct scd_decision_result *r)
-{
-    r->depth_source = SCD_DECISION_DEPTH_NONE;
-    r->depth_m = 0.0;
-    r->depth_beyond = false;
-    if (p->n_cal < 2)
-        return;
-    int dm = r->msr_vs_baseline.direction, dfr = r->f_vs_baseline.direction;
-    if (r->cls == SCD_DECISION_SCOUR || (r->cls == SCD_DECISION_INDETERMINATE && dm < 0)) {
-        r->depth_source = SCD_DECISION_DEPTH_MSR;
-        r->depth_m = depth_from(p, p->cal_msr, r->msr_vs_baseline.rel, &r->depth_beyond);
-    } else if (r->cls == SCD_DECISION_INDETERMINATE && dfr < 0 && f_curve_present(p)) {
-        r->depth_source = SCD_DECISION_DEPTH_F;
-        r->depth_m = depth_from(p, p->cal_f_hz, r->f_vs_baseline.rel, &r->depth_beyond);
-    }
-    depth_interval(p, r);
 }
 
 static void push_event(struct scd_decision_result *r, enum scd_decision_event_type type, int slot,
@@ -550,7 +475,7 @@ int scd_decision_step(struct scd_decision *d, const struct scd_decision_window *
     }
     /* depth from the window's own class: a warm or cool spell on a scoured bridge moves the MSR
      * for another reason, and the curve would read a wrong depth from it */
-    estimate_depth(p, r);
+    scd_decision_estimate_depth(p, r);
     update_alerts(p, s, r);
     if (s->slots[sc].active && r->cls == SCD_DECISION_SCOUR && move_ref) {
         s->episode = (struct scd_decision_wsum){.seq = win->seq, .f = pf, .msr = pm};
@@ -608,89 +533,4 @@ int scd_decision_alert_get(const struct scd_decision *d, enum scd_decision_class
     ret->agree_run = sl->agree_run;
     ret->other_run = sl->other_run;
     return 0;
-}
-
-const char *scd_decision_class_reference(const struct scd_decision_result *d)
-{
-    if (d->cls == SCD_DECISION_BASELINE || d->cls == SCD_DECISION_INVALID)
-        return "none";
-    return d->cls != d->cls_baseline ? "scoured_state" : "baseline";
-}
-
-const char *scd_decision_class_name(enum scd_decision_class cls)
-{
-    if ((int)cls < 0 || (int)cls >= SCD_DECISION_N_CLASSES)
-        return "unknown";
-    return class_names[cls];
-}
-
-int scd_decision_class_from_name(const char *name, enum scd_decision_class *ret)
-{
-    if (!name)
-        return -EINVAL;
-    for (int i = 0; i < SCD_DECISION_N_CLASSES; i++)
-        if (strcmp(name, class_names[i]) == 0) {
-            *ret = (enum scd_decision_class)i;
-            return 0;
-        }
-    return -EINVAL;
-}
-
-const char *scd_decision_test_name(enum scd_decision_test test)
-{
-    return test == SCD_DECISION_TEST_KSIGMA  ? "ksigma"
-           : test == SCD_DECISION_TEST_TTEST ? "ttest"
-                                             : "unknown";
-}
-
-int scd_decision_test_from_name(const char *name, enum scd_decision_test *ret)
-{
-    if (!name)
-        return -EINVAL;
-    if (strcmp(name, "ksigma") == 0)
-        *ret = SCD_DECISION_TEST_KSIGMA;
-    else if (strcmp(name, "ttest") == 0)
-        *ret = SCD_DECISION_TEST_TTEST;
-    else
-        return -EINVAL;
-    return 0;
-}
-
-const char *scd_decision_severity_name(enum scd_decision_severity sev)
-{
-    switch (sev) {
-    case SCD_DECISION_SEV_INFO:
-        return "info";
-    case SCD_DECISION_SEV_WARNING:
-        return "warning";
-    case SCD_DECISION_SEV_CRITICAL:
-        return "critical";
-    }
-    return "unknown";
-}
-
-const char *scd_decision_event_name(enum scd_decision_event_type type)
-{
-    switch (type) {
-    case SCD_DECISION_EV_RAISED:
-        return "raised";
-    case SCD_DECISION_EV_UPDATED:
-        return "updated";
-    case SCD_DECISION_EV_CLEARED:
-        return "cleared";
-    }
-    return "unknown";
-}
-
-const char *scd_decision_depth_source_name(enum scd_decision_depth_source src)
-{
-    switch (src) {
-    case SCD_DECISION_DEPTH_NONE:
-        return "none";
-    case SCD_DECISION_DEPTH_MSR:
-        return "msr";
-    case SCD_DECISION_DEPTH_F:
-        return "f";
-    }
-    return "unknown";
 }

@@ -85,6 +85,12 @@ void scd_decision_comp_learn(struct scd_decision *d, const struct scd_decision_w
  * scour episode reference, made against it, are dropped; verdicts are raw again. */
 void scd_decision_comp_leave(struct scd_decision_st *s);
 
+/* scd_decision_depth.c: the window's depth estimate (r->depth_*) from its class and changes;
+ * whether the calibration curve has an f column. */
+void scd_decision_estimate_depth(const struct scd_decision_params *p,
+                                 struct scd_decision_result *r);
+bool scd_decision_f_curve_present(const struct scd_decision_params *p);
+
 /* Adapt a state to params (trim the pool to P, complete a long-enough baseline). */
 void scd_decision_state_adapt(struct scd_decision_st *s, const struct scd_decision_params *p);
 
