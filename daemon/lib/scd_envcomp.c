@@ -132,6 +132,18 @@ static unsigned row_cap(const struct scd_envcomp_params *p)
 
 /* ---- node checks and filters ---- */
 
+/* The first-order low-pass filters of one input (time constants tau_s, 0 = the value itself)
+ * after steps windows: filt[n_tau] starts at the first value (*have false). */
+static void filters_step(const struct scd_envcomp_params *p, double v, uint64_t steps, double *filt,
+                         bool *have)
+{
+    for (unsigned k = 0; k < p->n_tau; k++) {
+        double a = p->tau_s[k] > 0.0 ? -expm1(-p->dt_s * (double)steps / p->tau_s[k]) : 1.0;
+        filt[k] = *have ? filt[k] + a * (v - filt[k]) : v;
+    }
+    *have = true;
+}
+
 static void step_nodes(struct scd_envcomp *e, const struct scd_envcomp_input *in, uint64_t steps)
 {
     const struct scd_envcomp_params *p = &e->p;
@@ -155,14 +167,7 @@ static void step_nodes(struct scd_envcomp *e, const struct scd_envcomp_input *in
                 fl = SCD_ENVCOMP_NODE_STUCK;
             /* the filters follow every plausible reading (a stuck one too: it is what the node
              * says; the flag keeps it out of the model) */
-            for (unsigned k = 0; k < p->n_tau; k++) {
-                double a = p->tau_s[k] > 0.0 ? -expm1(-p->dt_s * (double)steps / p->tau_s[k]) : 1.0;
-                if (!e->have_filt[i])
-                    e->filt[i][k] = t;
-                else
-                    e->filt[i][k] += a * (t - e->filt[i][k]);
-            }
-            e->have_filt[i] = true;
+            filters_step(p, t, steps, e->filt[i], &e->have_filt[i]);
         }
         e->flags[i] = fl;
     }
@@ -192,16 +197,9 @@ static void features_of(struct scd_envcomp *e, const struct scd_envcomp_input *i
     for (unsigned q = 0; q < 2; q++) {
         if (!isfinite(raw[q]))
             continue;
-        for (unsigned k = 0; k < e->p.n_tau; k++) {
-            double a =
-                e->p.tau_s[k] > 0.0 ? -expm1(-e->p.dt_s * (double)steps / e->p.tau_s[k]) : 1.0;
-            if (!e->have_lfilt[q])
-                e->lfilt[q][k] = raw[q];
-            else
-                e->lfilt[q][k] += a * (raw[q] - e->lfilt[q][k]);
+        filters_step(&e->p, raw[q], steps, e->lfilt[q], &e->have_lfilt[q]);
+        for (unsigned k = 0; k < e->p.n_tau; k++)
             lf[q * e->p.n_tau + k] = e->lfilt[q][k];
-        }
-        e->have_lfilt[q] = true;
     }
 }
 

@@ -300,19 +300,15 @@ int scd_envcomp_from_json(struct scd_envcomp *e, const char *json)
     memset(t.ring, 0, sizeof(t.ring));
     for (size_t j = 0; !v1 && j < json_array_size(ring); j++) {
         json_t *o = json_array_get(ring, j);
-        double v[SCD_ENVCOMP_NSIG + 1];
+        double v[SCD_ENVCOMP_NSIG];
         if (e->p.mean_windows == 0)
             break; /* no daily means now: the saved ones are dropped */
         if (!json_is_array(o) || json_array_size(o) != SCD_ENVCOMP_NSIG + 1 ||
             get_uint(json_array_get(o, 0), t.last_seq, &u) < 0)
             goto out;
-        json_t *vals = json_array();
-        for (size_t k = 1; vals && k <= SCD_ENVCOMP_NSIG; k++)
-            json_array_append(vals, json_array_get(o, k));
-        int g = vals ? get_nums(vals, SCD_ENVCOMP_NSIG, true, v) : -ENOMEM;
-        json_decref(vals);
-        if (g < 0)
-            goto out;
+        for (unsigned k = 0; k < SCD_ENVCOMP_NSIG; k++)
+            if (get_num(json_array_get(o, k + 1), true, &v[k]) < 0)
+                goto out;
         struct scd_envcomp_ring *w = &t.ring[u % e->p.mean_windows];
         if (w->have && w->seq > u)
             continue; /* a daily mean of another length before: the newer reading stays */

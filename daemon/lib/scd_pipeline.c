@@ -104,7 +104,6 @@ void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decis
     if (cfg->compensation.mode != SCD_CFG_COMP_OFF) {
         struct scd_envcomp_params *c = &ret->comp;
         double win_s = cfg->analysis.segment_s * cfg->analysis.segments_per_window;
-        double nt = ceil(cfg->compensation.training_h * 3600.0 / win_s - 1e-9);
         c->mode = (enum scd_envcomp_mode)cfg->compensation.mode;
         c->n_nodes = NCH;
         c->n_tau = 3;
@@ -112,9 +111,9 @@ void scd_pipeline_decision_params(const struct scd_config *cfg, struct scd_decis
         c->tau_s[1] = cfg->compensation.tau_mid_h * 3600.0;
         c->tau_s[2] = cfg->compensation.tau_slow_h * 3600.0;
         c->dt_s = win_s;
-        c->train_windows = nt < 2                       ? 2
-                           : nt > SCD_ENVCOMP_MAX_TRAIN ? SCD_ENVCOMP_MAX_TRAIN
-                                                        : (unsigned)nt;
+        c->train_windows = windows_of(cfg->compensation.training_h, win_s, 2);
+        if (c->train_windows > SCD_ENVCOMP_MAX_TRAIN)
+            c->train_windows = SCD_ENVCOMP_MAX_TRAIN;
         c->min_per_param = cfg->compensation.min_windows_per_param;
         c->min_span_c = cfg->compensation.min_span_c;
         c->ridge = cfg->compensation.ridge;
@@ -380,9 +379,9 @@ static void finish_window(struct scd_pipeline *p, bool complete)
     /* per analysed segment: SV ratio, prominence, |MSR phase|, zeta, MSR of S3, f2, f3 */
     double q[7][SCD_PIPELINE_MAX_SEG];
     size_t nq[7] = {0};
+    bool pair = p->cfg.analysis.msr_nodes == SCD_CFG_MSR_NODES_S1S3;
     for (unsigned i = 0; i < p->nseg; i++) {
         const struct dsp_segment_result *r = &p->seg[i].r;
-        bool pair = p->cfg.analysis.msr_nodes == SCD_CFG_MSR_NODES_S1S3;
         if (!p->seg[i].analysed || !r->valid || p->seg[i].clipped ||
             (pair && !(isfinite(r->msr_s3) && r->msr_s3 != 0.0)))
             continue;
